@@ -1,0 +1,21 @@
+//! What every stage shares: the `Stage` trait and its context, parameter normalisation, seeded
+//! random streams, Parquet tables with pinned writer properties, and the column layouts that pass
+//! between stages.
+
+pub mod context;
+pub mod error;
+pub mod mass;
+pub mod params;
+pub mod report_table;
+pub mod rng;
+pub mod schema;
+pub mod stage;
+pub mod table;
+
+pub use context::StageContext;
+pub use error::StageError;
+pub use mass::MassProperties;
+pub use params::{normalize_params, ParamError, Params};
+pub use report_table::{ReportCell, ReportTable};
+pub use stage::{InputSlot, Stage};
+pub use table::{Column, ColumnData, Table, TableError};
