@@ -1,1 +1,35 @@
-//! placeholder
+//! PointNet + recurrent Gaussian dynamics model of sliding rigid objects and its baselines,
+//! trained with candle: the `train` stage, and the trained-model API used by evaluation.
+
+pub mod bench;
+pub mod cells;
+pub mod checkpoint;
+pub mod config;
+pub mod data;
+pub mod device;
+pub mod encoder;
+pub mod error;
+pub mod gaussian;
+pub mod history;
+pub mod init;
+pub mod layers;
+pub mod losses;
+pub mod mlp;
+pub mod model_file;
+pub mod network;
+pub mod normalise;
+pub mod ops;
+pub mod optim;
+pub mod params;
+pub mod plot;
+pub mod schedule;
+pub mod stage;
+pub mod store;
+pub mod train;
+pub mod trained;
+
+pub use bench::bench_train;
+pub use error::ModelError;
+pub use params::{TrainParams, Variant};
+pub use stage::TrainStage;
+pub use trained::{ModelKind, State, TeacherForced, TrainedModel};

@@ -1,0 +1,45 @@
+//! LSTM cell in TensorFlow's `LSTMCell` layout: gates [i, j, f, o] = [x, h] W + b, forget bias 1
+//! added at run time, no peepholes; the element-wise part is the fused `lstm_cell` kernel.
+
+use candle_core::Tensor;
+
+use super::CellState;
+use crate::init::Init;
+use crate::ops::lstm_cell::lstm_cell;
+use crate::store::Vb;
+use crate::ModelError;
+
+pub const FORGET_BIAS: f64 = 1.0;
+
+pub struct LstmCell {
+    /// (in + H, 4H)
+    kernel: Tensor,
+    bias: Tensor,
+    input: usize,
+    pub hidden: usize,
+}
+
+impl LstmCell {
+    pub fn new(input: usize, hidden: usize, vb: Vb) -> Result<Self, ModelError> {
+        let n = input + hidden;
+        Ok(LstmCell {
+            kernel: vb.var("kernel", (n, 4 * hidden), Init::Xavier { fan_in: n, fan_out: 4 * hidden })?,
+            bias: vb.var("bias", 4 * hidden, Init::ZERO)?,
+            input,
+            hidden,
+        })
+    }
+
+    pub fn project(&self, x: &Tensor) -> Result<Tensor, ModelError> {
+        Ok(x.matmul(&self.kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.bias)?)
+    }
+
+    pub fn step(&self, xp: &Tensor, state: &CellState) -> Result<CellState, ModelError> {
+        let CellState::Lstm { h, c } = state else {
+            return Err(ModelError::Input("LSTM step given a state without a cell".into()));
+        };
+        let gates = (xp + h.matmul(&self.kernel.narrow(0, self.input, self.hidden)?)?)?;
+        let (h, c) = lstm_cell(&gates, c, FORGET_BIAS)?;
+        Ok(CellState::Lstm { h, c })
+    }
+}

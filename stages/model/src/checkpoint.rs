@@ -1,0 +1,64 @@
+//! Checkpoints in the stage's checkpoint folder: the network's tensors and Adam's moments in one
+//! safetensors file, and the step, Adam's update count and the loss history in a JSON file that is
+//! renamed into place last, so a crash leaves the previous checkpoint intact.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use candle_core::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+use crate::history::LossRow;
+use crate::ModelError;
+
+const STATE_JSON: &str = "checkpoint.json";
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Updates done.
+    pub step: usize,
+    pub adam_t: u64,
+    pub history: Vec<LossRow>,
+    /// The training parameters: a checkpoint of other parameters is ignored.
+    pub params: serde_json::Value,
+    pub tensors_file: String,
+}
+
+fn io(path: &Path, e: impl std::fmt::Display) -> ModelError {
+    ModelError::io(path, e)
+}
+
+pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> Result<(), ModelError> {
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    let file = format!("checkpoint-{}.safetensors", ck.step);
+    let tmp = dir.join(format!("{file}.tmp"));
+    let map: HashMap<&str, Tensor> = tensors.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+    candle_core::safetensors::save(&map, &tmp)?;
+    std::fs::rename(&tmp, dir.join(&file)).map_err(|e| io(&tmp, e))?;
+    let ck = Checkpoint { tensors_file: file.clone(), ..ck.clone() };
+    let json_tmp = dir.join(format!("{STATE_JSON}.tmp"));
+    std::fs::write(&json_tmp, serde_json::to_string(&ck).expect("checkpoint serialises")).map_err(|e| io(&json_tmp, e))?;
+    std::fs::rename(&json_tmp, dir.join(STATE_JSON)).map_err(|e| io(&json_tmp, e))?;
+    // Older tensor files are no longer referenced.
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            if name.starts_with("checkpoint-") && name != file {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The checkpoint in `dir` if there is one written with `params`.
+pub fn load(dir: &Path, params: &serde_json::Value) -> Result<Option<(Checkpoint, HashMap<String, Tensor>)>, ModelError> {
+    let path = dir.join(STATE_JSON);
+    let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
+    let ck: Checkpoint = serde_json::from_str(&text).map_err(|e| ModelError::Format { path: path.clone(), reason: e.to_string() })?;
+    if &ck.params != params {
+        return Ok(None);
+    }
+    let tensors = candle_core::safetensors::load(dir.join(&ck.tensors_file), &Device::Cpu)?;
+    Ok(Some((ck, tensors)))
+}

@@ -1,0 +1,48 @@
+//! The architecture of a network, as stored in `model.json` and needed to rebuild it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{TrainParams, Variant};
+
+/// Inputs per step besides the shape feature: normalised [vx, vz, omega].
+pub const VEL_DIMS: usize = 3;
+/// State dimensions: [vx, vz, omega, x, z, yaw].
+pub const STATE_DIMS: usize = 6;
+/// Outputs of the no-RNN baseline: rest [x, z, yaw] relative to the initial state.
+pub const FINAL_DIMS: usize = 3;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelConfig {
+    pub variant: Variant,
+    /// Stacked cells or FC layers.
+    pub layers: usize,
+    pub hidden: usize,
+    /// Points per cloud at inference.
+    pub points: usize,
+    pub encoder: Vec<usize>,
+    pub head: Vec<usize>,
+    /// Batch-norm epsilon (TensorFlow/PointNet: 1e-3).
+    pub bn_eps: f64,
+}
+
+impl ModelConfig {
+    pub fn from_params(p: &TrainParams) -> Self {
+        ModelConfig {
+            variant: p.model,
+            layers: p.layers(),
+            hidden: p.hidden,
+            points: p.points,
+            encoder: p.encoder.clone(),
+            head: p.head.clone(),
+            bn_eps: 1e-3,
+        }
+    }
+    /// Size of the shape feature.
+    pub fn shape_dims(&self) -> usize {
+        *self.head.last().expect("validated: head is not empty")
+    }
+    /// Per-step input size: velocities plus the shape feature.
+    pub fn step_input(&self) -> usize {
+        VEL_DIMS + self.shape_dims()
+    }
+}

@@ -1,0 +1,107 @@
+//! Reads a dataset artifact (`simulations`, `trajectories`, `points` tables) into the training and
+//! validation simulations, each with its frames in state order and its object's canonical cloud.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use stage_api::schema::{POINTS, SIMULATIONS, TRAIN, TRAJECTORIES, VAL};
+use stage_api::{ColumnData, StageError, Table};
+
+use crate::State;
+
+pub struct Sim {
+    pub id: i64,
+    /// Index into `Dataset::clouds`.
+    pub cloud: usize,
+    pub scale: [f64; 3],
+    /// [vx, vz, omega, x, z, yaw] per recorded frame, SI.
+    pub frames: Vec<State>,
+}
+
+pub struct Dataset {
+    pub train: Vec<Sim>,
+    pub val: Vec<Sim>,
+    /// Canonical (unscaled) clouds by object, in `object_ids` order.
+    pub clouds: Vec<Vec<[f32; 3]>>,
+    pub object_ids: Vec<String>,
+}
+
+fn bad(slot_reason: String) -> StageError {
+    StageError::Input { slot: "data".into(), reason: slot_reason }
+}
+
+/// A numeric column as f64, whether it was written as f64, f32 or i64.
+fn numbers(t: &Table, name: &str) -> Result<Vec<f64>, StageError> {
+    let col = t.columns.iter().find(|c| c.name == name).ok_or_else(|| {
+        bad(format!("{}: column `{name}` is missing", t.source.display()))
+    })?;
+    Ok(match &col.data {
+        ColumnData::F64(v) => v.clone(),
+        ColumnData::F32(v) => v.iter().map(|&x| x as f64).collect(),
+        ColumnData::I64(v) => v.iter().map(|&x| x as f64).collect(),
+        _ => return Err(bad(format!("{}: column `{name}` is not numeric", t.source.display()))),
+    })
+}
+
+impl Dataset {
+    pub fn load(dir: &Path) -> Result<Dataset, StageError> {
+        let sims = Table::read_parquet(&dir.join(SIMULATIONS))?;
+        let traj = Table::read_parquet(&dir.join(TRAJECTORIES))?;
+        let pts = Table::read_parquet(&dir.join(POINTS))?;
+
+        // Canonical clouds, points in index order.
+        let mut by_object: BTreeMap<String, Vec<(i64, [f32; 3])>> = BTreeMap::new();
+        let (pid, pidx) = (pts.get_str("object_id")?, pts.get_i64("point")?);
+        let (px, py, pz) = (numbers(&pts, "x")?, numbers(&pts, "y")?, numbers(&pts, "z")?);
+        for i in 0..pts.rows() {
+            by_object.entry(pid[i].clone()).or_default().push((pidx[i], [px[i] as f32, py[i] as f32, pz[i] as f32]));
+        }
+        let mut object_ids = Vec::new();
+        let mut clouds = Vec::new();
+        let mut object_index = HashMap::new();
+        for (id, mut p) in by_object {
+            p.sort_by_key(|(k, _)| *k);
+            object_index.insert(id.clone(), clouds.len());
+            object_ids.push(id);
+            clouds.push(p.into_iter().map(|(_, q)| q).collect());
+        }
+
+        // Frames per simulation, in frame order.
+        let tid = traj.get_i64("sim_id")?;
+        let tframe = traj.get_i64("frame")?;
+        let cols: Vec<Vec<f64>> =
+            ["vx", "vz", "omega", "x", "z", "yaw"].iter().map(|c| numbers(&traj, c)).collect::<Result<_, _>>()?;
+        let mut frames: HashMap<i64, Vec<(i64, State)>> = HashMap::new();
+        for i in 0..traj.rows() {
+            frames.entry(tid[i]).or_default().push((tframe[i], std::array::from_fn(|d| cols[d][i])));
+        }
+
+        let (sid, sobj, ssplit) = (sims.get_i64("sim_id")?, sims.get_str("object_id")?, sims.get_str("split")?);
+        let scales = [numbers(&sims, "scale_x")?, numbers(&sims, "scale_y")?, numbers(&sims, "scale_z")?];
+        let (mut train, mut val) = (Vec::new(), Vec::new());
+        for i in 0..sims.rows() {
+            let dest = match ssplit[i].as_str() {
+                TRAIN => &mut train,
+                VAL => &mut val,
+                _ => continue,
+            };
+            let cloud = *object_index
+                .get(&sobj[i])
+                .ok_or_else(|| bad(format!("simulation {} uses object `{}`, which has no points", sid[i], sobj[i])))?;
+            let mut f = frames.remove(&sid[i]).ok_or_else(|| bad(format!("simulation {} has no frames", sid[i])))?;
+            f.sort_by_key(|(k, _)| *k);
+            dest.push(Sim {
+                id: sid[i],
+                cloud,
+                scale: [scales[0][i], scales[1][i], scales[2][i]],
+                frames: f.into_iter().map(|(_, s)| s).collect(),
+            });
+        }
+        train.sort_by_key(|s| s.id);
+        val.sort_by_key(|s| s.id);
+        if train.is_empty() {
+            return Err(bad(format!("{}: no simulation of the `train` split", dir.display())));
+        }
+        Ok(Dataset { train, val, clouds, object_ids })
+    }
+}

@@ -1,0 +1,188 @@
+//! Training-mode batch norm over the last (contiguous) dimension of a channels-first (C, N)
+//! tensor, optionally fused with the ReLU that follows it. candle's own batch norm transposes and
+//! copies its input, and the plain backward of normalise + ReLU is several full passes; this kernel
+//! does two passes forward and two backward, parallel over channels.
+
+use std::sync::{Arc, Mutex};
+
+use candle_core::{CpuStorage, CustomOp3, DType, Layout, Result, Shape, Tensor, WithDType};
+use rayon::prelude::*;
+
+use super::{slice, tensor, use_custom, with_data};
+
+/// Per-channel batch statistics of one forward pass.
+#[derive(Default, Clone)]
+struct Stats {
+    mean: Vec<f64>,
+    var: Vec<f64>,
+}
+
+struct BnRelu {
+    eps: f64,
+    relu: bool,
+    /// Filled by the forward pass; read by the caller (running statistics) and the backward.
+    stats: Arc<Mutex<Stats>>,
+}
+
+fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool) -> (Vec<T>, Stats) {
+    let c = g.len();
+    let mut y = vec![T::zero(); c * n];
+    let mut mean = vec![0f64; c];
+    let mut var = vec![0f64; c];
+    y.par_chunks_mut(n)
+        .zip(x.par_chunks(n))
+        .zip(mean.par_iter_mut().zip(var.par_iter_mut()))
+        .enumerate()
+        .for_each(|(ch, ((yr, xr), (m, v)))| {
+            let mu = xr.iter().map(|a| a.to_f64()).sum::<f64>() / n as f64;
+            let s2 = xr.iter().map(|a| (a.to_f64() - mu).powi(2)).sum::<f64>() / n as f64;
+            let inv = 1.0 / (s2 + eps).sqrt();
+            let scale = g[ch].to_f64() * inv;
+            let shift = b[ch].to_f64() - mu * scale;
+            let (scale, shift) = (T::from_f64(scale), T::from_f64(shift));
+            for (o, &a) in yr.iter_mut().zip(xr) {
+                let z = a * scale + shift;
+                *o = if relu && z < T::zero() { T::zero() } else { z };
+            }
+            *m = mu;
+            *v = s2;
+        });
+    (y, Stats { mean, var })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn backward<T: WithDType>(
+    x: &[T],
+    g: &[T],
+    y: &[T],
+    dy: &[T],
+    n: usize,
+    st: &Stats,
+    eps: f64,
+    relu: bool,
+) -> (Vec<T>, Vec<T>, Vec<T>) {
+    let c = g.len();
+    let mut dx = vec![T::zero(); c * n];
+    let mut dg = vec![T::zero(); c];
+    let mut db = vec![T::zero(); c];
+    dx.par_chunks_mut(n)
+        .zip(dg.par_iter_mut().zip(db.par_iter_mut()))
+        .enumerate()
+        .for_each(|(ch, (dxr, (dgo, dbo)))| {
+            let r = ch * n..(ch + 1) * n;
+            let (xr, yr, dyr) = (&x[r.clone()], &y[r.clone()], &dy[r]);
+            let mu = st.mean[ch];
+            let inv = 1.0 / (st.var[ch] + eps).sqrt();
+            let mask = |i: usize| !relu || yr[i] > T::zero();
+            let (mut sdz, mut sdzx) = (0f64, 0f64);
+            for i in 0..n {
+                if mask(i) {
+                    let dz = dyr[i].to_f64();
+                    sdz += dz;
+                    sdzx += dz * (xr[i].to_f64() - mu) * inv;
+                }
+            }
+            // dx = γ·inv/N · (N·dz − Σdz − x̂·Σ(dz·x̂)), written as dz·k + x·a + c0.
+            let k = g[ch].to_f64() * inv;
+            let a = -k * inv * sdzx / n as f64;
+            let c0 = -k * sdz / n as f64 - a * mu;
+            let (kt, at, ct) = (T::from_f64(k), T::from_f64(a), T::from_f64(c0));
+            for i in 0..n {
+                let dz = if mask(i) { dyr[i] } else { T::zero() };
+                dxr[i] = dz * kt + xr[i] * at + ct;
+            }
+            *dgo = T::from_f64(sdzx);
+            *dbo = T::from_f64(sdz);
+        });
+    (dx, dg, db)
+}
+
+impl CustomOp3 for BnRelu {
+    fn name(&self) -> &'static str {
+        "batch-norm-relu"
+    }
+
+    fn cpu_fwd(
+        &self,
+        sx: &CpuStorage,
+        lx: &Layout,
+        sg: &CpuStorage,
+        lg: &Layout,
+        sb: &CpuStorage,
+        lb: &Layout,
+    ) -> Result<(CpuStorage, Shape)> {
+        let (c, n) = lx.shape().dims2()?;
+        if lg.shape().elem_count() != c || lb.shape().elem_count() != c {
+            candle_core::bail!("batch-norm-relu: gamma/beta must have {c} elements");
+        }
+        macro_rules! run {
+            ($t:ty, $wrap:path) => {{
+                let (y, st) = forward::<$t>(slice(sx, lx)?, slice(sg, lg)?, slice(sb, lb)?, n, self.eps, self.relu);
+                *self.stats.lock().expect("stats lock") = st;
+                Ok(($wrap(y), Shape::from((c, n))))
+            }};
+        }
+        match sx {
+            CpuStorage::F32(_) => run!(f32, CpuStorage::F32),
+            CpuStorage::F64(_) => run!(f64, CpuStorage::F64),
+            _ => candle_core::bail!("batch-norm-relu: only f32 and f64"),
+        }
+    }
+
+    fn bwd(
+        &self,
+        x: &Tensor,
+        g: &Tensor,
+        _b: &Tensor,
+        y: &Tensor,
+        dy: &Tensor,
+    ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        let (c, n) = x.dims2()?;
+        let st = self.stats.lock().expect("stats lock").clone();
+        macro_rules! run {
+            ($t:ty) => {{
+                let (dx, dg, db) = with_data::<$t, _>(x, |x| {
+                    with_data::<$t, _>(g, |g| {
+                        with_data::<$t, _>(y, |y| {
+                            with_data::<$t, _>(dy, |dy| backward(x, g, y, dy, n, &st, self.eps, self.relu))
+                        })
+                    })
+                })????;
+                (tensor(dx, &[c, n], x)?, tensor(dg, &[c], x)?, tensor(db, &[c], x)?)
+            }};
+        }
+        let (dx, dg, db) = match x.dtype() {
+            DType::F32 => run!(f32),
+            DType::F64 => run!(f64),
+            _ => candle_core::bail!("batch-norm-relu: only f32 and f64"),
+        };
+        Ok((Some(dx), Some(dg), Some(db)))
+    }
+}
+
+/// Normalised (and ReLU'd if `relu`) output, with the batch mean and (biased) variance per channel
+/// (detached, for the running statistics). `x` is (C, N); `gamma`, `beta` are (C).
+pub fn batch_norm_train(x: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
+    if !use_custom(x) {
+        return plain(x, gamma, beta, eps, relu);
+    }
+    let stats = Arc::new(Mutex::new(Stats::default()));
+    let x = x.contiguous()?;
+    let y = x.apply_op3(gamma, beta, BnRelu { eps, relu, stats: stats.clone() })?;
+    let st = stats.lock().expect("stats lock").clone();
+    let c = st.mean.len();
+    let mean = Tensor::from_vec(st.mean, c, x.device())?.to_dtype(x.dtype())?;
+    let var = Tensor::from_vec(st.var, c, x.device())?.to_dtype(x.dtype())?;
+    Ok((y, mean, var))
+}
+
+/// The same with plain candle ops (reference and non-CPU path).
+pub fn plain(x: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
+    let mean = x.mean_keepdim(1)?;
+    let xc = x.broadcast_sub(&mean)?;
+    let var = xc.sqr()?.mean_keepdim(1)?;
+    let inv = (var.clone() + eps)?.sqrt()?.recip()?;
+    let y = xc.broadcast_mul(&(inv.broadcast_mul(&gamma.unsqueeze(1)?)?))?.broadcast_add(&beta.unsqueeze(1)?)?;
+    let y = if relu { y.relu()? } else { y };
+    Ok((y, mean.squeeze(1)?.detach(), var.squeeze(1)?.detach()))
+}

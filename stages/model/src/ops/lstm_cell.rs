@@ -1,0 +1,122 @@
+//! The element-wise part of an LSTM step fused into one kernel: from the gate pre-activations
+//! (B, 4H) in TensorFlow's order i, j, f, o and the previous cell state (B, H), the output
+//! [h | c] (B, 2H). With plain ops this is ~12 small ops per step and layer forward, and more
+//! backward; over 15 steps × 3 layers the op overhead dominates the recurrent module.
+
+use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor, WithDType};
+
+use super::{slice, tensor, use_custom, with_data};
+
+struct LstmCell {
+    forget_bias: f64,
+}
+
+fn sigmoid(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+fn forward<T: WithDType>(gates: &[T], c: &[T], b: usize, h: usize, fb: f64) -> Vec<T> {
+    let mut out = vec![T::zero(); b * 2 * h];
+    for r in 0..b {
+        let gr = &gates[r * 4 * h..(r + 1) * 4 * h];
+        for k in 0..h {
+            let i = sigmoid(gr[k].to_f64());
+            let j = gr[h + k].to_f64().tanh();
+            let f = sigmoid(gr[2 * h + k].to_f64() + fb);
+            let o = sigmoid(gr[3 * h + k].to_f64());
+            let cn = f * c[r * h + k].to_f64() + i * j;
+            out[r * 2 * h + k] = T::from_f64(o * cn.tanh());
+            out[r * 2 * h + h + k] = T::from_f64(cn);
+        }
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn backward<T: WithDType>(gates: &[T], c: &[T], out: &[T], dout: &[T], b: usize, h: usize, fb: f64) -> (Vec<T>, Vec<T>) {
+    let mut dg = vec![T::zero(); b * 4 * h];
+    let mut dc = vec![T::zero(); b * h];
+    for r in 0..b {
+        let gr = &gates[r * 4 * h..(r + 1) * 4 * h];
+        for k in 0..h {
+            let i = sigmoid(gr[k].to_f64());
+            let j = gr[h + k].to_f64().tanh();
+            let f = sigmoid(gr[2 * h + k].to_f64() + fb);
+            let o = sigmoid(gr[3 * h + k].to_f64());
+            let cn = out[r * 2 * h + h + k].to_f64();
+            let tc = cn.tanh();
+            let dh = dout[r * 2 * h + k].to_f64();
+            let dcn = dout[r * 2 * h + h + k].to_f64() + dh * o * (1.0 - tc * tc);
+            let dr = &mut dg[r * 4 * h..(r + 1) * 4 * h];
+            dr[k] = T::from_f64(dcn * j * i * (1.0 - i));
+            dr[h + k] = T::from_f64(dcn * i * (1.0 - j * j));
+            dr[2 * h + k] = T::from_f64(dcn * c[r * h + k].to_f64() * f * (1.0 - f));
+            dr[3 * h + k] = T::from_f64(dh * tc * o * (1.0 - o));
+            dc[r * h + k] = T::from_f64(dcn * f);
+        }
+    }
+    (dg, dc)
+}
+
+impl CustomOp2 for LstmCell {
+    fn name(&self) -> &'static str {
+        "lstm-cell"
+    }
+
+    fn cpu_fwd(&self, sg: &CpuStorage, lg: &Layout, sc: &CpuStorage, lc: &Layout) -> Result<(CpuStorage, Shape)> {
+        let (b, g4) = lg.shape().dims2()?;
+        let h = g4 / 4;
+        if lc.shape().dims2()? != (b, h) || g4 != 4 * h {
+            candle_core::bail!("lstm-cell: gates {:?} do not fit state {:?}", lg.shape(), lc.shape());
+        }
+        let shape = Shape::from((b, 2 * h));
+        match sg {
+            CpuStorage::F32(_) => Ok((CpuStorage::F32(forward::<f32>(slice(sg, lg)?, slice(sc, lc)?, b, h, self.forget_bias)), shape)),
+            CpuStorage::F64(_) => Ok((CpuStorage::F64(forward::<f64>(slice(sg, lg)?, slice(sc, lc)?, b, h, self.forget_bias)), shape)),
+            _ => candle_core::bail!("lstm-cell: only f32 and f64"),
+        }
+    }
+
+    fn bwd(&self, gates: &Tensor, c: &Tensor, out: &Tensor, dout: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>)> {
+        let (b, g4) = gates.dims2()?;
+        let h = g4 / 4;
+        macro_rules! run {
+            ($t:ty) => {{
+                let (dg, dc) = with_data::<$t, _>(gates, |g| {
+                    with_data::<$t, _>(c, |c| {
+                        with_data::<$t, _>(out, |o| with_data::<$t, _>(dout, |d| backward(g, c, o, d, b, h, self.forget_bias)))
+                    })
+                })????;
+                (tensor(dg, &[b, g4], gates)?, tensor(dc, &[b, h], gates)?)
+            }};
+        }
+        let (dg, dc) = match gates.dtype() {
+            DType::F32 => run!(f32),
+            DType::F64 => run!(f64),
+            _ => candle_core::bail!("lstm-cell: only f32 and f64"),
+        };
+        Ok((Some(dg), Some(dc)))
+    }
+}
+
+/// One LSTM step's element-wise part: (h, c) from gate pre-activations and the previous cell.
+pub fn lstm_cell(gates: &Tensor, c: &Tensor, forget_bias: f64) -> Result<(Tensor, Tensor)> {
+    let h = c.dim(1)?;
+    if !use_custom(gates) {
+        return plain(gates, c, forget_bias);
+    }
+    let out = gates.contiguous()?.apply_op2(&c.contiguous()?, LstmCell { forget_bias })?;
+    Ok((out.narrow(1, 0, h)?, out.narrow(1, h, h)?))
+}
+
+/// The same with plain candle ops.
+pub fn plain(gates: &Tensor, c: &Tensor, forget_bias: f64) -> Result<(Tensor, Tensor)> {
+    let h = c.dim(1)?;
+    let i = candle_nn::ops::sigmoid(&gates.narrow(1, 0, h)?)?;
+    let j = gates.narrow(1, h, h)?.tanh()?;
+    let f = candle_nn::ops::sigmoid(&(gates.narrow(1, 2 * h, h)? + forget_bias)?)?;
+    let o = candle_nn::ops::sigmoid(&gates.narrow(1, 3 * h, h)?)?;
+    let cn = ((f * c)? + (i * j)?)?;
+    let hn = (o * cn.tanh()?)?;
+    Ok((hn, cn))
+}

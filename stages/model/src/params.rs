@@ -1,0 +1,221 @@
+//! Typed, documented and validated parameters of a `train` stage.
+
+use serde::{Deserialize, Serialize};
+use stage_api::params::check_range;
+use stage_api::{ParamError, Params};
+
+/// Which temporal module sits between the shape encoder and the Gaussian output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Variant {
+    /// Vanilla tanh RNN cells.
+    Rnn,
+    /// GRU cells (TensorFlow `GRUCell` layout: reset/update gates, then candidate).
+    Gru,
+    /// LSTM cells (TensorFlow `LSTMCell`: gates i, j, f, o; forget bias 1).
+    Lstm,
+    /// Per-step fully connected tanh layers with no memory.
+    Mlp,
+    /// No temporal module: regresses the rest pose directly from the initial velocities.
+    NoRnn,
+}
+
+impl Variant {
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Rnn => "rnn",
+            Variant::Gru => "gru",
+            Variant::Lstm => "lstm",
+            Variant::Mlp => "mlp",
+            Variant::NoRnn => "no_rnn",
+        }
+    }
+    pub fn is_recurrent(self) -> bool {
+        matches!(self, Variant::Rnn | Variant::Gru | Variant::Lstm)
+    }
+}
+
+/// How the learning rate falls from `lr_start` to `lr_end`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LrSchedule {
+    /// Smooth exponential decay from `lr_start` at step 0 to `lr_end` at the last step (the report).
+    Exponential,
+    /// The original code: `max(lr_end, lr_start · decay_rate^floor(samples / decay_samples))`.
+    Staircase,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainParams {
+    /// Temporal module: `rnn`, `gru`, `lstm`, `mlp` or `no_rnn`. Default `lstm`.
+    pub model: Variant,
+    /// Stacked recurrent cells (rnn/gru/lstm: 1–4), or fully connected layers (mlp/no_rnn: 1–8).
+    /// `null` = 3 for recurrent models and 4 for mlp/no_rnn (the report's baselines).
+    pub layers: Option<usize>,
+    /// Units per recurrent cell or fully connected layer. Default 128.
+    pub hidden: usize,
+    /// Points per cloud fed to the encoder (the canonical cloud is resampled to this). Default 1024.
+    pub points: usize,
+    /// Widths of the shared per-point layers, each followed by batch norm and ReLU, before the max
+    /// pool. The last is the global feature size. Default [64, 64, 64, 128, 1024].
+    pub encoder: Vec<usize>,
+    /// Widths of the shape head after the pool (each FC + batch norm + ReLU); the last is the shape
+    /// feature size. Default [1024, 512, 128, 32, 9].
+    pub head: Vec<usize>,
+    /// Transitions per training window (the window holds `window + 1` frames). Default 15.
+    pub window: usize,
+    /// Windows per training step. Default 64.
+    pub batch: usize,
+    /// Optimiser steps. Default 2000.
+    pub steps: usize,
+    /// Learning rate at step 0. Default 1e-3.
+    pub lr_start: f64,
+    /// Learning rate at the last step (exponential) or its floor (staircase). Default 1e-5.
+    pub lr_end: f64,
+    /// `exponential` (default, the report) or `staircase` (the original code).
+    pub lr_schedule: LrSchedule,
+    /// Staircase only: factor per decay. Default 0.75.
+    pub decay_rate: f64,
+    /// Staircase only: training windows (samples) per decay. Default 200000.
+    pub decay_samples: usize,
+    /// Training windows between halvings of (1 − batch-norm EMA decay), which starts at 0.5 and is
+    /// capped at 0.99 (the original's schedule). Default 200000.
+    pub bn_decay_samples: usize,
+    /// Work sharing: windows cut from each simulation per step, sharing one encoder pass
+    /// (`batch / windows_per_cloud` clouds per step). 1 = the paper's computation. Must divide
+    /// `batch`. Ignored by `no_rnn` (one sample per simulation). Default 4.
+    pub windows_per_cloud: usize,
+    /// Work sharing: points drawn (without replacement, seeded) from each cloud per training step;
+    /// `null` = all `points`. Validation and inference always use all `points`. Default null.
+    pub train_points: Option<usize>,
+    /// Steps between validation losses (and at the last step). 0 = never. Default 250.
+    pub val_every: usize,
+    /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
+    pub val_windows: usize,
+    /// Steps between checkpoints in the checkpoint folder. Default 200.
+    pub checkpoint_every: usize,
+}
+
+impl Default for TrainParams {
+    fn default() -> Self {
+        TrainParams {
+            model: Variant::Lstm,
+            layers: None,
+            hidden: 128,
+            points: 1024,
+            encoder: vec![64, 64, 64, 128, 1024],
+            head: vec![1024, 512, 128, 32, 9],
+            window: 15,
+            batch: 64,
+            steps: 2000,
+            lr_start: 1e-3,
+            lr_end: 1e-5,
+            lr_schedule: LrSchedule::Exponential,
+            decay_rate: 0.75,
+            decay_samples: 200_000,
+            bn_decay_samples: 200_000,
+            windows_per_cloud: 4,
+            train_points: None,
+            val_every: 250,
+            val_windows: 512,
+            checkpoint_every: 200,
+        }
+    }
+}
+
+impl TrainParams {
+    /// Stacked cells or FC layers, with the per-model default filled in.
+    pub fn layers(&self) -> usize {
+        self.layers.unwrap_or(if self.model.is_recurrent() { 3 } else { 4 })
+    }
+    /// Windows sharing one encoder pass (always 1 for `no_rnn`).
+    pub fn windows_per_cloud(&self) -> usize {
+        if self.model == Variant::NoRnn {
+            1
+        } else {
+            self.windows_per_cloud
+        }
+    }
+    /// Points per cloud in a training step.
+    pub fn train_points(&self) -> usize {
+        self.train_points.unwrap_or(self.points)
+    }
+}
+
+fn check_widths(key: &str, w: &[usize]) -> Result<(), ParamError> {
+    if w.is_empty() || w.iter().any(|&c| c == 0 || c > 8192) {
+        return Err(ParamError::Invalid { key: key.into(), reason: "needs at least one width, each in [1, 8192]".into() });
+    }
+    Ok(())
+}
+
+impl Params for TrainParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        let max_layers = if self.model.is_recurrent() { 4 } else { 8 };
+        check_range("layers", self.layers(), 1, max_layers)?;
+        check_range("hidden", self.hidden, 1, 4096)?;
+        check_range("points", self.points, 1, 1 << 16)?;
+        check_widths("encoder", &self.encoder)?;
+        check_widths("head", &self.head)?;
+        check_range("window", self.window, 1, 1000)?;
+        check_range("batch", self.batch, 2, 4096)?;
+        check_range("steps", self.steps, 1, 100_000_000)?;
+        check_range("lr_start", self.lr_start, 1e-12, 1e6)?;
+        check_range("lr_end", self.lr_end, 1e-12, 1e6)?;
+        check_range("decay_rate", self.decay_rate, 1e-6, 1.0)?;
+        check_range("decay_samples", self.decay_samples, 1, usize::MAX)?;
+        check_range("bn_decay_samples", self.bn_decay_samples, 1, usize::MAX)?;
+        check_range("windows_per_cloud", self.windows_per_cloud, 1, self.batch)?;
+        if self.batch % self.windows_per_cloud() != 0 {
+            return Err(ParamError::Invalid {
+                key: "windows_per_cloud".into(),
+                reason: format!("must divide batch = {}", self.batch),
+            });
+        }
+        // Batch norm in the shape head needs at least two clouds per step.
+        if self.batch / self.windows_per_cloud() < 2 {
+            return Err(ParamError::Invalid {
+                key: "windows_per_cloud".into(),
+                reason: "leaves fewer than 2 clouds per step for the head's batch norm".into(),
+            });
+        }
+        if let Some(p) = self.train_points {
+            check_range("train_points", p, 1, self.points)?;
+        }
+        check_range("val_windows", self.val_windows, 1, 1_000_000)?;
+        check_range("checkpoint_every", self.checkpoint_every, 1, usize::MAX)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stage_api::normalize_params;
+
+    fn raw(v: serde_json::Value) -> serde_json::Map<String, serde_json::Value> {
+        v.as_object().unwrap().clone()
+    }
+
+    #[test]
+    fn defaults_are_valid_and_layers_follow_the_model() {
+        let v = normalize_params::<TrainParams>(&raw(serde_json::json!({}))).unwrap();
+        let p: TrainParams = serde_json::from_value(v).unwrap();
+        assert_eq!(p.layers(), 3);
+        let mlp = TrainParams { model: Variant::Mlp, ..TrainParams::default() };
+        assert_eq!(mlp.layers(), 4);
+    }
+
+    #[test]
+    fn bad_values_name_their_key() {
+        let e = normalize_params::<TrainParams>(&raw(serde_json::json!({"model": "transformer"}))).unwrap_err();
+        assert_eq!(e.key(), "model");
+        let e = normalize_params::<TrainParams>(&raw(serde_json::json!({"windows_per_cloud": 5}))).unwrap_err();
+        assert_eq!(e.key(), "windows_per_cloud");
+        let e = normalize_params::<TrainParams>(&raw(serde_json::json!({"layers": 9}))).unwrap_err();
+        assert_eq!(e.key(), "layers");
+        let e = normalize_params::<TrainParams>(&raw(serde_json::json!({"train_points": 2048}))).unwrap_err();
+        assert_eq!(e.key(), "train_points");
+    }
+}

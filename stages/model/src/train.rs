@@ -1,0 +1,221 @@
+//! The training loop: seeded batches from the training split, Adam with the scheduled learning
+//! rate, periodic validation and checkpoints, and the outputs (weights, model description, loss
+//! curve) once the last step is done.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use candle_core::{DType, Tensor};
+use rand::seq::SliceRandom;
+use stage_api::rng::stream;
+use stage_api::{StageContext, StageError};
+
+use crate::checkpoint::{self, Checkpoint};
+use crate::config::ModelConfig;
+use crate::data::batch::BatchMaker;
+use crate::data::dataset::{Dataset, Sim};
+use crate::data::sampler::Sampler;
+use crate::data::windows::random_start;
+use crate::device::device;
+use crate::history::{self, LossRow};
+use crate::layers::Mode;
+use crate::losses::{final_loss, scalar, sequence_loss};
+use crate::model_file::{ModelFile, FORMAT, LOSS_PARQUET, WEIGHTS};
+use crate::network::Network;
+use crate::normalise::Normaliser;
+use crate::optim::Adam;
+use crate::params::{TrainParams, Variant};
+use crate::plot::plot_losses;
+use crate::schedule::{bn_decay, learning_rate};
+
+/// How a call to `train` ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// All steps done and the outputs written.
+    Finished,
+    /// Stopped (as asked) after this many steps, with a checkpoint written.
+    Stopped(usize),
+}
+
+/// The normalisation constants of a dataset's training split.
+pub fn fit_normaliser(data: &Dataset) -> Normaliser {
+    let mut objects: Vec<usize> = data.train.iter().map(|s| s.cloud).collect();
+    objects.sort_unstable();
+    objects.dedup();
+    Normaliser::fit(
+        data.train.iter().map(|s| s.frames.as_slice()),
+        objects.iter().map(|&o| data.clouds[o].as_slice()),
+        data.train.iter().map(|s| s.scale),
+    )
+}
+
+/// Fixed validation windows: up to `val_windows` validation simulations (seeded choice), one
+/// window each at a seeded start.
+struct Validation<'a> {
+    sims: Vec<&'a Sim>,
+    starts: Vec<usize>,
+}
+
+impl<'a> Validation<'a> {
+    fn new(data: &'a Dataset, p: &TrainParams, seed: u64) -> Self {
+        let mut sims: Vec<&Sim> = data.val.iter().collect();
+        sims.shuffle(&mut stream(seed, "val", 0));
+        sims.truncate(p.val_windows);
+        let mut rng = stream(seed, "val", 1);
+        let starts = sims.iter().map(|s| random_start(s.frames.len(), p.window + 1, &mut rng)).collect();
+        Validation { sims, starts }
+    }
+
+    /// Mean loss over the validation windows with the running batch-norm statistics.
+    fn loss(&self, net: &Network, maker: &BatchMaker, p: &TrainParams) -> Result<Option<f64>, StageError> {
+        if self.sims.is_empty() {
+            return Ok(None);
+        }
+        let mut total = 0.0;
+        for (chunk, starts) in self.sims.chunks(p.batch).zip(self.starts.chunks(p.batch)) {
+            let none: Option<(usize, &mut rand_chacha::ChaCha8Rng)> = None;
+            let l = if p.model == Variant::NoRnn {
+                final_loss(net, &maker.finals(chunk, none)?, Mode::Eval)?
+            } else {
+                let st: Vec<Vec<usize>> = starts.iter().map(|&s| vec![s]).collect();
+                sequence_loss(net, &maker.sequences(chunk, &st, none)?, Mode::Eval)?
+            };
+            total += scalar(&l)? * chunk.len() as f64;
+        }
+        Ok(Some(total / self.sims.len() as f64))
+    }
+}
+
+/// Trains as `p` says on the stage's `data` input; resumes from a checkpoint of the same
+/// parameters in `ctx.checkpoint_dir`. With `stop_after = Some(k)`, stops after step k with a
+/// checkpoint and writes no outputs (how an interrupted training is reproduced in tests).
+pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> Result<Outcome, StageError> {
+    let dev = device(&ctx.device)?;
+    let data = Dataset::load(ctx.input("data")?)?;
+    let norm = fit_normaliser(&data);
+    let cfg = ModelConfig::from_params(p);
+    let net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
+    let mut adam = Adam::new(net.store.trainable())?;
+    let params_json = serde_json::to_value(p).expect("parameters serialise");
+    ctx.log(format!(
+        "{} training / {} validation simulations, {} objects; {} trainable parameters; normalisation {:?}",
+        data.train.len(),
+        data.val.len(),
+        data.clouds.len(),
+        net.store.parameter_count(),
+        norm
+    ));
+
+    let mut history: Vec<LossRow> = Vec::new();
+    let mut start = 0;
+    if let Some((ck, tensors)) = checkpoint::load(&ctx.checkpoint_dir, &params_json)? {
+        net.store.restore(&tensors)?;
+        adam.restore(&tensors, ck.adam_t)?;
+        history = ck.history;
+        start = ck.step;
+        ctx.log(format!("resuming from the checkpoint after step {start}"));
+    }
+
+    let maker = BatchMaker { data: &data, norm, points: p.points, window: p.window, device: dev.clone(), dtype: DType::F32 };
+    let k = p.windows_per_cloud();
+    let sampler = Sampler::new(ctx.seed, data.train.len(), p.batch / k);
+    let validation = Validation::new(&data, p, ctx.seed);
+    let save_checkpoint = |step: usize, history: &[LossRow], adam: &Adam| -> Result<(), StageError> {
+        let mut tensors = net.store.tensors();
+        tensors.extend(adam.state());
+        let ck = Checkpoint { step, adam_t: adam.t, history: history.to_vec(), params: params_json.clone(), tensors_file: String::new() };
+        checkpoint::save(&ctx.checkpoint_dir, &ck, &tensors)?;
+        Ok(())
+    };
+
+    ctx.progress.set_length(p.steps as u64);
+    ctx.progress.set_position(start as u64);
+    let t0 = Instant::now();
+    for step in start..p.steps {
+        let lr = learning_rate(p, step);
+        let mode = Mode::Train { bn_decay: bn_decay(p, step) };
+        let sims: Vec<&Sim> = sampler.sims_for_step(step).iter().map(|&i| &data.train[i]).collect();
+        let mut prng = stream(ctx.seed, "points", step as u64);
+        let sub = Some((p.train_points(), &mut prng));
+        let (loss, ids) = if p.model == Variant::NoRnn {
+            let b = maker.finals(&sims, sub)?;
+            (final_loss(&net, &b, mode)?, b.sim_ids)
+        } else {
+            let mut wrng = stream(ctx.seed, "windows", step as u64);
+            let starts: Vec<Vec<usize>> = sims
+                .iter()
+                .map(|s| (0..k).map(|_| random_start(s.frames.len(), p.window + 1, &mut wrng)).collect())
+                .collect();
+            let b = maker.sequences(&sims, &starts, sub)?;
+            (sequence_loss(&net, &b, mode)?, b.sim_ids)
+        };
+        let value = scalar(&loss)?;
+        if !value.is_finite() {
+            let mut ids = ids;
+            ids.dedup();
+            return Err(StageError::Numerical(format!(
+                "training loss is {value} at step {} (learning rate {lr:.3e}); the batch's simulations: {ids:?}",
+                step + 1
+            )));
+        }
+        let grads = loss.backward().map_err(crate::ModelError::from)?;
+        adam.step(&grads, lr)?;
+        drop(grads);
+
+        let done = step + 1;
+        let val_loss = if (p.val_every > 0 && done % p.val_every == 0) || done == p.steps {
+            validation.loss(&net, &maker, p)?
+        } else {
+            None
+        };
+        if let Some(v) = val_loss {
+            ctx.log(format!("step {done}: loss {value:.4}, validation loss {v:.4}, lr {lr:.3e}"));
+        }
+        history.push(LossRow { step: done, loss: value, val_loss, lr });
+        let rate = (done - start) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+        ctx.progress.set_position(done as u64);
+        ctx.progress.set_message(format!("step {done}/{} loss {value:.3} {rate:.2} steps/s", p.steps));
+
+        let stop = stop_after == Some(done);
+        if done % p.checkpoint_every == 0 || stop {
+            save_checkpoint(done, &history, &adam)?;
+        }
+        if stop && done < p.steps {
+            return Ok(Outcome::Stopped(done));
+        }
+    }
+
+    write_outputs(ctx, p, &net, norm, &data, &history)?;
+    Ok(Outcome::Finished)
+}
+
+fn write_outputs(
+    ctx: &StageContext,
+    p: &TrainParams,
+    net: &Network,
+    norm: Normaliser,
+    data: &Dataset,
+    history: &[LossRow],
+) -> Result<(), StageError> {
+    let tensors: HashMap<String, Tensor> = net.store.tensors().into_iter().collect();
+    candle_core::safetensors::save(&tensors, ctx.out(WEIGHTS)).map_err(crate::ModelError::from)?;
+    let last = history.last();
+    ModelFile {
+        format: FORMAT,
+        config: net.cfg.clone(),
+        normaliser: norm,
+        window: p.window,
+        steps: p.steps,
+        trainable_parameters: net.store.parameter_count(),
+        train_simulations: data.train.len(),
+        val_simulations: data.val.len(),
+        final_loss: last.map(|r| r.loss).unwrap_or(f64::NAN),
+        final_val_loss: history.iter().rev().find_map(|r| r.val_loss),
+        loss: if p.model == Variant::NoRnn { "mse".into() } else { "gaussian_nll".into() },
+        params: p.clone(),
+    }
+    .write(&ctx.out_dir)?;
+    history::write_parquet(history, &ctx.out(LOSS_PARQUET))?;
+    plot_losses(history, &format!("{} — training loss", ctx.name), &ctx.out_dir, "loss")?;
+    Ok(())
+}

@@ -1,0 +1,297 @@
+//! A trained model loaded from a `train` artifact, with batched inference for evaluation: mean and
+//! sampled rollouts, teacher-forced likelihoods, and the no-RNN baseline's direct prediction.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use candle_core::{DType, Device, Tensor};
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::config::{ModelConfig, STATE_DIMS, VEL_DIMS};
+use crate::data::cloud::prepare_cloud;
+use crate::device::device;
+use crate::gaussian::log_density;
+use crate::layers::Mode;
+use crate::model_file::{ModelFile, WEIGHTS};
+use crate::network::Network;
+use crate::normalise::Normaliser;
+use crate::params::Variant;
+use crate::store::Store;
+use crate::ModelError;
+
+/// [vx, vz, omega, x, z, yaw]: m/s, m/s, rad/s, m, m, rad.
+pub type State = [f64; 6];
+
+/// Clouds per encoder pass at inference (bounds the (1024, N·P) activations to ~128 MB).
+const CLOUD_CHUNK: usize = 32;
+/// Trajectories per rollout pass.
+const ROW_CHUNK: usize = 1024;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelKind {
+    /// rnn, gru or lstm: Gaussian next-state model with memory.
+    Recurrent,
+    /// Per-step MLP: Gaussian next-state model without memory.
+    Mlp,
+    /// Direct regression of the rest pose.
+    NoRnn,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeacherForced {
+    /// Per trajectory, per step t in 0..T: true state t plus the predicted mean change (SI).
+    pub means: Vec<Vec<State>>,
+    /// Per trajectory: Σ over the T steps and 6 dims of log N(Δ_true; μ, σ²), in normalised units
+    /// (as the original computed it; the anomaly threshold −200 refers to this). Convert with
+    /// `TrainedModel::log_likelihood_to_si` for the density of the SI changes.
+    pub log_likelihood: Vec<f64>,
+}
+
+pub struct TrainedModel {
+    net: Network,
+    file: ModelFile,
+    device: Device,
+}
+
+impl TrainedModel {
+    /// Loads `model.json` and `weights.safetensors` from a `train` artifact onto `device`.
+    pub fn load(dir: &Path, device_name: &str) -> Result<Self, ModelError> {
+        let dev = device(device_name)?;
+        let file = ModelFile::read(dir)?;
+        let path = dir.join(WEIGHTS);
+        let tensors = candle_core::safetensors::load(&path, &Device::Cpu).map_err(|e| ModelError::io(&path, e))?;
+        let store = Store::from_tensors(tensors, DType::F32, &dev);
+        let net = Network::new(&file.config, store.root(), store.clone())?;
+        store.finish_loading()?;
+        Ok(TrainedModel { net, file, device: dev })
+    }
+
+    pub fn kind(&self) -> ModelKind {
+        match self.file.config.variant {
+            Variant::Mlp => ModelKind::Mlp,
+            Variant::NoRnn => ModelKind::NoRnn,
+            _ => ModelKind::Recurrent,
+        }
+    }
+
+    pub fn config(&self) -> &ModelConfig {
+        &self.file.config
+    }
+    pub fn normaliser(&self) -> &Normaliser {
+        &self.file.normaliser
+    }
+    pub fn model_file(&self) -> &ModelFile {
+        &self.file
+    }
+
+    /// A normalised-units log-likelihood over `steps` transitions → log-density of the SI changes.
+    pub fn log_likelihood_to_si(&self, ll_normalised: f64, steps: usize) -> f64 {
+        self.file.normaliser.log_likelihood_to_si(ll_normalised, steps)
+    }
+
+    /// Canonical point cloud scaled per axis by a simulation's scale, resampled to the model's point count.
+    pub fn prepare_cloud(&self, canonical: &[[f32; 3]], scale: [f64; 3]) -> Vec<[f32; 3]> {
+        prepare_cloud(canonical, scale, self.file.config.points)
+    }
+
+    fn need(&self, ok: bool, needed: &'static str) -> Result<(), ModelError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(ModelError::WrongKind { needed, actual: self.file.config.variant.name() })
+        }
+    }
+
+    /// Shape features (N, S) of SI clouds, encoder in inference mode, in chunks.
+    fn shapes(&self, clouds: &[Vec<[f32; 3]>]) -> Result<Tensor, ModelError> {
+        let p = self.file.config.points;
+        let inv = 1.0 / self.file.normaliser.pc_max as f32;
+        let mut parts = Vec::new();
+        for chunk in clouds.chunks(CLOUD_CHUNK) {
+            let mut flat = Vec::with_capacity(chunk.len() * p * 3);
+            for c in chunk {
+                if c.is_empty() {
+                    return Err(ModelError::Input("empty point cloud".into()));
+                }
+                // Clouds not prepared for this model are resampled to its point count.
+                let c = if c.len() == p { c.clone() } else { prepare_cloud(c, [1.0; 3], p) };
+                flat.extend(c.iter().flat_map(|q| q.iter().map(|v| v * inv)));
+            }
+            let t = Tensor::from_vec(flat, (chunk.len(), p, 3), &self.device)?;
+            parts.push(self.net.shape(&t, Mode::Eval)?);
+        }
+        if parts.is_empty() {
+            return Err(ModelError::Input("no clouds given".into()));
+        }
+        Ok(Tensor::cat(&parts, 0)?)
+    }
+
+    fn check_lengths(clouds: usize, other: usize, what: &str) -> Result<(), ModelError> {
+        if clouds != other {
+            return Err(ModelError::Input(format!("{clouds} clouds for {other} {what}")));
+        }
+        Ok(())
+    }
+
+    /// Rollouts of rows (shape feature row, normalised initial state); `noise[r]` draws row r's
+    /// samples, none = the mean. Returns normalised states, steps + 1 per row.
+    fn rollout_rows(
+        &self,
+        shape: &Tensor,
+        initial: &[State],
+        steps: usize,
+        mut noise: Option<&mut [rand_chacha::ChaCha8Rng]>,
+    ) -> Result<Vec<Vec<State>>, ModelError> {
+        let mut out = Vec::with_capacity(initial.len());
+        for (c, rows) in initial.chunks(ROW_CHUNK).enumerate() {
+            let first = c * ROW_CHUNK;
+            let shape = shape.narrow(0, first, rows.len())?;
+            let mut states = self.net.zero_states(rows.len(), &shape)?;
+            let mut cur: Vec<State> = rows.to_vec();
+            let mut traj: Vec<Vec<State>> = cur.iter().map(|s| vec![*s]).collect();
+            for _ in 0..steps {
+                let vel: Vec<f32> = cur.iter().flat_map(|s| s[..VEL_DIMS].iter().map(|&v| v as f32)).collect();
+                let vel = Tensor::from_vec(vel, (rows.len(), VEL_DIMS), &self.device)?;
+                let params = self.net.step(&shape, &vel, &mut states)?.to_vec2::<f32>()?;
+                for (r, (s, pr)) in cur.iter_mut().zip(&params).enumerate() {
+                    for d in 0..STATE_DIMS {
+                        let mut delta = pr[d] as f64;
+                        if let Some(rngs) = noise.as_deref_mut() {
+                            let z: f64 = StandardNormal.sample(&mut rngs[first + r]);
+                            delta += (pr[STATE_DIMS + d] as f64).exp() * z;
+                        }
+                        s[d] += delta;
+                    }
+                    traj[r].push(*s);
+                }
+            }
+            out.extend(traj);
+        }
+        Ok(out)
+    }
+
+    /// Mean (most likely) rollout: returns, per trajectory, steps+1 states (index 0 = initial).
+    pub fn rollout_mean(&self, clouds: &[Vec<[f32; 3]>], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, ModelError> {
+        self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
+        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
+        if clouds.is_empty() {
+            return Ok(Vec::new());
+        }
+        let n = &self.file.normaliser;
+        let shape = self.shapes(clouds)?;
+        let init: Vec<State> = initial.iter().map(|s| n.to_normalised(s)).collect();
+        let rolled = self.rollout_rows(&shape, &init, steps, None)?;
+        Ok(rolled.into_iter().map(|t| t.iter().map(|s| n.to_si(s)).collect()).collect())
+    }
+
+    /// N sampled rollouts per trajectory from its initial state: [trajectory][sample][step].
+    /// Sample s of trajectory i draws from its own stream (seed, "rollout", i·samples + s), so
+    /// results do not depend on batching.
+    pub fn rollout_sample(
+        &self,
+        clouds: &[Vec<[f32; 3]>],
+        initial: &[State],
+        steps: usize,
+        samples: usize,
+        seed: u64,
+    ) -> Result<Vec<Vec<Vec<State>>>, ModelError> {
+        self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
+        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
+        if clouds.is_empty() || samples == 0 {
+            return Ok(vec![Vec::new(); clouds.len()]);
+        }
+        let n = &self.file.normaliser;
+        let shape = self.shapes(clouds)?;
+        let owner: Vec<u32> = (0..clouds.len() as u32).flat_map(|i| std::iter::repeat_n(i, samples)).collect();
+        let rows = shape.index_select(&Tensor::new(owner.as_slice(), &self.device)?, 0)?;
+        let init: Vec<State> =
+            initial.iter().flat_map(|s| std::iter::repeat_n(n.to_normalised(s), samples)).collect();
+        let mut rngs: Vec<_> = (0..init.len()).map(|r| stage_api::rng::stream(seed, "rollout", r as u64)).collect();
+        let rolled = self.rollout_rows(&rows, &init, steps, Some(&mut rngs))?;
+        let mut out = Vec::with_capacity(clouds.len());
+        let mut it = rolled.into_iter();
+        for _ in 0..clouds.len() {
+            out.push((0..samples).map(|_| it.next().expect("one per row").iter().map(|s| n.to_si(s)).collect()).collect());
+        }
+        Ok(out)
+    }
+
+    /// Teacher-forced pass over given true trajectories (each T+1 states): the mean predicted next
+    /// state at each of the T steps, and the log-likelihood of each trajectory (see
+    /// `TeacherForced`). Trajectories may differ in length; equal lengths are batched together.
+    pub fn teacher_forced(&self, clouds: &[Vec<[f32; 3]>], trajectories: &[Vec<State>]) -> Result<TeacherForced, ModelError> {
+        self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
+        Self::check_lengths(clouds.len(), trajectories.len(), "trajectories")?;
+        let n = &self.file.normaliser;
+        let scales = n.scales();
+        let mut means = vec![Vec::new(); trajectories.len()];
+        let mut ll = vec![0.0; trajectories.len()];
+        let mut by_len: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+        for (i, t) in trajectories.iter().enumerate() {
+            if t.len() < 2 {
+                return Err(ModelError::Input(format!("trajectory {i} has {} states; needs at least 2", t.len())));
+            }
+            by_len.entry(t.len()).or_default().push(i);
+        }
+        for (len, all) in by_len {
+            let steps = len - 1;
+            for idx in all.chunks(ROW_CHUNK) {
+                let b = idx.len();
+                let cl: Vec<Vec<[f32; 3]>> = idx.iter().map(|&i| clouds[i].clone()).collect();
+                let shape = self.shapes(&cl)?;
+                let norm: Vec<Vec<State>> =
+                    idx.iter().map(|&i| trajectories[i].iter().map(|s| n.to_normalised(s)).collect()).collect();
+                let mut vel = vec![0f32; steps * b * VEL_DIMS];
+                for (r, t) in norm.iter().enumerate() {
+                    for k in 0..steps {
+                        for d in 0..VEL_DIMS {
+                            vel[(k * b + r) * VEL_DIMS + d] = t[k][d] as f32;
+                        }
+                    }
+                }
+                let vel = Tensor::from_vec(vel, (steps, b, VEL_DIMS), &self.device)?;
+                let params = self.net.sequence(&shape, &vel, Mode::Eval)?.to_vec3::<f32>()?;
+                for (r, &i) in idx.iter().enumerate() {
+                    let t = &norm[r];
+                    let mut total = 0.0;
+                    let mut m = Vec::with_capacity(steps);
+                    for k in 0..steps {
+                        let pr = &params[k][r];
+                        let mut next = trajectories[i][k];
+                        for d in 0..STATE_DIMS {
+                            let (mu, ls) = (pr[d] as f64, pr[STATE_DIMS + d] as f64);
+                            total += log_density(t[k + 1][d] - t[k][d], mu, ls);
+                            next[d] += mu * scales[d];
+                        }
+                        m.push(next);
+                    }
+                    means[i] = m;
+                    ll[i] = total;
+                }
+            }
+        }
+        Ok(TeacherForced { means, log_likelihood: ll })
+    }
+
+    /// no_rnn only: predicted rest [x, z, total yaw] (SI) from the initial state: the initial pose
+    /// plus the predicted change.
+    pub fn predict_final(&self, clouds: &[Vec<[f32; 3]>], initial: &[State]) -> Result<Vec<[f64; 3]>, ModelError> {
+        self.need(self.kind() == ModelKind::NoRnn, "no_rnn")?;
+        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
+        if clouds.is_empty() {
+            return Ok(Vec::new());
+        }
+        let n = &self.file.normaliser;
+        let shape = self.shapes(clouds)?;
+        let vel: Vec<f32> =
+            initial.iter().flat_map(|s| n.to_normalised(s)[..VEL_DIMS].iter().map(|&v| v as f32).collect::<Vec<_>>()).collect();
+        let vel = Tensor::from_vec(vel, (initial.len(), VEL_DIMS), &self.device)?;
+        let pred = self.net.final_pose(&shape, &vel, Mode::Eval)?.to_vec2::<f32>()?;
+        let k = [n.com_max, n.com_max, n.total_rot_max];
+        Ok(initial
+            .iter()
+            .zip(pred)
+            .map(|(s, p)| [s[3] + p[0] as f64 * k[0], s[4] + p[1] as f64 * k[1], s[5] + p[2] as f64 * k[2]])
+            .collect())
+    }
+}
