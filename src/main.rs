@@ -1,1 +1,47 @@
-fn main() {}
+//! `pipeline`: the command-line entry point. Parses arguments, runs one command, prints the whole
+//! error chain and maps it to an exit code in one place.
+
+mod allocator;
+mod cli;
+mod commands;
+mod display;
+mod fingerprint;
+mod manifest;
+mod probe;
+mod publish_reports;
+mod registry;
+mod resolve;
+mod scheduler;
+mod store;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+/// What can go wrong, by exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad usage or a bad manifest: exit 2, nothing run.
+    #[error("{0}")]
+    Usage(String),
+    #[error(transparent)]
+    Manifest(#[from] manifest::ManifestError),
+    /// A stage or a check failed: exit 1.
+    #[error("{0}")]
+    Failed(String),
+}
+
+fn main() -> ExitCode {
+    allocator::tune();
+    let cli = cli::Cli::parse();
+    match commands::dispatch(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            match e {
+                CliError::Failed(_) => ExitCode::from(1),
+                CliError::Usage(_) | CliError::Manifest(_) => ExitCode::from(2),
+            }
+        }
+    }
+}

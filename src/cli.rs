@@ -1,0 +1,127 @@
+//! The command line: global options and one subcommand per job.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "pipeline",
+    version,
+    about = "Reproduces 'Generating Physical Dynamics of 3D Rigid Objects': shapes → simulation → training → evaluation → reports, as content-hashed stages",
+    long_about = "Reproduces 'Generating Physical Dynamics of 3D Rigid Objects' end to end.\n\n\
+        experiments.yaml declares stages (shapes/…, simulate/…, train/…, evaluate/…, report/…), their\n\
+        parameters, inputs and profiles. Each stage's outputs are stored under a fingerprint of its code,\n\
+        parameters and input contents; a stage reruns only when one of these changes, and says why.\n\n\
+        Exit codes: 0 success, 1 a stage or check failed, 2 bad usage or a bad manifest."
+)]
+pub struct Cli {
+    /// The experiments manifest.
+    #[arg(long, global = true, default_value = "experiments.yaml", value_name = "FILE")]
+    pub manifest: PathBuf,
+    /// The artifact store [default: `artifacts/` beside the manifest].
+    #[arg(long, global = true, env = "PIPELINE_ARTIFACTS", value_name = "DIR")]
+    pub artifacts: Option<PathBuf>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Args, Clone)]
+pub struct ProfileArg {
+    /// Profile whose parameter overlay applies (smoke, ci, default, paper, … as the manifest declares).
+    #[arg(long, short = 'p', default_value = "default")]
+    pub profile: String,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Run stages (and whatever they need); `all` runs every stage and refreshes `reports/`.
+    Run {
+        /// `all`, stage names, kinds (`train`) or name prefixes (`train/cylinders-`).
+        #[arg(default_value = "all")]
+        targets: Vec<String>,
+        #[command(flatten)]
+        profile: ProfileArg,
+        /// Threads in all, shared by stages running at once [default: the number of cores].
+        #[arg(short = 'j', long = "jobs", value_name = "N")]
+        jobs: Option<usize>,
+        /// Rerun the selected stages even if they are fresh.
+        #[arg(long)]
+        force: bool,
+        /// Show what would run and why, without running anything.
+        #[arg(long)]
+        dry_run: bool,
+        /// Compute device for model stages: `cpu`, or `cuda:N` in builds with the `cuda` feature.
+        #[arg(long, default_value = "cpu")]
+        device: String,
+        /// Where report stages' tables and figures are copied [default: `reports/` beside the manifest].
+        #[arg(long, value_name = "DIR")]
+        reports: Option<PathBuf>,
+        /// Refuse instead of waiting when another run holds the store.
+        #[arg(long)]
+        no_wait: bool,
+    },
+    /// Every stage, fresh or stale, and why stale, without running anything.
+    Status {
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
+    /// Print the artifact folder of a stage's current fingerprint (exit 1 if it is not built).
+    Path {
+        stage: String,
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
+    /// Print the stage graph as Mermaid (or Graphviz dot).
+    Dag {
+        /// Graphviz dot instead of Mermaid.
+        #[arg(long)]
+        dot: bool,
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
+    /// Remove artifacts that no stage of any profile points to, and report the space freed.
+    Gc {
+        /// Only list what would be removed.
+        #[arg(long)]
+        dry_run: bool,
+    },
+    /// Compare the regenerated tables with the manifest's expectations (exit 1 on any failure).
+    Check {
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
+    /// Benchmarks that print a table (simulation and training speed).
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Simulations and physics steps per second for a dataset of the manifest.
+    Simulate {
+        /// A simulate stage name or its short name (e.g. `cylinders`).
+        #[arg(long, default_value = "cuboids")]
+        dataset: String,
+        /// Threads (default: 1 and 2).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Simulations to run per configuration.
+        #[arg(long, default_value_t = 400)]
+        simulations: usize,
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
+    /// Milliseconds per training step and rollout throughput, at the paper's widths.
+    Train {
+        /// Only this variant (rnn, gru, lstm1, lstm3, mlp).
+        #[arg(long)]
+        variant: Option<String>,
+        /// Only this point count (default: 1024 and 256).
+        #[arg(long)]
+        points: Option<usize>,
+        /// Only this thread count (default: 1 and 2).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}

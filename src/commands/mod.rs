@@ -1,0 +1,71 @@
+//! One module per subcommand; `dispatch` routes the parsed command line to it.
+
+mod bench;
+mod check;
+mod dag;
+mod gc;
+mod path;
+mod run;
+mod status;
+
+use std::path::{Path, PathBuf};
+
+use crate::cli::{Cli, Command};
+use crate::manifest::{self, Plan};
+use crate::store::Store;
+use crate::CliError;
+
+pub fn dispatch(cli: Cli) -> Result<(), CliError> {
+    let store_for = |manifest: &Path| Store::new(store_root(&cli.artifacts, manifest));
+    match cli.command {
+        Command::Run { targets, profile, jobs, force, dry_run, device, reports, no_wait } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let store = store_for(&cli.manifest);
+            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+            if jobs == 0 {
+                return Err(CliError::Usage("-j must be at least 1".into()));
+            }
+            let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
+            run::run(&plan, &store, &targets, run::Options { jobs, force, dry_run, device, reports, wait: !no_wait })
+        }
+        Command::Status { profile } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            status::status(&plan, &store_for(&cli.manifest))
+        }
+        Command::Path { stage, profile } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            path::path(&plan, &store_for(&cli.manifest), &stage)
+        }
+        Command::Dag { dot, profile } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            dag::dag(&plan, dot);
+            Ok(())
+        }
+        Command::Gc { dry_run } => {
+            let plans = all_profiles(&cli.manifest)?;
+            gc::gc(&plans, &store_for(&cli.manifest), dry_run)
+        }
+        Command::Check { profile } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            check::check(&plan, &store_for(&cli.manifest))
+        }
+        Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),
+    }
+}
+
+/// `--artifacts`/`PIPELINE_ARTIFACTS`, else `artifacts/` beside the manifest.
+fn store_root(given: &Option<PathBuf>, manifest: &Path) -> PathBuf {
+    given.clone().unwrap_or_else(|| {
+        manifest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).join("artifacts")
+    })
+}
+
+/// The plan of every profile the manifest declares.
+fn all_profiles(file: &Path) -> Result<Vec<Plan>, CliError> {
+    let first = manifest::load(file, manifest::plan::DEFAULT_PROFILE)?;
+    let mut plans = Vec::new();
+    for p in first.profiles.clone() {
+        plans.push(manifest::load(file, &p)?);
+    }
+    Ok(plans)
+}

@@ -1,0 +1,90 @@
+//! `pipeline run`: lock the store, run the selected stages, refresh `reports/`, summarise.
+
+use std::path::PathBuf;
+
+use crate::display::{state, Display};
+use crate::manifest::Plan;
+use crate::resolve::{resolve, Resolved};
+use crate::scheduler::{self, seconds, RunOptions};
+use crate::store::{lock, Store};
+use crate::{publish_reports, CliError};
+
+pub struct Options {
+    pub jobs: usize,
+    pub force: bool,
+    pub dry_run: bool,
+    pub device: String,
+    pub reports: PathBuf,
+    pub wait: bool,
+}
+
+pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Result<(), CliError> {
+    let selection = plan.select(targets).map_err(CliError::Usage)?;
+    check_device(&opts.device)?;
+    if opts.dry_run {
+        return dry_run(plan, store, &selection, opts.force);
+    }
+    let _lock = lock::acquire(&store.root, opts.wait).map_err(CliError::Failed)?;
+    store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
+    let started = std::time::Instant::now();
+    let display = Display::new();
+    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: opts.force, device: opts.device.clone() }, &display);
+    let total = selection.len();
+    if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {
+        println!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile);
+    } else {
+        println!(
+            "{total} stage(s): {} ran, {} cached, {} failed, {} skipped, in {} (profile `{}`)",
+            summary.ran.len(),
+            summary.cached.len(),
+            summary.failed.len(),
+            summary.skipped.len(),
+            seconds(started.elapsed().as_secs_f64()),
+            plan.profile
+        );
+    }
+    let reports: Vec<usize> = selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && summary.built.contains_key(i)).collect();
+    if !reports.is_empty() {
+        publish_reports::publish(plan, store, &summary.built, &reports, &opts.reports)
+            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", opts.reports.display())))?;
+        println!("reports written to {}", opts.reports.display());
+    }
+    if summary.failed.is_empty() {
+        Ok(())
+    } else {
+        let names: Vec<&str> = summary.failed.iter().map(|&i| plan.stages[i].name.as_str()).collect();
+        Err(CliError::Failed(format!("{} stage(s) failed: {}", names.len(), names.join(", "))))
+    }
+}
+
+fn dry_run(plan: &Plan, store: &Store, selection: &[usize], force: bool) -> Result<(), CliError> {
+    let resolved = resolve(plan, store, selection);
+    let mut would = 0;
+    for &i in selection {
+        let name = &plan.stages[i].name;
+        match &resolved[&i] {
+            Resolved::Fresh { .. } if !force => println!("{}", state("cached", name, "")),
+            Resolved::Fresh { .. } => {
+                would += 1;
+                println!("{}", state("would run", name, "forced"));
+            }
+            other => {
+                would += 1;
+                println!("{}", state("would run", name, &other.sentence()));
+            }
+        }
+    }
+    println!("dry run: {would} of {} stage(s) would run (profile `{}`)", selection.len(), plan.profile);
+    Ok(())
+}
+
+/// The one place that decides which devices this build supports.
+fn check_device(device: &str) -> Result<(), CliError> {
+    if device == "cpu" {
+        return Ok(());
+    }
+    if device.starts_with("cuda") && cfg!(feature = "cuda") {
+        return Ok(());
+    }
+    Err(CliError::Usage(format!("device `{device}` is not available in this build (use `cpu`; `cuda:N` needs the `cuda` feature)")))
+}

@@ -1,0 +1,113 @@
+//! Matrix expansion: one raw stage with `matrix: {cell: [rnn, gru]}` becomes one stage per
+//! combination, `{cell}` replaced in its name, inputs and parameters.
+
+use std::collections::BTreeMap;
+
+use serde_yaml::Value;
+
+use super::raw::RawStage;
+
+/// A stage after matrix expansion, parameters still raw.
+#[derive(Debug, Clone)]
+pub struct ExpandedStage {
+    pub name: String,
+    /// The name as written (with placeholders), for locating it in the file.
+    pub written_name: String,
+    pub inputs: BTreeMap<String, Vec<String>>,
+    pub params: serde_json::Map<String, serde_json::Value>,
+}
+
+/// Expands a raw stage into its combinations (a stage without matrix gives itself).
+pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, String> {
+    let mut combos: Vec<BTreeMap<String, Value>> = vec![BTreeMap::new()];
+    for (key, values) in &stage.matrix {
+        if values.is_empty() {
+            return Err(format!("matrix key `{key}` has no values"));
+        }
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.insert(key.clone(), v.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    let mut out = Vec::new();
+    for combo in combos {
+        let name = substitute_str(&stage.name, &combo);
+        if !stage.matrix.is_empty() && name == stage.name {
+            return Err(format!("stage `{}` has a matrix but its name uses none of its keys", stage.name));
+        }
+        let inputs = stage
+            .inputs
+            .iter()
+            .map(|(slot, names)| (slot.clone(), names.names().iter().map(|n| substitute_str(n, &combo)).collect()))
+            .collect();
+        let params = substitute(&Value::Mapping(stage.params.clone()), &combo);
+        let params = match serde_json::to_value(&params) {
+            Ok(serde_json::Value::Object(m)) => m,
+            Ok(serde_json::Value::Null) => serde_json::Map::new(),
+            Ok(_) => return Err("`params` must be a mapping".into()),
+            Err(e) => return Err(format!("parameters cannot be read: {e}")),
+        };
+        out.push(ExpandedStage { name, written_name: stage.name.clone(), inputs, params });
+    }
+    Ok(out)
+}
+
+fn placeholder_text(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Number(n) => n.to_string(),
+        Value::Bool(b) => b.to_string(),
+        other => serde_yaml::to_string(other).unwrap_or_default().trim().to_string(),
+    }
+}
+
+fn substitute_str(s: &str, combo: &BTreeMap<String, Value>) -> String {
+    let mut s = s.to_string();
+    for (k, v) in combo {
+        s = s.replace(&format!("{{{k}}}"), &placeholder_text(v));
+    }
+    s
+}
+
+fn substitute(v: &Value, combo: &BTreeMap<String, Value>) -> Value {
+    match v {
+        Value::String(s) => {
+            // A string that is exactly one placeholder takes the matrix value with its type.
+            for (k, val) in combo {
+                if s == &format!("{{{k}}}") {
+                    return val.clone();
+                }
+            }
+            Value::String(substitute_str(s, combo))
+        }
+        Value::Sequence(items) => Value::Sequence(items.iter().map(|i| substitute(i, combo)).collect()),
+        Value::Mapping(m) => Value::Mapping(m.iter().map(|(k, v)| (k.clone(), substitute(v, combo))).collect()),
+        other => other.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrix_makes_one_stage_per_value_with_typed_substitution() {
+        let raw: RawStage = serde_yaml::from_str(
+            "name: train/cyl-{cell}\nmatrix: {cell: [rnn, gru], layers: [1, 3]}\ninputs: {data: simulate/cyl}\nparams: {model: '{cell}', layers: '{layers}', tag: 'x-{cell}'}",
+        )
+        .unwrap();
+        let out = expand(&raw).unwrap();
+        assert_eq!(out.len(), 4);
+        assert_eq!(out[0].name, "train/cyl-rnn");
+        assert_eq!(out[0].params["layers"], serde_json::json!(1));
+        assert_eq!(out[0].params["tag"], serde_json::json!("x-rnn"));
+        assert_eq!(out[3].params["model"], serde_json::json!("gru"));
+        assert_eq!(out[3].inputs["data"], vec!["simulate/cyl".to_string()]);
+    }
+}

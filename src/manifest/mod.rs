@@ -1,0 +1,12 @@
+//! The experiments manifest: parsed into a raw serde mirror, then validated into a `Plan`, the only
+//! thing the runner sees.
+
+pub mod error;
+pub mod expand;
+pub mod expectations;
+pub mod locate;
+pub mod plan;
+pub mod raw;
+
+pub use error::ManifestError;
+pub use plan::{load, Plan};

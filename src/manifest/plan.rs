@@ -1,0 +1,333 @@
+//! Validation: the raw manifest with a profile applied becomes a `Plan` — typed, complete
+//! parameters per stage, resolved inputs, a checked acyclic graph — or a `ManifestError` that says
+//! where and what.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+use stage_api::params::nearest;
+use stage_api::Stage;
+
+use super::error::ManifestError;
+use super::expand::{expand, ExpandedStage};
+use super::expectations::{self, Expectation};
+use super::locate;
+use super::raw::RawManifest;
+use crate::registry;
+
+/// The profile used when none is named.
+pub const DEFAULT_PROFILE: &str = "default";
+
+pub struct PlannedStage {
+    pub name: String,
+    pub kind: &'static dyn Stage,
+    /// Complete canonical parameters (defaults, manifest, profile applied and normalised).
+    pub params: Value,
+    /// Slot → indices of the stages filling it, in manifest order.
+    pub inputs: BTreeMap<String, Vec<usize>>,
+    pub seed: u64,
+}
+
+pub struct PlannedExpectation {
+    pub expectation: Expectation,
+    pub note: Option<String>,
+}
+
+pub struct Plan {
+    pub file: PathBuf,
+    /// Folder of the manifest; relative paths are relative to it.
+    pub dir: PathBuf,
+    pub profile: String,
+    /// Every profile the manifest declares (plus `default`).
+    pub profiles: Vec<String>,
+    /// Stages in manifest order.
+    pub stages: Vec<PlannedStage>,
+    /// Indices of `stages` in an order where inputs come first.
+    pub order: Vec<usize>,
+    pub expectations: Vec<PlannedExpectation>,
+}
+
+impl Plan {
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.stages.iter().position(|s| s.name == name)
+    }
+
+    /// The stages that `targets` name (`all`, a full name, a kind, or a name prefix such as
+    /// `train/` or `train/cylinders-`), with everything they need, in dependency order.
+    pub fn select(&self, targets: &[String]) -> Result<Vec<usize>, String> {
+        let mut wanted = BTreeSet::new();
+        for t in targets {
+            let matched: Vec<usize> = if t == "all" {
+                (0..self.stages.len()).collect()
+            } else {
+                let t_kind = format!("{}/", t.trim_end_matches('/'));
+                self.stages
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, s)| s.name == *t || s.name.starts_with(&t_kind) || (t.ends_with(['/', '-']) && s.name.starts_with(t.as_str())))
+                    .map(|(i, _)| i)
+                    .collect()
+            };
+            if matched.is_empty() {
+                let hint = nearest(t, self.stages.iter().map(|s| s.name.as_str()))
+                    .map(|s| format!(" (did you mean `{s}`?)"))
+                    .unwrap_or_default();
+                return Err(format!("no stage matches `{t}`{hint}"));
+            }
+            wanted.extend(matched);
+        }
+        let mut closure = BTreeSet::new();
+        let mut todo: Vec<usize> = wanted.into_iter().collect();
+        while let Some(i) = todo.pop() {
+            if closure.insert(i) {
+                todo.extend(self.stages[i].inputs.values().flatten().copied());
+            }
+        }
+        Ok(self.order.iter().copied().filter(|i| closure.contains(i)).collect())
+    }
+
+    /// Indices of the stages that read stage `i` directly.
+    pub fn dependents(&self, i: usize) -> Vec<usize> {
+        (0..self.stages.len()).filter(|&j| self.stages[j].inputs.values().flatten().any(|&k| k == i)).collect()
+    }
+}
+
+/// Reads and validates the manifest under `profile`.
+pub fn load(file: &Path, profile: &str) -> Result<Plan, ManifestError> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| ManifestError::new(file, None, format!("cannot read the manifest: {e}")))?;
+    parse(file, &text, profile)
+}
+
+/// Validates manifest `text` (read from `file`) under `profile`.
+pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestError> {
+    let err = |line: Option<usize>, msg: String| ManifestError::new(file, line, msg);
+    let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, &e))?;
+    if raw.stages.is_empty() {
+        return Err(err(None, "the manifest declares no stages".into()));
+    }
+
+    let mut profiles: Vec<String> = raw.profiles.keys().cloned().collect();
+    if !profiles.iter().any(|p| p == DEFAULT_PROFILE) {
+        profiles.push(DEFAULT_PROFILE.into());
+        profiles.sort();
+    }
+    if !profiles.iter().any(|p| p == profile) {
+        let hint = nearest(profile, profiles.iter().map(String::as_str)).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
+        return Err(err(None, format!("unknown profile `{profile}` (the manifest declares: {}){hint}", profiles.join(", "))));
+    }
+
+    // Expand matrices, check names.
+    let mut expanded: Vec<ExpandedStage> = Vec::new();
+    for s in &raw.stages {
+        let line = locate::stage_line(text, &s.name);
+        expanded.extend(expand(s).map_err(|m| err(line, m))?);
+    }
+    let mut seen = BTreeMap::new();
+    for s in &expanded {
+        if seen.insert(s.name.clone(), ()).is_some() {
+            let lines = locate::stage_lines(text, &s.written_name);
+            let first = lines.first().map(|l| format!(" (first declared at line {l})")).unwrap_or_default();
+            return Err(err(lines.get(1).or(lines.first()).copied(), format!("duplicate stage name `{}`{first}", s.name)));
+        }
+    }
+
+    let kinds: Vec<&'static dyn Stage> = expanded
+        .iter()
+        .map(|s| {
+            let line = locate::stage_line(text, &s.written_name);
+            let (kind, rest) = s.name.split_once('/').ok_or_else(|| {
+                err(line, format!("stage name `{}` must be `KIND/NAME` (kinds: {})", s.name, registry::kind_names().join(", ")))
+            })?;
+            if rest.is_empty() {
+                return Err(err(line, format!("stage name `{}` has an empty name after `{kind}/`", s.name)));
+            }
+            registry::kind(kind).ok_or_else(|| {
+                let hint = nearest(kind, registry::kind_names().into_iter()).map(|k| format!("; did you mean `{k}`?")).unwrap_or_default();
+                err(line, format!("unknown stage kind `{kind}` in `{}` (kinds: {}){hint}", s.name, registry::kind_names().join(", ")))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+
+    // Defaults and profile overlays must name known kinds or stages.
+    for k in raw.defaults.keys() {
+        if registry::kind(k).is_none() {
+            let hint = nearest(k, registry::kind_names().into_iter()).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
+            return Err(err(locate::section_key_line(text, "defaults", k), format!("`defaults` names unknown stage kind `{k}`{hint}")));
+        }
+    }
+    let overlay = raw.profiles.get(profile).cloned().unwrap_or_default();
+    for (p, entries) in &raw.profiles {
+        for key in entries.keys() {
+            if registry::kind(key).is_none() && !seen.contains_key(key) {
+                let candidates = registry::kind_names().into_iter().chain(seen.keys().map(String::as_str));
+                let hint = nearest(key, candidates).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
+                return Err(err(
+                    locate::section_key_line(text, "profiles", key),
+                    format!("profile `{p}` sets parameters of `{key}`, which is neither a stage kind nor a stage{hint}"),
+                ));
+            }
+        }
+    }
+
+    // Resolve inputs.
+    let index: BTreeMap<&str, usize> = expanded.iter().enumerate().map(|(i, s)| (s.name.as_str(), i)).collect();
+    let mut stages = Vec::new();
+    for (i, s) in expanded.iter().enumerate() {
+        let kind = kinds[i];
+        let mut inputs = BTreeMap::new();
+        for (slot, names) in &s.inputs {
+            let line = locate::key_line(text, &s.written_name, slot);
+            let spec = kind.inputs().iter().find(|x| x.name == slot).ok_or_else(|| {
+                let valid: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
+                let hint = nearest(slot, valid.iter().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
+                err(line, format!("stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}", s.name, kind.kind(), if valid.is_empty() { "none".into() } else { valid.join(", ") }))
+            })?;
+            if !spec.many && names.len() != 1 {
+                return Err(err(line, format!("stage `{}`: input `{slot}` takes exactly one stage, got {}", s.name, names.len())));
+            }
+            let mut idx = Vec::new();
+            for n in names {
+                let j = *index.get(n.as_str()).ok_or_else(|| {
+                    let hint = nearest(n, index.keys().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
+                    err(line, format!("stage `{}`: input `{slot}` refers to unknown stage `{n}`{hint}", s.name))
+                })?;
+                let up_kind = kinds[j].kind();
+                if !spec.kinds.is_empty() && !spec.kinds.contains(&up_kind) {
+                    return Err(err(line, format!("stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage", s.name, spec.kinds.join(" or "))));
+                }
+                idx.push(j);
+            }
+            inputs.insert(slot.clone(), idx);
+        }
+        // Parameters: kind defaults < stage < profile kind overlay < profile stage overlay.
+        let mut merged = Map::new();
+        let layers = [
+            raw.defaults.get(kind.kind()).cloned(),
+            None,
+            overlay.get(kind.kind()).cloned(),
+            overlay.get(&s.name).cloned(),
+        ];
+        for (li, layer) in layers.iter().enumerate() {
+            let m = if li == 1 {
+                s.params.clone()
+            } else {
+                match layer {
+                    None => continue,
+                    Some(m) => to_json_map(m).map_err(|e| err(None, format!("stage `{}`: {e}", s.name)))?,
+                }
+            };
+            merged.extend(m);
+        }
+        let params = kind.params(&merged).map_err(|e| {
+            let line = locate::key_line(text, &s.written_name, e.key())
+                .filter(|_| s.params.contains_key(e.key()))
+                .or_else(|| locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key()))))
+                .or_else(|| locate::section_key_line(text, "defaults", e.key()))
+                .or_else(|| locate::stage_line(text, &s.written_name));
+            err(line, format!("stage `{}`: {e}", s.name))
+        })?;
+        stages.push(PlannedStage {
+            name: s.name.clone(),
+            kind,
+            params,
+            inputs,
+            seed: stage_api::rng::derive_seed(raw.seed, &s.name),
+        });
+    }
+
+    let order = topological_order(&stages).map_err(|cycle| {
+        let line = locate::stage_line(text, &expanded[cycle[0]].written_name);
+        let names: Vec<&str> = cycle.iter().map(|&i| stages[i].name.as_str()).collect();
+        err(line, format!("the stages form a cycle: {} → {}", names.join(" → "), names[0]))
+    })?;
+
+    let mut planned_expectations = Vec::new();
+    for (p, list) in &raw.expectations {
+        if !profiles.contains(p) {
+            return Err(err(locate::section_key_line(text, "expectations", p), format!("expectations for unknown profile `{p}`")));
+        }
+        for e in list {
+            let ex = expectations::validate(e).map_err(|m| err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`: {m}")))?;
+            for c in ex.cells() {
+                if !index.contains_key(c.stage.as_str()) {
+                    return Err(err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}` reads unknown stage `{}`", c.stage)));
+                }
+            }
+            if p == profile {
+                planned_expectations.push(PlannedExpectation { expectation: ex, note: e.note.clone() });
+            }
+        }
+    }
+
+    Ok(Plan {
+        file: file.into(),
+        dir: file.parent().map(Path::to_path_buf).filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| PathBuf::from(".")),
+        profile: profile.into(),
+        profiles,
+        stages,
+        order,
+        expectations: planned_expectations,
+    })
+}
+
+fn to_json_map(m: &serde_yaml::Mapping) -> Result<Map<String, Value>, String> {
+    match serde_json::to_value(m).map_err(|e| format!("parameters cannot be read: {e}"))? {
+        Value::Object(o) => Ok(o),
+        _ => Err("parameters must be a mapping".into()),
+    }
+}
+
+/// Depth-first topological order; on a cycle, returns the stages on it in order.
+fn topological_order(stages: &[PlannedStage]) -> Result<Vec<usize>, Vec<usize>> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        New,
+        Active,
+        Done,
+    }
+    fn visit(i: usize, stages: &[PlannedStage], mark: &mut [Mark], stack: &mut Vec<usize>, out: &mut Vec<usize>) -> Result<(), Vec<usize>> {
+        match mark[i] {
+            Mark::Done => return Ok(()),
+            Mark::Active => {
+                let start = stack.iter().position(|&s| s == i).unwrap();
+                return Err(stack[start..].to_vec());
+            }
+            Mark::New => {}
+        }
+        mark[i] = Mark::Active;
+        stack.push(i);
+        for &j in stages[i].inputs.values().flatten() {
+            visit(j, stages, mark, stack, out)?;
+        }
+        stack.pop();
+        mark[i] = Mark::Done;
+        out.push(i);
+        Ok(())
+    }
+    let mut mark = vec![Mark::New; stages.len()];
+    let mut out = Vec::new();
+    for i in 0..stages.len() {
+        visit(i, stages, &mut mark, &mut Vec::new(), &mut out)?;
+    }
+    Ok(out)
+}
+
+/// A serde_yaml error with its position, and for unknown keys the nearest valid key.
+fn yaml_error(file: &Path, e: &serde_yaml::Error) -> ManifestError {
+    let msg = e.to_string();
+    let mut message = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+    if !message.contains("unknown field") && !message.contains("invalid type") && !message.contains("missing field") {
+        message = format!("YAML syntax error: {message}");
+    }
+    if let Some(rest) = message.split("unknown field `").nth(1) {
+        let field = rest.split('`').next().unwrap_or("");
+        let expected: Vec<&str> = rest.split('`').skip(1).enumerate().filter(|(i, _)| i % 2 == 1).map(|(_, s)| s).collect();
+        if let Some(s) = nearest(field, expected.iter().copied()) {
+            message.push_str(&format!(" (did you mean `{s}`?)"));
+        }
+    }
+    let (line, column) = e.location().map(|l| (Some(l.line()), Some(l.column()))).unwrap_or((None, None));
+    ManifestError { file: file.into(), line, column, message }
+}

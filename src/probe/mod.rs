@@ -1,0 +1,88 @@
+//! `probe`: a small stage kind for exercising the runner on tiny manifests — it combines its inputs'
+//! values with its own, can take its time, use threads, or fail on purpose.
+
+use serde::{Deserialize, Serialize};
+use stage_api::params::{check_range, Params};
+use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+
+pub struct ProbeStage;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProbeParams {
+    /// Value written to `value.txt` together with the inputs' values. Default 0.
+    pub value: i64,
+    /// Milliseconds to spend before finishing, in 20 ms ticks of the progress bar. Default 0.
+    pub sleep_ms: u64,
+    /// Fail instead of producing outputs. Default false.
+    pub fail: bool,
+    /// Threads the stage declares it uses. Default 1.
+    pub threads: usize,
+    /// Also write `probe.json`, a one-cell report table (row `probe`, column `value`), for
+    /// exercising `pipeline check`. Default false.
+    pub table: bool,
+}
+
+impl Default for ProbeParams {
+    fn default() -> Self {
+        ProbeParams { value: 0, sleep_ms: 0, fail: false, threads: 1, table: false }
+    }
+}
+
+impl Params for ProbeParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("threads", self.threads, 1, 64)?;
+        check_range("sleep_ms", self.sleep_ms, 0, 600_000)
+    }
+}
+
+const SLOTS: &[InputSlot] = &[InputSlot { name: "up", many: true, kinds: &["probe"], about: "upstream probes" }];
+
+impl Stage for ProbeStage {
+    fn kind(&self) -> &'static str {
+        "probe"
+    }
+    fn about(&self) -> &'static str {
+        "test stage: writes its value and its inputs' values, optionally slowly or failing"
+    }
+    fn inputs(&self) -> &'static [InputSlot] {
+        SLOTS
+    }
+    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
+        normalize_params::<ProbeParams>(raw)
+    }
+    fn threads(&self, params: &serde_json::Value, available: usize) -> usize {
+        let p: ProbeParams = serde_json::from_value(params.clone()).unwrap_or_default();
+        p.threads.min(available).max(1)
+    }
+    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
+        let p: ProbeParams = ctx.typed_params()?;
+        let ticks = p.sleep_ms / 20;
+        ctx.progress.set_length(ticks.max(1));
+        for _ in 0..ticks {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            ctx.progress.inc(1);
+        }
+        if p.fail {
+            return Err(StageError::failed("failing on purpose (parameter `fail`)"));
+        }
+        let mut text = format!("{}", p.value);
+        for dir in ctx.inputs_of("up") {
+            let path = dir.join("value.txt");
+            let up = std::fs::read_to_string(&path).map_err(|e| StageError::io(&path, e))?;
+            text.push_str(&format!(" ({})", up.trim()));
+        }
+        ctx.log(format!("value {text}"));
+        if p.table {
+            let table = stage_api::ReportTable {
+                name: "probe".into(),
+                title: "probe value".into(),
+                cells: vec![stage_api::ReportCell { row: "probe".into(), column: "value".into(), ours: Some(p.value as f64), paper: None }],
+            };
+            let path = ctx.out("probe.json");
+            std::fs::write(&path, serde_json::to_vec_pretty(&table).unwrap()).map_err(|e| StageError::io(&path, e))?;
+        }
+        let out = ctx.out("value.txt");
+        std::fs::write(&out, text + "\n").map_err(|e| StageError::io(&out, e))
+    }
+}

@@ -1,0 +1,144 @@
+//! Resolution: the fingerprint each stage has now, given the store, and whether it is fresh — all
+//! without running anything.
+
+use std::collections::BTreeMap;
+
+use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
+use crate::manifest::Plan;
+use crate::registry;
+use crate::store::{digest::path_digest, index, ArtifactManifest, Store};
+
+pub enum Resolved {
+    /// Built with the current fingerprint.
+    Fresh { fingerprint: String, manifest: ArtifactManifest },
+    /// Inputs known, but no complete artifact for this fingerprint.
+    Stale { fingerprint: String, record: FingerprintRecord, reason: StaleReason },
+    /// Waits on inputs that are not built yet, so the fingerprint is not known.
+    Blocked { waits_on: Vec<String> },
+    /// An outside input cannot be read.
+    Unreadable { message: String },
+}
+
+impl Resolved {
+    pub fn sentence(&self) -> String {
+        match self {
+            Resolved::Fresh { .. } => "fresh".into(),
+            Resolved::Stale { reason, .. } => reason.sentence(),
+            Resolved::Blocked { waits_on } => format!(
+                "waits on {}, which will be rebuilt",
+                waits_on.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+            ),
+            Resolved::Unreadable { message } => message.clone(),
+        }
+    }
+}
+
+/// The fingerprint record of stage `i`, given the content digests of its inputs.
+pub fn record_for(plan: &Plan, i: usize, digests: &BTreeMap<usize, String>) -> Result<Option<FingerprintRecord>, String> {
+    let s = &plan.stages[i];
+    let mut inputs = BTreeMap::new();
+    for (slot, ups) in &s.inputs {
+        let mut ds = Vec::new();
+        for u in ups {
+            match digests.get(u) {
+                Some(d) => ds.push(d.clone()),
+                None => return Ok(None),
+            }
+        }
+        inputs.insert(slot.clone(), ds);
+    }
+    let mut external = BTreeMap::new();
+    for p in s.kind.external_inputs(&s.params) {
+        let full = if p.is_absolute() { p.clone() } else { plan.dir.join(&p) };
+        let d = path_digest(&full).map_err(|e| format!("cannot read `{}`: {e}", p.display()))?;
+        external.insert(p.to_string_lossy().to_string(), d);
+    }
+    Ok(Some(FingerprintRecord {
+        kind: s.kind.kind().into(),
+        code: registry::code_digest(s.kind.kind()),
+        params: s.params.clone(),
+        seed: s.seed,
+        inputs,
+        external,
+    }))
+}
+
+/// Resolves the stages of `selection` (in dependency order).
+pub fn resolve(plan: &Plan, store: &Store, selection: &[usize]) -> BTreeMap<usize, Resolved> {
+    let mut digests = BTreeMap::new();
+    let mut out = BTreeMap::new();
+    for &i in selection {
+        let s = &plan.stages[i];
+        let r = match record_for(plan, i, &digests) {
+            Err(message) => Resolved::Unreadable { message },
+            Ok(None) => Resolved::Blocked {
+                waits_on: s.inputs.values().flatten().filter(|u| !digests.contains_key(*u)).map(|&u| plan.stages[u].name.clone()).collect(),
+            },
+            Ok(Some(record)) => {
+                let fp = record.fingerprint();
+                match store.complete(&record.kind, &fp) {
+                    Some(manifest) => {
+                        digests.insert(i, manifest.content_digest.clone());
+                        Resolved::Fresh { fingerprint: fp, manifest }
+                    }
+                    None => {
+                        let prev = index::last_built(store, &plan.profile, &s.name);
+                        let reason = reason(prev.as_ref().map(|e| &e.record), &record);
+                        Resolved::Stale { fingerprint: fp, record, reason }
+                    }
+                }
+            }
+        };
+        out.insert(i, r);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifest::plan::parse;
+    use proptest::prelude::*;
+    use std::path::Path;
+
+    /// Fingerprints of every stage of a manifest text, inputs standing in with fixed digests.
+    fn fingerprints(text: &str) -> Vec<String> {
+        let plan = parse(Path::new("m.yaml"), text, "default").unwrap();
+        let digests: BTreeMap<usize, String> = (0..plan.stages.len()).map(|i| (i, format!("d-{}", plan.stages[i].name))).collect();
+        plan.order.iter().map(|&i| record_for(&plan, i, &digests).unwrap().unwrap().fingerprint()).collect()
+    }
+
+    fn manifest(value: i64, sleep: u64, keys_reversed: bool, restate_default: bool) -> String {
+        let mut params = vec![format!("value: {value}"), format!("sleep_ms: {sleep}")];
+        if restate_default {
+            params.push("fail: false".into());
+        }
+        if keys_reversed {
+            params.reverse();
+        }
+        let a = format!("  - name: probe/a\n    params: {{{}}}\n", params.join(", "));
+        let b = "  - name: probe/b\n    inputs: {up: probe/a}\n".to_string();
+        if keys_reversed {
+            format!("stages:\n{b}{a}seed: 3\n")
+        } else {
+            format!("seed: 3\nstages:\n{a}{b}")
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn reordering_keys_or_restating_a_default_keeps_fingerprints(value in -1000i64..1000, sleep in 0u64..100) {
+            let base = fingerprints(&manifest(value, sleep, false, false));
+            prop_assert_eq!(&base, &fingerprints(&manifest(value, sleep, true, false)));
+            prop_assert_eq!(&base, &fingerprints(&manifest(value, sleep, false, true)));
+            prop_assert_eq!(&base, &fingerprints(&manifest(value, sleep, true, true)));
+        }
+
+        #[test]
+        fn changing_any_parameter_changes_the_fingerprint(value in -1000i64..1000, sleep in 0u64..100, dv in 1i64..50, ds in 1u64..50) {
+            let base = fingerprints(&manifest(value, sleep, false, false));
+            prop_assert_ne!(&base[0], &fingerprints(&manifest(value + dv, sleep, false, false))[0]);
+            prop_assert_ne!(&base[0], &fingerprints(&manifest(value, sleep + ds, false, false))[0]);
+        }
+    }
+}

@@ -1,0 +1,226 @@
+//! Runs selected stages in dependency order, independent ones in parallel within a thread budget
+//! (`-j`), each in a temporary folder published atomically when it succeeds.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::{Instant, SystemTime};
+
+use stage_api::StageContext;
+
+use crate::display::{state, Display};
+use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
+use crate::manifest::Plan;
+use crate::resolve::record_for;
+use crate::store::{index, publish, record::Provenance, ArtifactManifest, Store};
+
+pub struct RunOptions {
+    pub jobs: usize,
+    pub force: bool,
+    pub device: String,
+}
+
+#[derive(Default)]
+pub struct RunSummary {
+    pub ran: Vec<usize>,
+    pub cached: Vec<usize>,
+    pub failed: Vec<usize>,
+    pub skipped: Vec<usize>,
+    /// Stage → its artifact, for every stage that is built at the end.
+    pub built: BTreeMap<usize, ArtifactManifest>,
+}
+
+enum Outcome {
+    Done(ArtifactManifest, f64),
+    Failed(String),
+}
+
+/// Runs `selection` (in dependency order). The caller holds the store lock.
+pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, display: &Display) -> RunSummary {
+    let mut summary = RunSummary::default();
+    let mut digests: BTreeMap<usize, String> = BTreeMap::new();
+    let mut pending: Vec<usize> = selection.to_vec();
+    let mut running: BTreeMap<usize, (usize, indicatif::ProgressBar, Instant)> = BTreeMap::new();
+    let mut dead: BTreeSet<usize> = BTreeSet::new();
+    let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
+    let budget = opts.jobs.max(1);
+
+    std::thread::scope(|scope| loop {
+        // Start every stage that can start; `continue` after each so the budget is recomputed.
+        loop {
+            let used: usize = running.values().map(|r| r.0).sum();
+            let Some(pos) = pending.iter().position(|&i| {
+                plan.stages[i].inputs.values().flatten().all(|u| digests.contains_key(u) || dead.contains(u))
+            }) else {
+                break;
+            };
+            let i = pending[pos];
+            let s = &plan.stages[i];
+            if let Some(bad) = s.inputs.values().flatten().find(|u| dead.contains(u)) {
+                pending.remove(pos);
+                dead.insert(i);
+                summary.skipped.push(i);
+                display.line(&state("skipped", &s.name, &format!("input `{}` failed", plan.stages[*bad].name)));
+                continue;
+            }
+            let record = match record_for(plan, i, &digests) {
+                Ok(Some(r)) => r,
+                Ok(None) => unreachable!("inputs are built"),
+                Err(message) => {
+                    pending.remove(pos);
+                    dead.insert(i);
+                    summary.failed.push(i);
+                    display.line(&state("FAILED", &s.name, &message));
+                    continue;
+                }
+            };
+            let fp = record.fingerprint();
+            if !opts.force {
+                if let Some(m) = store.complete(&record.kind, &fp) {
+                    pending.remove(pos);
+                    index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint: fp.clone(), record }).ok();
+                    digests.insert(i, m.content_digest.clone());
+                    summary.cached.push(i);
+                    summary.built.insert(i, m);
+                    display.line(&state("cached", &s.name, ""));
+                    continue;
+                }
+            }
+            let threads = s.kind.threads(&s.params, budget).clamp(1, budget);
+            if used + threads > budget && !running.is_empty() {
+                break;
+            }
+            pending.remove(pos);
+            let why = if opts.force {
+                StaleReason::Forced
+            } else {
+                reason(index::last_built(store, &plan.profile, &s.name).as_ref().map(|e| &e.record), &record)
+            };
+            display.line(&state("run", &s.name, &why.sentence()));
+            let bar = display.stage_bar(&s.name);
+            running.insert(i, (threads, bar.clone(), Instant::now()));
+            let tx = tx.clone();
+            let inputs = s.inputs.iter().map(|(slot, ups)| {
+                (slot.clone(), ups.iter().map(|u| store.artifact_dir(plan.stages[*u].kind.kind(), &summary.built[u].fingerprint)).collect())
+            });
+            let job = Job { plan, store, i, record, fingerprint: fp, threads, bar, inputs: inputs.collect(), device: opts.device.clone() };
+            let display_ref = &*display;
+            scope.spawn(move || {
+                let outcome = job.execute(display_ref);
+                tx.send((i, outcome)).ok();
+            });
+        }
+        if running.is_empty() {
+            for &i in &pending {
+                summary.skipped.push(i);
+            }
+            break;
+        }
+        let (i, outcome) = rx.recv().expect("a running stage reports back");
+        let (_, bar, _) = running.remove(&i).unwrap();
+        display.remove(&bar);
+        let name = &plan.stages[i].name;
+        match outcome {
+            Outcome::Done(m, secs) => {
+                display.line(&state("done", name, &format!("in {}", seconds(secs))));
+                digests.insert(i, m.content_digest.clone());
+                summary.ran.push(i);
+                summary.built.insert(i, m);
+            }
+            Outcome::Failed(msg) => {
+                display.line(&state("FAILED", name, &msg));
+                dead.insert(i);
+                summary.failed.push(i);
+            }
+        }
+    });
+    summary
+}
+
+pub fn seconds(s: f64) -> String {
+    if s < 60.0 {
+        format!("{s:.1} s")
+    } else {
+        format!("{}m {:02}s", (s / 60.0) as u64, (s % 60.0) as u64)
+    }
+}
+
+struct Job<'a> {
+    plan: &'a Plan,
+    store: &'a Store,
+    i: usize,
+    record: FingerprintRecord,
+    fingerprint: String,
+    threads: usize,
+    bar: indicatif::ProgressBar,
+    inputs: BTreeMap<String, Vec<std::path::PathBuf>>,
+    device: String,
+}
+
+impl Job<'_> {
+    fn execute(self, display: &Display) -> Outcome {
+        let s = &self.plan.stages[self.i];
+        let started = SystemTime::now();
+        let clock = Instant::now();
+        let partial = self.store.partial_dir(&self.fingerprint);
+        let checkpoint = self.store.checkpoint_dir(&self.fingerprint);
+        if partial.exists() {
+            std::fs::remove_dir_all(&partial).ok();
+        }
+        if let Err(e) = std::fs::create_dir_all(&partial).and_then(|_| std::fs::create_dir_all(&checkpoint)) {
+            return Outcome::Failed(format!("cannot create {}: {e}", partial.display()));
+        }
+        let log_file = match std::fs::File::create(partial.join("stage.log")) {
+            Ok(f) => Arc::new(Mutex::new(f)),
+            Err(e) => return Outcome::Failed(format!("cannot create the stage log: {e}")),
+        };
+        // Lines go to the display, prefixed with the stage, and to the stage's own log.
+        let name = s.name.clone();
+        let sink_display = display.clone();
+        let sink_log = log_file.clone();
+        let ctx = StageContext {
+            name: s.name.clone(),
+            params: s.params.clone(),
+            seed: s.seed,
+            inputs: self.inputs.clone(),
+            out_dir: partial.clone(),
+            checkpoint_dir: checkpoint.clone(),
+            threads: self.threads,
+            progress: self.bar.clone(),
+            device: self.device.clone(),
+            manifest_dir: self.plan.dir.clone(),
+            log_sink: Arc::new(move |line: &str| {
+                sink_display.line(&format!("  {name}: {line}"));
+                if let Ok(mut f) = sink_log.lock() {
+                    writeln!(f, "{line}").ok();
+                }
+            }),
+        };
+        let pool = match rayon::ThreadPoolBuilder::new().num_threads(self.threads).build() {
+            Ok(p) => p,
+            Err(e) => return Outcome::Failed(format!("cannot start {} threads: {e}", self.threads)),
+        };
+        let result = pool.install(|| s.kind.run(&ctx));
+        drop(ctx);
+        if let Err(e) = result {
+            let mut msg = e.to_string();
+            let mut src = std::error::Error::source(&e);
+            while let Some(s) = src {
+                msg.push_str(&format!(": {s}"));
+                src = s.source();
+            }
+            std::fs::remove_dir_all(&partial).ok();
+            return Outcome::Failed(msg);
+        }
+        let secs = clock.elapsed().as_secs_f64();
+        let provenance = Provenance::collect(&self.plan.dir, self.threads, started, secs);
+        match publish::publish(self.store, &s.name, &self.record, &self.fingerprint, &partial, provenance) {
+            Ok(m) => {
+                std::fs::remove_dir_all(&checkpoint).ok();
+                index::record(self.store, &self.plan.profile, &s.name, &index::IndexEntry { fingerprint: self.fingerprint.clone(), record: self.record }).ok();
+                Outcome::Done(m, secs)
+            }
+            Err(e) => Outcome::Failed(format!("cannot publish the outputs: {e}")),
+        }
+    }
+}

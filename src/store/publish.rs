@@ -1,0 +1,48 @@
+//! Atomic publication: digest every output of a finished stage, write the completion record last,
+//! and rename the folder into place, so nothing incomplete ever looks complete.
+
+use std::path::Path;
+
+use super::digest::{combined, tree_digests};
+use super::record::{ArtifactManifest, Provenance};
+use super::{Store, MANIFEST_FILE};
+use crate::fingerprint::FingerprintRecord;
+
+/// Files that describe a run rather than its results: kept, but not part of the content digest.
+pub fn is_run_log(rel: &str) -> bool {
+    rel.ends_with(".log")
+}
+
+pub fn publish(
+    store: &Store,
+    stage: &str,
+    record: &FingerprintRecord,
+    fingerprint: &str,
+    partial: &Path,
+    provenance: Provenance,
+) -> std::io::Result<ArtifactManifest> {
+    let files = tree_digests(partial, &|rel| rel == MANIFEST_FILE)?;
+    let content: std::collections::BTreeMap<String, String> =
+        files.iter().filter(|(k, _)| !is_run_log(k)).map(|(k, v)| (k.clone(), v.clone())).collect();
+    let manifest = ArtifactManifest {
+        stage: stage.into(),
+        fingerprint: fingerprint.into(),
+        record: record.clone(),
+        content_digest: combined(&content),
+        files,
+        provenance,
+    };
+    let tmp = partial.join(format!("{MANIFEST_FILE}.tmp"));
+    std::fs::write(&tmp, serde_json::to_vec_pretty(&manifest).expect("manifests serialise"))?;
+    std::fs::rename(&tmp, partial.join(MANIFEST_FILE))?;
+    let dest = store.artifact_dir(&record.kind, fingerprint);
+    std::fs::create_dir_all(dest.parent().unwrap())?;
+    if dest.exists() {
+        // A complete artifact with this fingerprint is already there (same inputs, same code):
+        // keep it, drop ours.
+        std::fs::remove_dir_all(partial)?;
+    } else {
+        std::fs::rename(partial, &dest)?;
+    }
+    Ok(manifest)
+}

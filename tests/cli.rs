@@ -1,0 +1,267 @@
+//! End-to-end tests of the `pipeline` binary on tiny manifests of `probe` stages: caching, reruns
+//! and their reasons, crashes, concurrent runs, bad input, `path`, `dag`, `gc` and `check`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+/// A throwaway project folder with a manifest; commands run inside it.
+struct Project {
+    dir: tempfile::TempDir,
+}
+
+impl Project {
+    fn new(manifest: &str) -> Project {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("experiments.yaml"), manifest).unwrap();
+        Project { dir }
+    }
+    fn path(&self) -> &Path {
+        self.dir.path()
+    }
+    fn write(&self, manifest: &str) {
+        std::fs::write(self.path().join("experiments.yaml"), manifest).unwrap();
+    }
+    fn cmd(&self, args: &[&str]) -> Command {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_pipeline"));
+        c.args(args).current_dir(self.path()).env_remove("PIPELINE_ARTIFACTS");
+        c
+    }
+    fn run(&self, args: &[&str]) -> Output {
+        self.cmd(args).output().unwrap()
+    }
+    fn artifact(&self, stage: &str) -> PathBuf {
+        let out = self.run(&["path", stage]);
+        assert!(out.status.success(), "path {stage}: {}", text(&out));
+        PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
+    }
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().unwrap_or(-1)
+}
+
+const CHAIN: &str = "\
+seed: 1
+stages:
+  - name: probe/a
+    params: {value: 1}
+  - name: probe/b
+    inputs: {up: probe/a}
+    params: {value: 2}
+  - name: probe/c
+    inputs: {up: [probe/b]}
+    params: {value: 3, table: true}
+  - name: probe/side
+    params: {value: 9}
+profiles:
+  smoke:
+    probe: {sleep_ms: 0}
+";
+
+#[test]
+fn second_run_executes_nothing_and_is_quick() {
+    let p = Project::new(CHAIN);
+    let first = p.run(&["run", "all", "--profile", "smoke"]);
+    assert_eq!(code(&first), 0, "{}", text(&first));
+    assert_eq!(text(&first).matches("\nrun ").count() + usize::from(text(&first).starts_with("run ")), 4, "{}", text(&first));
+    let start = Instant::now();
+    let second = p.run(&["run", "all", "--profile", "smoke"]);
+    let took = start.elapsed();
+    assert_eq!(code(&second), 0);
+    assert!(text(&second).contains("nothing to run: all 4 stage(s) are fresh"), "{}", text(&second));
+    assert!(!text(&second).contains("\nrun "), "{}", text(&second));
+    assert!(took < Duration::from_secs(2), "second run took {took:?}");
+    let value = std::fs::read_to_string(p.artifact("probe/c").join("value.txt")).unwrap();
+    assert_eq!(value.trim(), "3 (2 (1))");
+}
+
+#[test]
+fn editing_one_parameter_reruns_that_stage_and_its_dependents_only() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    p.write(&CHAIN.replace("params: {value: 2}", "params: {value: 5}"));
+    let status = text(&p.run(&["status"]));
+    assert!(status.contains("probe/b: parameter `value` changed from 2 to 5"), "{status}");
+    assert!(status.contains("probe/c: waits on `probe/b`, which will be rebuilt"), "{status}");
+    assert!(status.contains("fresh  probe/a"), "{status}");
+    let out = text(&p.run(&["run"]));
+    assert!(out.contains("run      probe/b: parameter `value` changed from 2 to 5"), "{out}");
+    assert!(out.contains("run      probe/c: the contents of input `up` changed"), "{out}");
+    assert!(out.contains("cached   probe/a") && out.contains("cached   probe/side"), "{out}");
+    assert!(out.contains("2 ran, 2 cached"), "{out}");
+}
+
+#[test]
+fn identical_upstream_bytes_do_not_invalidate_downstream() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    // sleep_ms changes probe/a's fingerprint but not the bytes it writes.
+    p.write(&CHAIN.replace("params: {value: 1}", "params: {value: 1, sleep_ms: 40}"));
+    let out = text(&p.run(&["run"]));
+    assert!(out.contains("run      probe/a: parameter `sleep_ms` changed from 0 to 40"), "{out}");
+    assert!(out.contains("cached   probe/b") && out.contains("cached   probe/c"), "{out}");
+}
+
+#[test]
+fn a_killed_run_leaves_nothing_complete_and_the_rerun_finishes() {
+    let p = Project::new(&CHAIN.replace("params: {value: 2}", "params: {value: 2, sleep_ms: 4000}"));
+    let mut child = p.cmd(&["run"]).stdout(std::process::Stdio::null()).spawn().unwrap();
+    // Wait until probe/b is running (probe/a has been published), then kill without warning.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !p.path().join("artifacts/.partial").read_dir().map(|mut d| d.next().is_some()).unwrap_or(false) {
+        assert!(Instant::now() < deadline, "probe/b never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let status = text(&p.run(&["status"]));
+    assert!(status.contains("stale  probe/b: never built"), "{status}");
+    let out = p.run(&["run"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let out = text(&out);
+    assert!(out.contains("cached   probe/a"), "{out}");
+    assert!(out.contains("run      probe/b"), "{out}");
+    assert_eq!(std::fs::read_to_string(p.artifact("probe/c").join("value.txt")).unwrap().trim(), "3 (2 (1))");
+    assert!(!p.path().join("artifacts/.partial").exists() || p.path().join("artifacts/.partial").read_dir().unwrap().next().is_none());
+}
+
+#[test]
+fn a_second_concurrent_run_waits_or_refuses() {
+    let p = Project::new(&CHAIN.replace("params: {value: 1}", "params: {value: 1, sleep_ms: 1500}"));
+    let mut first = p.cmd(&["run"]).stdout(std::process::Stdio::null()).spawn().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !p.path().join("artifacts/.partial").exists() {
+        assert!(Instant::now() < deadline, "first run never started");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let refused = p.run(&["run", "--no-wait"]);
+    assert_eq!(code(&refused), 1, "{}", text(&refused));
+    assert!(text(&refused).contains("another pipeline run (pid"), "{}", text(&refused));
+    let waited = p.run(&["run"]);
+    assert_eq!(code(&waited), 0, "{}", text(&waited));
+    assert!(text(&waited).contains("waiting for another pipeline run"), "{}", text(&waited));
+    assert!(text(&waited).contains("nothing to run"), "{}", text(&waited));
+    assert!(first.wait().unwrap().success());
+}
+
+#[test]
+fn failures_exit_1_and_skip_dependents_but_not_others() {
+    let p = Project::new(&CHAIN.replace("params: {value: 2}", "params: {value: 2, fail: true}"));
+    let out = p.run(&["run"]);
+    assert_eq!(code(&out), 1);
+    let t = text(&out);
+    assert!(t.contains("FAILED   probe/b: failing on purpose"), "{t}");
+    assert!(t.contains("skipped  probe/c: input `probe/b` failed"), "{t}");
+    assert!(t.contains("done     probe/side"), "{t}");
+    assert_eq!(code(&p.run(&["path", "probe/b"])), 1);
+}
+
+#[test]
+fn selection_by_name_or_prefix_runs_what_is_needed() {
+    let p = Project::new(CHAIN);
+    let out = text(&p.run(&["run", "probe/b"]));
+    assert!(out.contains("run      probe/a") && out.contains("run      probe/b"), "{out}");
+    assert!(!out.contains("probe/c") && !out.contains("probe/side"), "{out}");
+    let out = p.run(&["run", "prob/x"]);
+    assert_eq!(code(&out), 2);
+    assert!(text(&out).contains("no stage matches `prob/x`"), "{}", text(&out));
+    let dry = text(&p.run(&["run", "--dry-run"]));
+    assert!(dry.contains("cached   probe/a") && dry.contains("would run probe/c: never built"), "{dry}");
+}
+
+#[test]
+fn dag_prints_mermaid_and_dot() {
+    let p = Project::new(CHAIN);
+    let m = text(&p.run(&["dag"]));
+    assert!(m.starts_with("flowchart LR"), "{m}");
+    assert!(m.contains("-->|up|"), "{m}");
+    let d = text(&p.run(&["dag", "--dot"]));
+    assert!(d.starts_with("digraph pipeline") && d.contains("[label=\"up\"]"), "{d}");
+}
+
+#[test]
+fn gc_removes_only_unreferenced_artifacts() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let old = p.artifact("probe/side");
+    p.write(&CHAIN.replace("params: {value: 9}", "params: {value: 10}"));
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let out = text(&p.run(&["gc"]));
+    assert!(out.contains("removed 1 artifact(s)"), "{out}");
+    assert!(!old.exists());
+    assert!(p.artifact("probe/side").exists() && p.artifact("probe/c").exists());
+}
+
+#[test]
+fn artifacts_can_be_relocated() {
+    let p = Project::new(CHAIN);
+    let store = p.path().join("elsewhere");
+    let out = p.cmd(&["run"]).env("PIPELINE_ARTIFACTS", &store).output().unwrap();
+    assert_eq!(code(&out), 0);
+    assert!(store.join("probe").is_dir());
+    assert!(!p.path().join("artifacts/probe").exists());
+    let out = p.run(&["--artifacts", store.to_str().unwrap(), "run"]);
+    assert!(text(&out).contains("nothing to run"), "{}", text(&out));
+}
+
+#[test]
+fn check_passes_and_fails_with_a_clear_row() {
+    let good = format!("{CHAIN}expectations:\n  default:\n    - {{cell: probe/c probe value, value: 3, abs: 0.5}}\n    - {{cell: probe/c probe value, min: 1}}\n");
+    let p = Project::new(&good);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let out = p.run(&["check"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("2 passed, 0 failed"), "{}", text(&out));
+    p.write(&good.replace("min: 1", "min: 100"));
+    let out = p.run(&["check"]);
+    assert_eq!(code(&out), 1);
+    let t = text(&out);
+    assert!(t.lines().any(|l| l.starts_with("probe/c probe value") && l.contains("≥ 100") && l.ends_with("FAIL")), "{t}");
+    assert!(t.contains("1 passed, 1 failed"), "{t}");
+}
+
+/// Runs `status` on a bad manifest: exit 2, nothing run, and the message (with the relative file
+/// name) is what the snapshot holds.
+fn bad(manifest: &str, args: &[&str]) -> String {
+    let p = Project::new(manifest);
+    let out = p.run(args);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(!p.path().join("artifacts").exists(), "nothing may be written");
+    String::from_utf8_lossy(&out.stderr).trim().to_string()
+}
+
+#[test]
+fn bad_manifests_are_named_with_file_line_and_expectation() {
+    insta::assert_snapshot!("yaml_syntax", bad("stages:\n  - name: probe/a\n    params: {value: 1\n", &["run"]));
+    insta::assert_snapshot!("unknown_top_key", bad("seed: 1\nstagez: []\n", &["run"]));
+    insta::assert_snapshot!("unknown_stage_key", bad("stages:\n  - name: probe/a\n    parms: {value: 1}\n", &["run"]));
+    insta::assert_snapshot!("unknown_param", bad("stages:\n  - name: probe/a\n    params:\n      valeu: 1\n", &["run"]));
+    insta::assert_snapshot!("wrong_type", bad("stages:\n  - name: probe/a\n    params:\n      value: many\n", &["run"]));
+    insta::assert_snapshot!("unknown_reference", bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {up: probe/aa}\n", &["run"]));
+    insta::assert_snapshot!("cycle", bad("stages:\n  - name: probe/a\n    inputs: {up: probe/c}\n  - name: probe/b\n    inputs: {up: probe/a}\n  - name: probe/c\n    inputs: {up: probe/b}\n", &["run"]));
+    insta::assert_snapshot!("duplicate", bad("stages:\n  - name: probe/a\n  - name: probe/a\n", &["run"]));
+    insta::assert_snapshot!("unknown_profile", bad("stages:\n  - name: probe/a\nprofiles:\n  smoke: {}\n", &["run", "--profile", "smoek"]));
+    insta::assert_snapshot!("out_of_range", bad("stages:\n  - name: probe/a\n    params:\n      threads: 0\n", &["run"]));
+    insta::assert_snapshot!("unknown_kind", bad("stages:\n  - name: prob/a\n", &["status"]));
+    insta::assert_snapshot!("unknown_slot", bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {upp: probe/a}\n", &["status"]));
+    insta::assert_snapshot!("bad_profile_overlay", bad("stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe/aa: {value: 1}\n", &["status"]));
+}
+
+#[test]
+fn bad_usage_exits_2() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run", "-j", "0"])), 2);
+    assert_eq!(code(&p.run(&["frobnicate"])), 2);
+    assert_eq!(code(&p.run(&["run", "--device", "tpu"])), 2);
+    let missing = Project::new(CHAIN);
+    std::fs::remove_file(missing.path().join("experiments.yaml")).unwrap();
+    let out = missing.run(&["status"]);
+    assert_eq!(code(&out), 2);
+    assert!(text(&out).contains("experiments.yaml: cannot read the manifest"), "{}", text(&out));
+}
