@@ -1,1 +1,24 @@
-//! placeholder
+//! The report's tables and figures regenerated from evaluation artifacts: per-trajectory errors
+//! aggregated with polars, figures drawn with plotters, and each number printed beside the
+//! paper's.
+
+pub mod aggregate;
+pub mod draw;
+pub mod error;
+pub mod figure3;
+pub mod figure4;
+pub mod figure5;
+pub mod footprint;
+pub mod horizon_cells;
+pub mod long_table;
+pub mod paper;
+pub mod params;
+pub mod rollouts;
+pub mod stage;
+pub mod table1;
+pub mod table2;
+pub mod table3;
+pub mod table4;
+
+pub use params::{ReportParams, Target};
+pub use stage::ReportStage;

@@ -1,0 +1,20 @@
+//! Loads the model of a `train` artifact, when the crate is built with it.
+
+use std::path::Path;
+
+use stage_api::StageError;
+
+use crate::dynamics::Dynamics;
+
+#[cfg(feature = "model")]
+pub fn load(dir: &Path, device: &str) -> Result<Box<dyn Dynamics>, StageError> {
+    crate::trained::load(dir, device)
+}
+
+#[cfg(not(feature = "model"))]
+pub fn load(dir: &Path, _device: &str) -> Result<Box<dyn Dynamics>, StageError> {
+    Err(StageError::failed(format!(
+        "cannot load the model in {}: stage-evaluate was built without its `model` feature",
+        dir.display()
+    )))
+}

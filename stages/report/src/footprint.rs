@@ -1,0 +1,105 @@
+//! An object's outline seen from above: the convex hull of its mesh vertices projected on the
+//! ground plane, scaled, turned by its yaw and moved to its position.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use stage_api::schema::MESH_VERTICES;
+use stage_api::{Table, TableError};
+
+use crate::draw::Outline;
+use crate::error::ReportError;
+use crate::rollouts::Pose;
+
+/// Canonical (x, z) outline of an object, counter-clockwise in (x, z).
+pub type Hull = Vec<[f64; 2]>;
+
+fn floats(t: &Table, name: &str) -> Result<Vec<f64>, TableError> {
+    match t.get_f64(name) {
+        Ok(v) => Ok(v.to_vec()),
+        Err(_) => Ok(t.get_f32(name)?.iter().map(|&v| v as f64).collect()),
+    }
+}
+
+/// Hulls of the named objects, looked up in the meshes of every dataset folder given.
+pub fn load(data_dirs: &[PathBuf], objects: &[String]) -> Result<BTreeMap<String, Hull>, ReportError> {
+    let mut points: BTreeMap<String, Vec<[f64; 2]>> = BTreeMap::new();
+    for dir in data_dirs {
+        let path = dir.join(MESH_VERTICES);
+        let t = Table::read_parquet(&path)?;
+        let obj = t.get_str("object_id")?;
+        let (x, z) = (floats(&t, "x")?, floats(&t, "z")?);
+        for i in 0..t.rows() {
+            if objects.contains(&obj[i]) {
+                points.entry(obj[i].clone()).or_default().push([x[i], z[i]]);
+            }
+        }
+    }
+    if let Some(missing) = objects.iter().find(|o| !points.contains_key(*o)) {
+        let dirs: Vec<String> = data_dirs.iter().map(|d| d.display().to_string()).collect();
+        return Err(ReportError::Input(format!(
+            "no mesh for object `{missing}` in the `data` inputs [{}]: give the dataset the evaluation used",
+            dirs.join(", ")
+        )));
+    }
+    Ok(points.into_iter().map(|(k, p)| (k, convex_hull(p))).collect())
+}
+
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Convex hull by the monotone chain, counter-clockwise, without collinear points.
+pub fn convex_hull(mut p: Vec<[f64; 2]>) -> Hull {
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
+            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        for &q in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// The hull at a pose, in plot coordinates (x, −z): the view from above with x to the right.
+/// Yaw turns about +y: (x, z) → (x cos θ + z sin θ, −x sin θ + z cos θ).
+pub fn place(hull: &Hull, scale: [f64; 3], pose: Pose) -> Outline {
+    let (s, c) = pose.yaw.sin_cos();
+    hull.iter()
+        .map(|&[x, z]| {
+            let (x, z) = (x * scale[0], z * scale[2]);
+            let (wx, wz) = (pose.x + c * x + s * z, pose.z - s * x + c * z);
+            (wx, -wz)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_a_square_with_inner_points() {
+        let h = convex_hull(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5], [0.5, 0.0], [0.2, 0.7]]);
+        assert_eq!(h, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+    }
+
+    #[test]
+    fn placing_scales_turns_and_moves() {
+        let hull = vec![[1.0, 0.0]];
+        // Scale x by 2, a quarter turn about +y takes +x to −z, then move by (3, 4).
+        let o = place(&hull, [2.0, 1.0, 1.0], Pose { x: 3.0, z: 4.0, yaw: std::f64::consts::FRAC_PI_2 });
+        assert!((o[0].0 - 3.0).abs() < 1e-12 && (o[0].1 - -(4.0 - 2.0)).abs() < 1e-12, "{o:?}");
+    }
+}

@@ -1,0 +1,128 @@
+//! A regenerated table in its three written forms: Markdown for reading, long CSV
+//! (`row,column,ours,paper`) and the JSON `ReportTable` that `pipeline check` reads.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use stage_api::{ReportCell, ReportTable};
+
+use crate::error::ReportError;
+use crate::paper::paper;
+
+/// A cell of `table` with the paper's value looked up beside ours.
+pub fn cell(table: &str, row: &str, column: &str, ours: Option<f64>) -> ReportCell {
+    ReportCell {
+        row: row.into(),
+        column: column.into(),
+        ours: ours.filter(|v| v.is_finite()),
+        paper: paper().value(table, row, column),
+    }
+}
+
+/// Rows and columns in the order they first appear among the cells.
+fn axes(t: &ReportTable) -> (Vec<&str>, Vec<&str>) {
+    let (mut rows, mut cols): (Vec<&str>, Vec<&str>) = (vec![], vec![]);
+    for c in &t.cells {
+        if !rows.contains(&c.row.as_str()) {
+            rows.push(&c.row);
+        }
+        if !cols.contains(&c.column.as_str()) {
+            cols.push(&c.column);
+        }
+    }
+    (rows, cols)
+}
+
+/// Four significant digits, for reading.
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+pub fn markdown(t: &ReportTable, note: &str) -> String {
+    let (rows, cols) = axes(t);
+    let mut s = format!("# {}\n\n{}\n\nEach cell: ours (paper). — : not available.\n\n| row |", t.title, note.trim());
+    for c in &cols {
+        let _ = write!(s, " {c} |");
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---:|".repeat(cols.len()));
+    s.push('\n');
+    for r in &rows {
+        let _ = write!(s, "| {r} |");
+        for c in &cols {
+            let cell = t.cell(r, c);
+            let ours = cell.and_then(|c| c.ours).map(short).unwrap_or_else(|| "—".into());
+            let paper = cell.and_then(|c| c.paper).map(|p| format!(" ({p})")).unwrap_or_default();
+            let _ = write!(s, " {ours}{paper} |");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Full precision, empty where a value is missing.
+pub fn csv(t: &ReportTable) -> String {
+    let mut s = String::from("row,column,ours,paper\n");
+    let num = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    for c in &t.cells {
+        let _ = writeln!(s, "{},{},{},{}", c.row, c.column, num(c.ours), num(c.paper));
+    }
+    s
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), ReportError> {
+    std::fs::write(path, text).map_err(|e| ReportError::io(path, e))
+}
+
+/// Writes `<name>.md`, `<name>.csv` and `<name>.json` into `dir`.
+pub fn write(dir: &Path, t: &ReportTable, note: &str) -> Result<(), ReportError> {
+    write_file(&dir.join(format!("{}.md", t.name)), &markdown(t, note))?;
+    write_file(&dir.join(format!("{}.csv", t.name)), &csv(t))?;
+    let json = serde_json::to_string_pretty(t).expect("report table serialises");
+    write_file(&dir.join(format!("{}.json", t.name)), &(json + "\n"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> ReportTable {
+        ReportTable {
+            name: "table3".into(),
+            title: "T".into(),
+            cells: vec![
+                cell("table3", "mlp", "final_pos_cm", Some(7.5)),
+                cell("table3", "mlp", "final_rot_deg", None),
+                cell("table3", "mine", "final_pos_cm", Some(f64::NAN)),
+            ],
+        }
+    }
+
+    #[test]
+    fn csv_is_long_with_paper_values_and_blanks() {
+        assert_eq!(
+            csv(&table()),
+            "row,column,ours,paper\nmlp,final_pos_cm,7.5,8.338\nmlp,final_rot_deg,,39.45\nmine,final_pos_cm,,\n"
+        );
+    }
+
+    #[test]
+    fn markdown_puts_ours_beside_the_paper() {
+        let md = markdown(&table(), "note");
+        assert!(md.contains("| row | final_pos_cm | final_rot_deg |"), "{md}");
+        assert!(md.contains("| mlp | 7.500 (8.338) | — (39.45) |"), "{md}");
+        assert!(md.contains("| mine | — | — |"), "{md}");
+    }
+
+    #[test]
+    fn short_keeps_four_significant_digits() {
+        assert_eq!(short(4.4971), "4.497");
+        assert_eq!(short(300.14), "300.1");
+        assert_eq!(short(0.077312), "0.07731");
+        assert_eq!(short(12345.6), "12346");
+    }
+}

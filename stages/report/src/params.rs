@@ -1,0 +1,104 @@
+//! Parameters of the `report` stage.
+
+use serde::{Deserialize, Serialize};
+use stage_api::params::check_range;
+use stage_api::{ParamError, Params};
+
+/// The table or figure to regenerate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Target {
+    Table1,
+    Table2,
+    Table3,
+    Table4,
+    Figure3,
+    Figure4,
+    Figure5,
+}
+
+impl Target {
+    /// The output file stem, e.g. `table1`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::Table1 => "table1",
+            Target::Table2 => "table2",
+            Target::Table3 => "table3",
+            Target::Table4 => "table4",
+            Target::Figure3 => "figure3",
+            Target::Figure4 => "figure4",
+            Target::Figure5 => "figure5",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReportParams {
+    /// `table1` … `table4`, `figure3`, `figure4` or `figure5`.
+    pub table: Target,
+    /// The row label of each `evaluations` input, in the same order (e.g. `[rnn, gru, lstm1,
+    /// lstm3]`); labels that match the paper's rows get the paper's values beside ours.
+    pub rows: Vec<String>,
+    /// Figures 3 and 4: how many test trajectories to draw per evaluation.
+    pub examples: usize,
+}
+
+impl Default for ReportParams {
+    fn default() -> Self {
+        ReportParams { table: Target::Table1, rows: Vec::new(), examples: 2 }
+    }
+}
+
+impl Params for ReportParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        if self.rows.is_empty() {
+            return Err(ParamError::Invalid {
+                key: "rows".into(),
+                reason: "name the row of each evaluation input".into(),
+            });
+        }
+        let mut seen: Vec<&str> = Vec::new();
+        for r in &self.rows {
+            if r.is_empty() || r.contains([',', '|', '\n', '"']) {
+                return Err(ParamError::Invalid {
+                    key: "rows".into(),
+                    reason: format!("`{r}` is not a usable row label"),
+                });
+            }
+            if seen.contains(&r.as_str()) {
+                return Err(ParamError::Invalid { key: "rows".into(), reason: format!("`{r}` appears twice") });
+            }
+            seen.push(r);
+        }
+        if self.table == Target::Table4 && self.rows.len() != 1 {
+            return Err(ParamError::Invalid {
+                key: "rows".into(),
+                reason: "table4 takes exactly one anomaly evaluation".into(),
+            });
+        }
+        check_range("examples", self.examples, 1, 8)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stage_api::normalize_params;
+
+    fn norm(v: serde_json::Value) -> Result<serde_json::Value, ParamError> {
+        normalize_params::<ReportParams>(v.as_object().unwrap())
+    }
+
+    #[test]
+    fn table_names_and_row_checks() {
+        let v = norm(serde_json::json!({"table": "figure5", "rows": ["lstm3"]})).unwrap();
+        assert_eq!(v["table"], "figure5");
+        assert_eq!(v["examples"], 2);
+        assert_eq!(norm(serde_json::json!({"table": "table9", "rows": ["a"]})).unwrap_err().key(), "table");
+        assert!(norm(serde_json::json!({"table": "table1"})).is_err());
+        assert!(norm(serde_json::json!({"table": "table1", "rows": ["a", "a"]})).is_err());
+        assert!(norm(serde_json::json!({"table": "table1", "rows": ["a,b"]})).is_err());
+        assert!(norm(serde_json::json!({"table": "table4", "rows": ["a", "b"]})).is_err());
+    }
+}

@@ -1,0 +1,307 @@
+//! The report stage on small hand-made evaluation artifacts written to a temporary folder.
+
+use std::path::{Path, PathBuf};
+
+use stage_api::{ReportTable, Stage, StageContext, Table};
+use stage_report::ReportStage;
+
+/// Each metric column is `scale · horizon · sim · factor` with these factors, so that the mean
+/// over sims 1 and 2 is `1.5 · scale · horizon · factor`, exact in binary.
+const FACTORS: [(&str, f64); 7] = [
+    ("single_pos_cm", 1.0 / 64.0),
+    ("single_coord_pos_cm", 1.0 / 128.0),
+    ("single_rot_deg", 1.0 / 8.0),
+    ("multi_pos_cm", 1.0),
+    ("multi_rot_deg", 2.0),
+    ("multi_avg_pos_cm", 0.5),
+    ("multi_avg_rot_deg", 1.0),
+];
+
+/// An `evaluate` artifact with rows in scrambled horizon order.
+fn evaluation(dir: &Path, scale: f64, horizons: &[i64]) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let rows: Vec<(i64, i64)> = horizons.iter().rev().flat_map(|&h| [(2, h), (1, h)]).collect();
+    let mut t = Table::new()
+        .i64("sim_id", rows.iter().map(|r| r.0).collect())
+        .str("object_id", rows.iter().map(|_| "cylinders/007".to_string()).collect())
+        .i64("frames", rows.iter().map(|_| 20).collect())
+        .i64("horizon", rows.iter().map(|r| r.1).collect());
+    for (name, k) in FACTORS {
+        t = t.f64(name, rows.iter().map(|&(s, h)| scale * h as f64 * s as f64 * k).collect());
+    }
+    t.write_parquet(&dir.join("per_trajectory.parquet")).unwrap();
+    Table::new()
+        .i64("sim_id", vec![1, 2])
+        .str("object_id", vec!["cylinders/007".into(), "cylinders/007".into()])
+        .i64("frames", vec![20, 20])
+        .i64("steps", vec![30, 30])
+        .f64("final_pos_cm", vec![2.0 * scale, 6.0 * scale])
+        .f64("final_rot_deg", vec![scale, 2.0 * scale])
+        .write_parquet(&dir.join("final_state.parquet"))
+        .unwrap();
+    let steps: Vec<(i64, i64)> = (0..=40).flat_map(|s| [(1, s), (2, s)]).collect();
+    Table::new()
+        .i64("sim_id", steps.iter().map(|r| r.0).collect())
+        .i64("step", steps.iter().map(|r| r.1).collect())
+        .f64("t_s", steps.iter().map(|r| r.1 as f64 / 6.0).collect())
+        .f64("pos_cm", steps.iter().map(|&(s, k)| scale * (k * s) as f64).collect())
+        .f64("rot_deg", steps.iter().map(|&(s, k)| scale * 2.0 * (k * s) as f64).collect())
+        .write_parquet(&dir.join("per_step.parquet"))
+        .unwrap();
+    rollouts(dir, scale);
+    dir.to_path_buf()
+}
+
+/// Truth, mean and one sample of sims 1 and 2, sliding along x and turning.
+fn rollouts(dir: &Path, scale: f64) {
+    let mut rows: Vec<(i64, &str, i64, f64, f64, f64)> = Vec::new();
+    for sim in [1, 2] {
+        for (source, off) in [("truth", 0.0), ("mean", 0.05 * scale), ("sample", 0.1 * scale)] {
+            for f in 0..12 {
+                let k = f.min(9) as f64;
+                rows.push((sim, source, f, 0.1 * k + off, 0.02 * k * sim as f64, 0.2 * k));
+            }
+        }
+    }
+    let n = rows.len();
+    Table::new()
+        .i64("sim_id", rows.iter().map(|r| r.0).collect())
+        .str("object_id", rows.iter().map(|_| "cylinders/007".to_string()).collect())
+        .str("source", rows.iter().map(|r| r.1.to_string()).collect())
+        .i64("sample", vec![0; n])
+        .i64("frame", rows.iter().map(|r| r.2).collect())
+        .f64("t_s", rows.iter().map(|r| r.2 as f64 / 6.0).collect())
+        .f64("x", rows.iter().map(|r| r.3).collect())
+        .f64("z", rows.iter().map(|r| r.4).collect())
+        .f64("yaw", rows.iter().map(|r| r.5).collect())
+        .f64("scale_x", vec![1.2; n])
+        .f64("scale_y", vec![1.0; n])
+        .f64("scale_z", vec![0.7; n])
+        .write_parquet(&dir.join("rollouts.parquet"))
+        .unwrap();
+}
+
+/// A dataset folder with the mesh of `cylinders/007`: a 12-sided prism.
+fn dataset(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut v = (vec![], vec![], vec![], vec![], vec![]);
+    for i in 0..24 {
+        let a = (i % 12) as f64 * std::f64::consts::TAU / 12.0;
+        v.0.push("cylinders/007".to_string());
+        v.1.push(i as i64);
+        v.2.push(0.1 * a.cos());
+        v.3.push(if i < 12 { -0.1 } else { 0.1 });
+        v.4.push(0.1 * a.sin());
+    }
+    Table::new()
+        .str("object_id", v.0)
+        .i64("vertex", v.1)
+        .f64("x", v.2)
+        .f64("y", v.3)
+        .f64("z", v.4)
+        .write_parquet(&dir.join("mesh_vertices.parquet"))
+        .unwrap();
+    dir.to_path_buf()
+}
+
+fn run(out: &Path, params: serde_json::Value, evaluations: Vec<PathBuf>, data: Vec<PathBuf>) -> Result<(), String> {
+    std::fs::create_dir_all(out).unwrap();
+    let params = ReportStage.params(params.as_object().unwrap()).map_err(|e| e.to_string())?;
+    let mut ctx = StageContext::for_test("report/t", params, out.to_path_buf());
+    ctx.inputs.insert("evaluations".into(), evaluations);
+    if !data.is_empty() {
+        ctx.inputs.insert("data".into(), data);
+    }
+    ReportStage.run(&ctx).map_err(|e| e.to_string())
+}
+
+fn csv_lines(out: &Path, name: &str) -> Vec<String> {
+    std::fs::read_to_string(out.join(format!("{name}.csv"))).unwrap().lines().map(String::from).collect()
+}
+
+#[test]
+fn table1_means_sit_beside_the_paper_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let evals = vec![
+        evaluation(&d.join("rnn"), 4.0, &[15, 25, 40]),
+        evaluation(&d.join("gru"), 2.0, &[15]),
+        evaluation(&d.join("lstm1"), 1.0, &[15, 25, 40]),
+        evaluation(&d.join("lstm3"), 0.5, &[15, 25, 40]),
+    ];
+    let out = d.join("out");
+    run(&out, serde_json::json!({"table": "table1", "rows": ["rnn", "gru", "lstm1", "lstm3"]}), evals, vec![]).unwrap();
+    let lines = csv_lines(&out, "table1");
+    assert_eq!(lines[0], "row,column,ours,paper");
+    assert_eq!(lines[1], "rnn,single_15_pos_cm,1.40625,0.1376"); // 1.5 · 4 · 15 / 64
+    for want in [
+        "lstm3,single_15_pos_cm,0.17578125,0.0773",
+        "lstm3,single_25_rot_deg,2.34375,0.4478",
+        "lstm3,multi_25_pos_cm,18.75,4.497",
+        "lstm3,multi_25_rot_deg,37.5,43.64",
+        "lstm3,multi_avg_25_pos_cm,9.375,",
+        "lstm1,single_coord_15_pos_cm,0.17578125,",
+        "gru,multi_15_pos_cm,45,10.58",
+        // No horizon 25 in the gru evaluation: ours is missing, the paper's is still shown.
+        "gru,multi_25_pos_cm,,15.87",
+    ] {
+        assert!(lines.iter().any(|l| l == want), "no line `{want}` in\n{}", lines.join("\n"));
+    }
+    // 4 rows × (8 report + 4 averaged + 2 per-coordinate) columns.
+    assert_eq!(lines.len(), 1 + 4 * 14);
+    let json: ReportTable = serde_json::from_str(&std::fs::read_to_string(out.join("table1.json")).unwrap()).unwrap();
+    assert_eq!(json.name, "table1");
+    let c = json.cell("rnn", "multi_15_rot_deg").unwrap();
+    assert_eq!((c.ours, c.paper), (Some(180.0), Some(57.83)));
+    let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
+    assert!(md.contains("| lstm3 | 0.1758 (0.0773) |"), "{md}");
+}
+
+#[test]
+fn table2_and_table3_rows_follow_the_labels() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let evals: Vec<PathBuf> =
+        [("a", 1.0), ("b", 2.0), ("c", 4.0)].iter().map(|(n, s)| evaluation(&d.join(n), *s, &[15, 25])).collect();
+    let out2 = d.join("out2");
+    run(
+        &out2,
+        serde_json::json!({"table": "table2", "rows": ["mugs", "trashcans", "combined"]}),
+        evals.clone(),
+        vec![],
+    )
+    .unwrap();
+    let lines = csv_lines(&out2, "table2");
+    assert_eq!(lines[1], "mugs,multi_15_pos_cm,22.5,3.36");
+    assert!(lines.contains(&"trashcans,multi_15_rot_deg,90,11.18".to_string()), "{lines:?}");
+    assert!(lines.contains(&"combined,multi_avg_25_pos_cm,75,".to_string()), "{lines:?}");
+    assert!(!lines.iter().any(|l| l.contains("single")));
+
+    let out3 = d.join("out3");
+    run(&out3, serde_json::json!({"table": "table3", "rows": ["no_rnn", "mlp", "lstm3"]}), evals, vec![]).unwrap();
+    assert_eq!(
+        csv_lines(&out3, "table3"),
+        vec![
+            "row,column,ours,paper",
+            "no_rnn,final_pos_cm,4,12.95",
+            "no_rnn,final_rot_deg,1.5,38.76",
+            "mlp,final_pos_cm,8,8.338",
+            "mlp,final_rot_deg,3,39.45",
+            "lstm3,final_pos_cm,16,4.78",
+            "lstm3,final_rot_deg,6,30.25",
+        ]
+    );
+}
+
+#[test]
+fn table4_shows_the_confusion_matrix_and_auc() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("anomaly");
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = serde_json::json!({
+        "window_frames": 26, "threshold": -12.5, "threshold_rule": "…", "val_balanced_accuracy": 0.9,
+        "test_balanced_accuracy": 0.875, "auc": 0.93,
+        "confusion_pct": {"real_classified_real_pct": 91.5, "real_classified_fake_pct": 8.5,
+                          "fake_classified_real_pct": 16.5, "fake_classified_fake_pct": 83.5},
+        "confusion": {"real_as_real": 183, "real_as_fake": 17, "fake_as_real": 33, "fake_as_fake": 167},
+        "mean_log_likelihood_real": 1.0, "mean_log_likelihood_fake": -30.0,
+        "val": {"real": 50, "fake": 50, "fake_perturbed_in_window": 45},
+        "test": {"real": 200, "fake": 200, "fake_perturbed_in_window": 190}
+    });
+    std::fs::write(dir.join("anomaly.json"), json.to_string()).unwrap();
+    let out = tmp.path().join("out");
+    run(&out, serde_json::json!({"table": "table4", "rows": ["trashcans"]}), vec![dir], vec![]).unwrap();
+    assert_eq!(
+        csv_lines(&out, "table4"),
+        vec![
+            "row,column,ours,paper",
+            "real,classified_real_pct,91.5,90.84",
+            "real,classified_fake_pct,8.5,9.16",
+            "fake,classified_real_pct,16.5,13.63",
+            "fake,classified_fake_pct,83.5,86.37",
+            "all,balanced_accuracy_pct,87.5,",
+            "all,auc,0.93,",
+        ]
+    );
+    let md = std::fs::read_to_string(out.join("table4.md")).unwrap();
+    assert!(md.contains("200 real and 200 perturbed"), "{md}");
+}
+
+fn assert_images(out: &Path, name: &str) {
+    let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+    assert!(svg.contains("<svg") && svg.len() > 2000, "{name}.svg is {} bytes", svg.len());
+    let png = std::fs::read(out.join(format!("{name}.png"))).unwrap();
+    assert!(png.starts_with(b"\x89PNG") && png.len() > 2000, "{name}.png is {} bytes", png.len());
+}
+
+#[test]
+fn figure5_draws_both_panels_and_compares_the_last_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    let e = evaluation(&tmp.path().join("e"), 0.5, &[15]);
+    let out = tmp.path().join("out");
+    run(&out, serde_json::json!({"table": "figure5", "rows": ["lstm3"]}), vec![e], vec![]).unwrap();
+    assert_images(&out, "figure5");
+    let svg = std::fs::read_to_string(out.join("figure5.svg")).unwrap();
+    assert!(svg.contains("Position error (cm)") && svg.contains("Rotation error (deg)") && svg.contains("Time (s)"));
+    let lines = csv_lines(&out, "figure5");
+    // Step 40: 0.5 · 40 · 1.5 = 30 cm and twice that in degrees; mean over steps 0..40: 15 cm.
+    assert_eq!(
+        lines[1..],
+        [
+            "lstm3,step_40_pos_cm,30,20.9",
+            "lstm3,step_40_rot_deg,60,55.2",
+            "lstm3,mean_pos_cm,15,",
+            "lstm3,mean_rot_deg,30,"
+        ]
+    );
+}
+
+#[test]
+fn figures_3_and_4_draw_footprints_from_the_meshes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let data = dataset(&d.join("data"));
+    let evals: Vec<PathBuf> =
+        ["rnn", "gru", "lstm1", "lstm3"].iter().map(|n| evaluation(&d.join(n), 1.0, &[15])).collect();
+    let out3 = d.join("out3");
+    run(
+        &out3,
+        serde_json::json!({"table": "figure3", "rows": ["rnn", "gru", "lstm1", "lstm3"], "examples": 2}),
+        evals.clone(),
+        vec![data.clone()],
+    )
+    .unwrap();
+    assert_images(&out3, "figure3");
+    let svg = std::fs::read_to_string(out3.join("figure3.svg")).unwrap();
+    // One filled footprint per state, three states, eight panels.
+    assert!(svg.matches("<polygon").count() >= 24, "{} polygons", svg.matches("<polygon").count());
+    assert!(std::fs::read_to_string(out3.join("figure3.md")).unwrap().contains("cylinders/007"));
+
+    let out4 = d.join("out4");
+    run(
+        &out4,
+        serde_json::json!({"table": "figure4", "rows": ["mug", "trashcan"], "examples": 1}),
+        evals[..2].to_vec(),
+        vec![data],
+    )
+    .unwrap();
+    assert_images(&out4, "figure4");
+    let svg = std::fs::read_to_string(out4.join("figure4.svg")).unwrap();
+    assert!(svg.matches("<polygon").count() >= 2 * 5 * 3);
+    // The truth rests from frame 9 on: the last column shows t = 9/6 s.
+    assert!(svg.contains("t = 1.50 s"), "no panel at the rest frame");
+}
+
+#[test]
+fn mismatched_inputs_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let e = evaluation(&tmp.path().join("e"), 1.0, &[15]);
+    let out = tmp.path().join("out");
+    let err =
+        run(&out, serde_json::json!({"table": "table1", "rows": ["a", "b"]}), vec![e.clone()], vec![]).unwrap_err();
+    assert!(err.contains("1 evaluations for 2 row labels"), "{err}");
+    let err = run(&out, serde_json::json!({"table": "figure3", "rows": ["a"]}), vec![e.clone()], vec![]).unwrap_err();
+    assert!(err.contains("data"), "{err}");
+    let err = run(&out, serde_json::json!({"table": "table4", "rows": ["a"]}), vec![e], vec![]).unwrap_err();
+    assert!(err.contains("anomaly.json is missing"), "{err}");
+}
