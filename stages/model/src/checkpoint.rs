@@ -1,5 +1,6 @@
 //! Checkpoints in the stage's checkpoint folder: the network's tensors and Adam's moments in one
-//! safetensors file, and the step, Adam's update count and the loss history in a JSON file that is
+//! safetensors file, the loss history in a Parquet file (exact values, so a resumed run's curve
+//! equals an uninterrupted one), and the step and Adam's update count in a JSON file that is
 //! renamed into place last, so a crash leaves the previous checkpoint intact.
 
 use std::collections::{BTreeMap, HashMap};
@@ -8,7 +9,7 @@ use std::path::Path;
 use candle_core::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
-use crate::history::LossRow;
+use crate::history::{self, LossRow};
 use crate::ModelError;
 
 const STATE_JSON: &str = "checkpoint.json";
@@ -18,10 +19,12 @@ pub struct Checkpoint {
     /// Updates done.
     pub step: usize,
     pub adam_t: u64,
+    #[serde(skip)]
     pub history: Vec<LossRow>,
     /// The training parameters: a checkpoint of other parameters is ignored.
     pub params: serde_json::Value,
     pub tensors_file: String,
+    pub history_file: String,
 }
 
 fn io(path: &Path, e: impl std::fmt::Display) -> ModelError {
@@ -35,7 +38,11 @@ pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> 
     let map: HashMap<&str, Tensor> = tensors.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
     candle_core::safetensors::save(&map, &tmp)?;
     std::fs::rename(&tmp, dir.join(&file)).map_err(|e| io(&tmp, e))?;
-    let ck = Checkpoint { tensors_file: file.clone(), ..ck.clone() };
+    let hist = format!("checkpoint-{}.history.parquet", ck.step);
+    let tmp = dir.join(format!("{hist}.tmp"));
+    history::write_parquet(&ck.history, &tmp).map_err(|e| io(&tmp, e))?;
+    std::fs::rename(&tmp, dir.join(&hist)).map_err(|e| io(&tmp, e))?;
+    let ck = Checkpoint { tensors_file: file.clone(), history_file: hist.clone(), ..ck.clone() };
     let json_tmp = dir.join(format!("{STATE_JSON}.tmp"));
     std::fs::write(&json_tmp, serde_json::to_string(&ck).expect("checkpoint serialises")).map_err(|e| io(&json_tmp, e))?;
     std::fs::rename(&json_tmp, dir.join(STATE_JSON)).map_err(|e| io(&json_tmp, e))?;
@@ -43,7 +50,7 @@ pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> 
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
-            if name.starts_with("checkpoint-") && name != file {
+            if name.starts_with("checkpoint-") && name != file && name != hist {
                 let _ = std::fs::remove_file(e.path());
             }
         }
@@ -55,10 +62,12 @@ pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> 
 pub fn load(dir: &Path, params: &serde_json::Value) -> Result<Option<(Checkpoint, HashMap<String, Tensor>)>, ModelError> {
     let path = dir.join(STATE_JSON);
     let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
-    let ck: Checkpoint = serde_json::from_str(&text).map_err(|e| ModelError::Format { path: path.clone(), reason: e.to_string() })?;
+    let mut ck: Checkpoint = serde_json::from_str(&text).map_err(|e| ModelError::Format { path: path.clone(), reason: e.to_string() })?;
     if &ck.params != params {
         return Ok(None);
     }
     let tensors = candle_core::safetensors::load(dir.join(&ck.tensors_file), &Device::Cpu)?;
+    let hist = dir.join(&ck.history_file);
+    ck.history = history::read_parquet(&hist).map_err(|e| io(&hist, e))?;
     Ok(Some((ck, tensors)))
 }

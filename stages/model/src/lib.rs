@@ -10,6 +10,8 @@ pub mod device;
 pub mod encoder;
 pub mod error;
 pub mod gaussian;
+#[cfg(test)]
+mod gradcheck;
 pub mod history;
 pub mod init;
 pub mod layers;

@@ -123,7 +123,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
     let save_checkpoint = |step: usize, history: &[LossRow], adam: &Adam| -> Result<(), StageError> {
         let mut tensors = net.store.tensors();
         tensors.extend(adam.state());
-        let ck = Checkpoint { step, adam_t: adam.t, history: history.to_vec(), params: params_json.clone(), tensors_file: String::new() };
+        let ck = Checkpoint { step, adam_t: adam.t, history: history.to_vec(), params: params_json.clone(), tensors_file: String::new(), history_file: String::new() };
         checkpoint::save(&ctx.checkpoint_dir, &ck, &tensors)?;
         Ok(())
     };

@@ -1,0 +1,146 @@
+//! Gradient checks (f64) of the hand-written pieces against central finite differences: the
+//! custom CPU kernels, their plain-op fallbacks, and the recurrent cells.
+
+use candle_core::{DType, Device, Tensor, Var};
+use rand::{Rng, SeedableRng};
+
+use crate::cells::Recurrent;
+use crate::ops::{bn_relu, lstm_cell, max_pool};
+use crate::params::Variant;
+use crate::store::Store;
+
+fn random(shape: &[usize], seed: u64) -> Tensor {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let n: usize = shape.iter().product();
+    let v: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect();
+    Tensor::from_vec(v, shape, &Device::Cpu).unwrap()
+}
+
+/// Max |analytic − numeric| / (1 + |numeric|) over every element of every input of the scalar
+/// `f`, with the analytic gradient from backprop.
+fn worst_error(inputs: &[Tensor], f: &dyn Fn(&[Tensor]) -> Tensor) -> f64 {
+    let vars: Vec<Var> = inputs.iter().map(|t| Var::from_tensor(t).unwrap()).collect();
+    let ts: Vec<Tensor> = vars.iter().map(|v| v.as_tensor().clone()).collect();
+    let grads = f(&ts).backward().unwrap();
+    let eval = |vals: &[Tensor]| f(vals).to_scalar::<f64>().unwrap();
+    let mut worst = 0f64;
+    for (i, v) in vars.iter().enumerate() {
+        let g = grads.get(v.as_tensor()).expect("input has a gradient").flatten_all().unwrap().to_vec1::<f64>().unwrap();
+        let base = inputs[i].flatten_all().unwrap().to_vec1::<f64>().unwrap();
+        for (k, &gk) in g.iter().enumerate() {
+            let h = 1e-6;
+            let shifted = |d: f64| {
+                let mut b = base.clone();
+                b[k] += d;
+                let mut vals: Vec<Tensor> = inputs.to_vec();
+                vals[i] = Tensor::from_vec(b, inputs[i].shape(), &Device::Cpu).unwrap();
+                eval(&vals)
+            };
+            let fd = (shifted(h) - shifted(-h)) / (2.0 * h);
+            worst = worst.max((fd - gk).abs() / (1.0 + fd.abs()));
+        }
+    }
+    worst
+}
+
+/// A fixed random weighting of an output, so every output element's gradient is exercised.
+fn weighted(y: &Tensor, seed: u64) -> Tensor {
+    (y * random(y.dims(), seed)).unwrap().sum_all().unwrap()
+}
+
+#[test]
+fn batch_norm_relu_kernel_matches_finite_differences_and_the_plain_ops() {
+    let x = random(&[3, 7], 1);
+    let g = (random(&[3], 2) + 1.5).unwrap();
+    let b = random(&[3], 3);
+    for relu in [false, true] {
+        let custom = worst_error(&[x.clone(), g.clone(), b.clone()], &|t| {
+            weighted(&bn_relu::batch_norm_train(&t[0], &t[1], &t[2], 1e-3, relu).unwrap().0, 4)
+        });
+        let plain = worst_error(&[x.clone(), g.clone(), b.clone()], &|t| {
+            weighted(&bn_relu::plain(&t[0], &t[1], &t[2], 1e-3, relu).unwrap().0, 4)
+        });
+        eprintln!("batch norm (relu {relu}): custom {custom:.2e}, plain {plain:.2e}");
+        assert!(custom < 1e-6 && plain < 1e-6, "custom {custom}, plain {plain}");
+        let (yc, mc, vc) = bn_relu::batch_norm_train(&x, &g, &b, 1e-3, relu).unwrap();
+        let (yp, mp, vp) = bn_relu::plain(&x, &g, &b, 1e-3, relu).unwrap();
+        for (a, p) in [(yc, yp), (mc, mp), (vc, vp)] {
+            let d = (a - p).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
+            assert!(d < 1e-12, "custom and plain differ by {d}");
+        }
+    }
+}
+
+#[test]
+fn max_pool_kernel_matches_finite_differences() {
+    let x = random(&[4, 12], 5);
+    let err = worst_error(&[x.clone()], &|t| weighted(&max_pool::group_max(&t[0], 3).unwrap(), 6));
+    eprintln!("group max pool: {err:.2e}");
+    assert!(err < 1e-6, "{err}");
+    let d = (max_pool::group_max(&x, 3).unwrap() - max_pool::plain(&x, 3).unwrap())
+        .unwrap()
+        .abs()
+        .unwrap()
+        .max_all()
+        .unwrap()
+        .to_scalar::<f64>()
+        .unwrap();
+    assert_eq!(d, 0.0);
+}
+
+#[test]
+fn lstm_cell_kernel_matches_finite_differences_and_the_plain_ops() {
+    let gates = (random(&[3, 16], 7) * 2.0).unwrap();
+    let c = random(&[3, 4], 8);
+    let f = |t: &[Tensor], custom: bool| {
+        let (h, c) = if custom {
+            lstm_cell::lstm_cell(&t[0], &t[1], 1.0).unwrap()
+        } else {
+            lstm_cell::plain(&t[0], &t[1], 1.0).unwrap()
+        };
+        (weighted(&h, 9) + weighted(&c, 10)).unwrap()
+    };
+    let custom = worst_error(&[gates.clone(), c.clone()], &|t| f(t, true));
+    let plain = worst_error(&[gates.clone(), c.clone()], &|t| f(t, false));
+    eprintln!("lstm cell: custom {custom:.2e}, plain {plain:.2e}");
+    assert!(custom < 1e-6 && plain < 1e-6, "custom {custom}, plain {plain}");
+    let diff = (f(&[gates.clone(), c.clone()], true) - f(&[gates, c], false)).unwrap().abs().unwrap().to_scalar::<f64>().unwrap();
+    assert!(diff < 1e-12, "{diff}");
+}
+
+#[test]
+fn recurrent_stacks_match_finite_differences_in_inputs_and_weights() {
+    for (variant, layers) in [(Variant::Rnn, 2), (Variant::Gru, 2), (Variant::Lstm, 2)] {
+        let store = Store::new(DType::F64, &Device::Cpu);
+        let rnn = Recurrent::new(variant, layers, 3, 4, store.root()).unwrap();
+        store.initialise(11).unwrap();
+        // Non-zero biases, so the checks do not sit at a special point.
+        for (_, v) in store.trainable() {
+            v.set(&(v.as_tensor() + random(v.dims(), 12).affine(0.3, 0.0).unwrap()).unwrap()).unwrap();
+        }
+        let x = random(&[4, 2, 3], 13);
+        let err_x = worst_error(&[x.clone()], &|t| weighted(&rnn.forward_seq(&t[0]).unwrap(), 14));
+        // Weights: gradient through every kernel and bias at once.
+        let vars = store.trainable();
+        let grads = weighted(&rnn.forward_seq(&x).unwrap(), 14).backward().unwrap();
+        let mut err_w = 0f64;
+        for (_, v) in &vars {
+            let g = grads.get(v.as_tensor()).expect("weight has a gradient").flatten_all().unwrap().to_vec1::<f64>().unwrap();
+            let base = v.as_tensor().flatten_all().unwrap().to_vec1::<f64>().unwrap();
+            for k in (0..g.len()).step_by(3) {
+                let at = |d: f64| {
+                    let mut b = base.clone();
+                    b[k] += d;
+                    v.set(&Tensor::from_vec(b, v.shape(), &Device::Cpu).unwrap()).unwrap();
+                    let y = weighted(&rnn.forward_seq(&x).unwrap(), 14).to_scalar::<f64>().unwrap();
+                    v.set(&Tensor::from_vec(base.clone(), v.shape(), &Device::Cpu).unwrap()).unwrap();
+                    y
+                };
+                let fd = (at(1e-6) - at(-1e-6)) / 2e-6;
+                err_w = err_w.max((fd - g[k]).abs() / (1.0 + fd.abs()));
+            }
+        }
+        eprintln!("{} × {layers}: inputs {err_x:.2e}, weights {err_w:.2e}", variant.name());
+        assert!(err_x < 1e-6 && err_w < 1e-6, "{}: inputs {err_x}, weights {err_w}", variant.name());
+    }
+}

@@ -1,0 +1,151 @@
+//! End-to-end training on a small synthetic dataset: learning, determinism, resume, failure on a
+//! non-finite loss, and the trained-model API on the result.
+
+mod common;
+
+use stage_api::{Stage, StageError, Table};
+use stage_model::train::{train, Outcome};
+use stage_model::{ModelKind, TrainParams, TrainStage, TrainedModel};
+
+fn losses(dir: &std::path::Path) -> Vec<f64> {
+    Table::read_parquet(&dir.join("loss.parquet")).unwrap().get_f64("loss").unwrap().to_vec()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+#[test]
+fn a_tiny_lstm_fits_a_tiny_dataset_and_its_api_is_consistent() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 20);
+    let params = common::tiny_params(serde_json::json!({"steps": 1000, "val_every": 250}));
+    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
+    TrainStage.run(&ctx).unwrap();
+    for f in ["weights.safetensors", "model.json", "loss.parquet", "loss.svg", "loss.png"] {
+        assert!(ctx.out(f).exists(), "{f} missing");
+    }
+    let l = losses(&ctx.out_dir);
+    let (first, last) = (mean(&l[..10]), mean(&l[l.len() - 10..]));
+    // 5 steps × 6 dims per window: the per-dimension likelihood ratio, last vs first.
+    let factor = ((first - last) / 30.0).exp();
+    eprintln!("loss {first:.2} → {last:.2}; per-dimension likelihood factor {factor:.1}");
+    assert!(factor > 10.0, "loss {first} → {last}");
+    let val = Table::read_parquet(&ctx.out("loss.parquet")).unwrap().get_f64("val_loss").unwrap().to_vec();
+    assert_eq!(val.iter().filter(|v| v.is_finite()).count(), 4);
+
+    let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
+    assert_eq!(m.kind(), ModelKind::Recurrent);
+    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let sims = &data.train[..3];
+    let clouds: Vec<_> = sims.iter().map(|s| m.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
+    let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
+    let mean_roll = m.rollout_mean(&clouds, &init, 6).unwrap();
+    assert_eq!(mean_roll.len(), 3);
+    assert!(mean_roll.iter().all(|t| t.len() == 7));
+    assert_eq!(mean_roll[1][0], init[1]);
+    // Inference is per trajectory: batching does not change a result.
+    let alone = m.rollout_mean(&clouds[1..2], &init[1..2], 6).unwrap();
+    for (a, b) in alone[0].iter().zip(&mean_roll[1]) {
+        assert!(a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5), "{a:?} vs {b:?}");
+    }
+    // The fitted model moves the object roughly as the data do over a few steps.
+    let truth = &sims[0].frames;
+    let err = (mean_roll[0][3][3] - truth[3][3]).hypot(mean_roll[0][3][4] - truth[3][4]);
+    assert!(err < 0.15, "position error after 3 steps {err} m");
+
+    let trajs: Vec<Vec<_>> = sims.iter().map(|s| s.frames[..6].to_vec()).collect();
+    let tf = m.teacher_forced(&clouds, &trajs).unwrap();
+    assert_eq!(tf.means[0].len(), 5);
+    // The teacher-forced first step is the mean rollout's first step (same input, same state).
+    for d in 0..6 {
+        assert!((tf.means[2][0][d] - mean_roll[2][1][d]).abs() < 1e-5);
+    }
+    assert!(tf.log_likelihood.iter().all(|l| l.is_finite()));
+    // The teacher-forced likelihood of training windows is about minus the final training loss.
+    let avg = mean(&tf.log_likelihood);
+    assert!((avg + last).abs() < 40.0, "log-likelihood {avg} vs loss {last}");
+
+    let samples = m.rollout_sample(&clouds, &init, 6, 4, 9).unwrap();
+    assert_eq!((samples.len(), samples[0].len(), samples[0][0].len()), (3, 4, 7));
+    assert_ne!(samples[0][0][6], samples[0][1][6]);
+    assert_eq!(samples, m.rollout_sample(&clouds, &init, 6, 4, 9).unwrap());
+    assert!(m.predict_final(&clouds, &init).is_err());
+}
+
+#[test]
+fn two_trainings_give_identical_weight_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let run = |name: &str| {
+        let ctx = common::context(&tmp.path().join("data"), tmp.path().join(name), common::tiny_params(serde_json::json!({"train_points": 24})));
+        TrainStage.run(&ctx).unwrap();
+        std::fs::read(ctx.out("weights.safetensors")).unwrap()
+    };
+    let (a, b) = (run("a"), run("b"));
+    assert!(!a.is_empty());
+    assert!(a == b, "weights differ between identical runs");
+}
+
+#[test]
+fn a_stopped_training_resumes_to_the_uninterrupted_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    for model in ["gru", "mlp"] {
+        let params = common::tiny_params(serde_json::json!({"model": model}));
+        let p: TrainParams = serde_json::from_value(params.clone()).unwrap();
+        let whole = common::context(&tmp.path().join("data"), tmp.path().join(format!("whole-{model}")), params.clone());
+        TrainStage.run(&whole).unwrap();
+
+        let parts = common::context(&tmp.path().join("data"), tmp.path().join(format!("parts-{model}")), params);
+        // Stop between two periodic checkpoints: the resume starts from the stop itself.
+        assert_eq!(train(&parts, &p, Some(15)).unwrap(), Outcome::Stopped(15));
+        assert!(!parts.out("weights.safetensors").exists());
+        assert_eq!(train(&parts, &p, None).unwrap(), Outcome::Finished);
+        assert_eq!(losses(&parts.out_dir).len(), 40);
+        assert!(
+            std::fs::read(whole.out("weights.safetensors")).unwrap() == std::fs::read(parts.out("weights.safetensors")).unwrap(),
+            "{model}: resumed weights differ from the uninterrupted run"
+        );
+        assert_eq!(losses(&whole.out_dir), losses(&parts.out_dir));
+    }
+}
+
+#[test]
+fn a_non_finite_loss_stops_training_naming_the_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let params = common::tiny_params(serde_json::json!({"lr_start": 1e6, "lr_end": 1e6}));
+    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
+    match TrainStage.run(&ctx) {
+        Err(StageError::Numerical(msg)) => {
+            assert!(msg.contains("at step"), "{msg}");
+            assert!(msg.contains("simulations"), "{msg}");
+        }
+        other => panic!("expected a numerical error, got {other:?}"),
+    }
+    assert!(!ctx.out("weights.safetensors").exists());
+}
+
+#[test]
+fn the_no_rnn_baseline_regresses_the_rest_pose() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 20);
+    let params = common::tiny_params(serde_json::json!({"model": "no_rnn", "steps": 300, "val_every": 100}));
+    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
+    TrainStage.run(&ctx).unwrap();
+    let l = losses(&ctx.out_dir);
+    let factor = mean(&l[..10]) / mean(&l[l.len() - 10..]);
+    eprintln!("no_rnn MSE falls by {factor:.1}x");
+    assert!(factor > 5.0, "{l:?}");
+    let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
+    assert_eq!(m.kind(), ModelKind::NoRnn);
+    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let s = &data.train[0];
+    let cloud = m.prepare_cloud(&data.clouds[s.cloud], s.scale);
+    let pred = m.predict_final(&[cloud.clone()], &[s.frames[0]]).unwrap();
+    let last = s.frames.last().unwrap();
+    let err = (pred[0][0] - last[3]).hypot(pred[0][1] - last[4]);
+    assert!(err < 0.5, "rest position error {err} m");
+    assert!(m.rollout_mean(&[cloud], &[s.frames[0]], 3).is_err());
+}
