@@ -158,7 +158,15 @@ pub(crate) mod fixture {
     //! A small dataset artifact written to disk, for the tests of this crate.
     use super::*;
 
-    /// Writes `trajs` (with their scale, split and perturbation) and a 4-point cloud per object.
+    pub const CLOUD_POINTS: usize = 32;
+
+    /// Point `i` of every fixture cloud: a ring of radius 0.1 m at four heights.
+    pub fn cloud_point(i: usize) -> [f32; 3] {
+        let a = i as f32 * std::f32::consts::TAU / CLOUD_POINTS as f32;
+        [0.1 * a.cos(), 0.05 * (i % 4) as f32 - 0.075, 0.1 * a.sin()]
+    }
+
+    /// Writes `trajs` (with their scale, split and perturbation) and a 32-point cloud per object.
     pub fn write(dir: &Path, trajs: &[Trajectory]) {
         let mut t = (vec![], vec![], vec![], vec![], vec![[0.0; 6]; 0]);
         for tr in trajs {
@@ -192,17 +200,19 @@ pub(crate) mod fixture {
             .f64("scale_y", trajs.iter().map(|t| t.scale[1]).collect())
             .f64("scale_z", trajs.iter().map(|t| t.scale[2]).collect())
             .i64("perturbed_frame", trajs.iter().map(|t| t.perturbed_frame).collect())
+            .i64("frames", trajs.iter().map(|t| t.frames() as i64).collect())
             .write_parquet(&dir.join(SIMULATIONS))
             .unwrap();
         let mut objects: Vec<String> = trajs.iter().map(|t| t.object_id.clone()).collect();
         objects.sort();
         objects.dedup();
+        // 32 points on a ring, written in descending point order (readers must sort them).
         let mut p = (vec![], vec![], vec![], vec![], vec![]);
         for o in &objects {
-            for (i, q) in [[0.1f32, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1], [-0.1, -0.1, -0.1]].iter().enumerate()
-            {
+            for i in (0..CLOUD_POINTS).rev() {
                 p.0.push(o.clone());
                 p.1.push(i as i64);
+                let q = cloud_point(i);
                 p.2.push(q[0]);
                 p.3.push(q[1]);
                 p.4.push(q[2]);
@@ -244,7 +254,8 @@ mod tests {
         assert_eq!(d.trajectories[0], all[2]);
         assert_eq!(d.trajectories[1], all[0]);
         assert_eq!(d.clouds.len(), 2);
-        assert_eq!(d.clouds["cyl/001"][3], [-0.1, -0.1, -0.1]);
+        assert_eq!(d.clouds["cyl/001"].len(), fixture::CLOUD_POINTS);
+        assert_eq!(d.clouds["cyl/001"][3], fixture::cloud_point(3));
         assert_eq!(d.trajectories[1].scale, [1.0, 4.5, 1.5]);
     }
 

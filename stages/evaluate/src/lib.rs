@@ -19,6 +19,8 @@ mod trained;
 mod double;
 #[cfg(test)]
 mod testdata;
+#[cfg(all(test, feature = "model"))]
+mod trained_tests;
 
 pub use anomaly::params::AnomalyParams;
 pub use anomaly::stage::AnomalyStage;

@@ -1,6 +1,6 @@
 //! Error measures between predicted and simulated states, in the report's units (cm, degrees).
 
-use crate::state::{State, OMEGA, VX, VZ, X, YAW, Z};
+use crate::state::{State, VX, VZ, X, YAW, Z};
 
 /// Centimetres per metre: states are in metres, the report's tables in centimetres.
 pub const CM_PER_M: f64 = 100.0;
@@ -82,11 +82,6 @@ pub fn rest_errors(pred: [f64; 3], rest: &State) -> (f64, f64) {
 /// Linear speed of a state, m/s.
 pub fn speed(s: &State) -> f64 {
     s[VX].hypot(s[VZ])
-}
-
-/// Whether a state is at rest (used only for reporting how many rollouts stopped).
-pub fn at_rest(s: &State, tol_speed: f64, tol_omega: f64) -> bool {
-    speed(s) <= tol_speed && s[OMEGA].abs() <= tol_omega
 }
 
 fn mean_pairs(it: impl ExactSizeIterator<Item = (f64, f64)>) -> (f64, f64) {
@@ -191,9 +186,7 @@ mod tests {
     }
 
     #[test]
-    fn rest_detection() {
-        assert!(at_rest(&[0.0, 0.0, 0.0, 5.0, 5.0, 9.0], 1e-6, 1e-6));
-        assert!(!at_rest(&[0.0, 0.1, 0.0, 5.0, 5.0, 9.0], 1e-3, 1e-3));
-        assert!(close(speed(&[0.3, 0.4, 0.0, 0.0, 0.0, 0.0]), 0.5));
+    fn speed_is_the_planar_norm() {
+        assert!(close(speed(&[0.3, 0.4, 9.0, 0.0, 0.0, 0.0]), 0.5));
     }
 }

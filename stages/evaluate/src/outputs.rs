@@ -139,11 +139,16 @@ pub struct Definitions {
 }
 
 const DEFINITIONS: Definitions = Definitions {
-    single: "true state fed at every step; mean over the horizon's transitions of the error of the expected next state; position Euclidean in x-z (cm), yaw absolute (deg)",
-    single_coord: "as single, but the position error is the mean absolute error per coordinate, as the original code computed it (cm)",
-    multi: "only frame 0 given; mean trajectory rolled out; error of the state at the horizon (the report's definition); truth padded with the rest state",
-    multi_avg: "as multi, but averaged over all states 0..=horizon including the initial one (the original code's number)",
-    final_state: "step models rolled out for `steps` steps (by then the simulation has come to rest); no-RNN predicts the rest pose; compared with the simulator's last (rest) frame",
+    single: "true state fed at every step; mean over the horizon's transitions of the error of the \
+        expected next state; position Euclidean in x-z (cm), yaw absolute (deg)",
+    single_coord: "as single, but the position error is the mean absolute error per coordinate, as the \
+        original code computed it (cm)",
+    multi: "only frame 0 given; mean trajectory rolled out; error of the state at the horizon (the \
+        report's definition); truth padded with the rest state",
+    multi_avg: "as multi, but averaged over all states 0..=horizon including the initial one (the original \
+        code's number)",
+    final_state: "step models rolled out for `steps` steps (by then the simulation has come to rest); no-RNN \
+        predicts the rest pose; compared with the simulator's last (rest) frame",
     per_step: "error of the mean rollout at every step against the truth padded with the rest state",
 };
 

@@ -61,7 +61,7 @@ pub fn build(
     let caption = format!(
         "# Figure 3\n\nTest objects {} seen from above (x to the right, z down the page). Dark grey: \
          initial state; light grey: simulated final state; red: {what} final state of the model from \
-         the same initial conditions, after as many steps as the simulation needed to come to rest. \
+         the same initial conditions, at the end of a rollout at least as long as the simulation. \
          Columns: {}.\n",
         objects.join(", "),
         inputs.iter().map(|(l, _)| l.as_str()).collect::<Vec<_>>().join(", ")
