@@ -4,7 +4,16 @@ use stage_api::Stage;
 
 /// Every stage kind with the crates its code comes from.
 pub fn kinds() -> Vec<&'static dyn Stage> {
-    vec![&crate::probe::ProbeStage]
+    vec![
+        &stage_shapes::ShapesStage,
+        &stage_simulate::SimulateStage,
+        &stage_simulate::CombineStage,
+        &stage_model::TrainStage,
+        &stage_evaluate::EvaluateStage,
+        &stage_evaluate::AnomalyStage,
+        &stage_report::ReportStage,
+        &crate::probe::ProbeStage,
+    ]
 }
 
 /// Looks up a kind by name.

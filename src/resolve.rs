@@ -12,7 +12,7 @@ pub enum Resolved {
     /// Built with the current fingerprint.
     Fresh { fingerprint: String, manifest: ArtifactManifest },
     /// Inputs known, but no complete artifact for this fingerprint.
-    Stale { fingerprint: String, record: FingerprintRecord, reason: StaleReason },
+    Stale { reason: StaleReason },
     /// Waits on inputs that are not built yet, so the fingerprint is not known.
     Blocked { waits_on: Vec<String> },
     /// An outside input cannot be read.
@@ -84,7 +84,7 @@ pub fn resolve(plan: &Plan, store: &Store, selection: &[usize]) -> BTreeMap<usiz
                     None => {
                         let prev = index::last_built(store, &plan.profile, &s.name);
                         let reason = reason(prev.as_ref().map(|e| &e.record), &record);
-                        Resolved::Stale { fingerprint: fp, record, reason }
+                        Resolved::Stale { reason }
                     }
                 }
             }

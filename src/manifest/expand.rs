@@ -1,5 +1,7 @@
 //! Matrix expansion: one raw stage with `matrix: {cell: [rnn, gru]}` becomes one stage per
-//! combination, `{cell}` replaced in its name, inputs and parameters.
+//! combination, `{cell}` replaced in its name, inputs and parameters. A matrix value may also be a
+//! mapping (`{name: lstm1, model: lstm, layers: 1}`): `{cell}` is then its `name` and
+//! `{cell.model}` one of its fields.
 
 use std::collections::BTreeMap;
 
@@ -67,10 +69,29 @@ fn placeholder_text(v: &Value) -> String {
     }
 }
 
+/// Every placeholder of a combination with the value it stands for: `{k}` (a mapping's `name`)
+/// and, for mappings, `{k.field}`.
+fn placeholders(combo: &BTreeMap<String, Value>) -> Vec<(String, Value)> {
+    let mut out = Vec::new();
+    for (k, v) in combo {
+        if let Value::Mapping(m) = v {
+            for (field, fv) in m {
+                if let Value::String(f) = field {
+                    out.push((format!("{{{k}.{f}}}"), fv.clone()));
+                }
+            }
+            out.push((format!("{{{k}}}"), m.get("name").cloned().unwrap_or(Value::Null)));
+        } else {
+            out.push((format!("{{{k}}}"), v.clone()));
+        }
+    }
+    out
+}
+
 fn substitute_str(s: &str, combo: &BTreeMap<String, Value>) -> String {
     let mut s = s.to_string();
-    for (k, v) in combo {
-        s = s.replace(&format!("{{{k}}}"), &placeholder_text(v));
+    for (p, v) in placeholders(combo) {
+        s = s.replace(&p, &placeholder_text(&v));
     }
     s
 }
@@ -79,9 +100,9 @@ fn substitute(v: &Value, combo: &BTreeMap<String, Value>) -> Value {
     match v {
         Value::String(s) => {
             // A string that is exactly one placeholder takes the matrix value with its type.
-            for (k, val) in combo {
-                if s == &format!("{{{k}}}") {
-                    return val.clone();
+            for (p, val) in placeholders(combo) {
+                if *s == p {
+                    return val;
                 }
             }
             Value::String(substitute_str(s, combo))
@@ -109,5 +130,18 @@ mod tests {
         assert_eq!(out[0].params["tag"], serde_json::json!("x-rnn"));
         assert_eq!(out[3].params["model"], serde_json::json!("gru"));
         assert_eq!(out[3].inputs["data"], vec!["simulate/cyl".to_string()]);
+    }
+
+    #[test]
+    fn mapping_values_give_name_and_fields() {
+        let raw: RawStage = serde_yaml::from_str(
+            "name: train/c-{cell}\nmatrix:\n  cell:\n    - {name: lstm1, model: lstm, layers: 1}\n    - {name: gru, model: gru, layers: 1}\nparams: {model: '{cell.model}', layers: '{cell.layers}'}",
+        )
+        .unwrap();
+        let out = expand(&raw).unwrap();
+        assert_eq!(out[0].name, "train/c-lstm1");
+        assert_eq!(out[0].params["model"], serde_json::json!("lstm"));
+        assert_eq!(out[0].params["layers"], serde_json::json!(1));
+        assert_eq!(out[1].name, "train/c-gru");
     }
 }

@@ -35,7 +35,6 @@ pub struct PlannedExpectation {
 }
 
 pub struct Plan {
-    pub file: PathBuf,
     /// Folder of the manifest; relative paths are relative to it.
     pub dir: PathBuf,
     pub profile: String,
@@ -85,11 +84,6 @@ impl Plan {
             }
         }
         Ok(self.order.iter().copied().filter(|i| closure.contains(i)).collect())
-    }
-
-    /// Indices of the stages that read stage `i` directly.
-    pub fn dependents(&self, i: usize) -> Vec<usize> {
-        (0..self.stages.len()).filter(|&j| self.stages[j].inputs.values().flatten().any(|&k| k == i)).collect()
     }
 }
 
@@ -262,7 +256,6 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
     }
 
     Ok(Plan {
-        file: file.into(),
         dir: file.parent().map(Path::to_path_buf).filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| PathBuf::from(".")),
         profile: profile.into(),
         profiles,

@@ -1,0 +1,234 @@
+# The whole study: shape families → simulated datasets → trained models → evaluations → reports.
+#
+# Stage names are KIND/NAME. `defaults` gives every parameter of every kind its value (with a
+# one-line comment); stages set what differs; `profiles` lay values over both (by kind, or by full
+# stage name). Without `--profile`, `default` applies: a laptop-sized run of everything.
+# Units: metres, seconds, kilograms, radians (degrees where a name says so).
+
+seed: 2018   # root of every random stream; each stage's seed is derived from it and the stage name
+
+defaults:
+  shapes:
+    family: cuboid            # cuboid | cylinders | mugs | trashcans | mesh_dir
+    count: null               # objects; null = the family's own (1 / 200 / 37 / 47)
+    label: null               # name in object ids; null = the family's name
+    points_per_object: 1024   # surface points sampled per object
+    test_fraction: 0.2        # objects held out for testing (as the original's 80/20 split)
+    val_fraction: 0.1         # of the training objects, held out for validation
+    segments: 48              # points around a round cross-section
+    voxel_size: 0.025         # m, grid of the robust solid for meshes that are not closed
+    cuboid: {size: [0.6, 0.6, 0.6]}   # m, the Cuboids family's box (the original's cube)
+    cylinder:                 # ranges [lo, hi] of the Cylinders family
+      radius: [0.05, 0.3]     # m
+      height: [0.04, 0.6]     # m
+      aspect: [0.1, 3.0]      # height / diameter, log-uniform
+    mug:                      # ranges of the Mugs family
+      radius: [0.035, 0.055]  # m, outer radius at the rim
+      taper: [0.75, 1.0]      # bottom radius / rim radius
+      height: [0.08, 0.13]    # m
+      wall: [0.003, 0.006]    # m
+      base: [0.006, 0.012]    # m
+      handle_width: [0.005, 0.0075]   # m, half-width of the handle tube
+      handle_flatness: [0.6, 1.0]     # tube half-thickness / half-width
+      handle_reach: [0.018, 0.035]    # m, how far the handle reaches out of the wall
+      handle_span: [0.45, 0.75]       # fraction of the height between the attachments
+      handle_centre: [0.45, 0.6]      # fraction of the height at the handle's middle
+    trashcan:                 # ranges and probabilities of the Trashcans family
+      round_probability: 0.5  # round cross-section, else a rounded rectangle
+      radius: [0.12, 0.22]    # m, top radius or half-width
+      depth: [0.55, 1.0]      # rectangular: half-depth / half-width
+      corner: [0.15, 0.5]     # rectangular: corner radius / smaller half extent
+      height: [0.28, 0.6]     # m, wall height
+      taper_probability: 0.5  # tapered wall, else straight
+      taper: [0.7, 0.92]      # bottom size / top size
+      wall: [0.003, 0.01]     # m
+      base: [0.005, 0.02]     # m
+      lid_probability: 0.35   # half the lids closed, half with an opening
+      lid_thickness: [0.012, 0.04]    # m
+      lid_overhang: [0.002, 0.012]    # m
+      lid_opening: [0.35, 0.7]        # opening size / inside size
+      rim_probability: 0.4    # rolled rim on a can without a lid
+      rim_width: [0.005, 0.015]       # m
+      rim_height: [0.01, 0.03]        # m
+      foot_probability: 0.3   # a recessed bottom standing on a foot ring
+      foot_height: [0.005, 0.02]      # m, depth of the recess
+      foot_width: [0.01, 0.03]        # m, width of the ring
+    mesh_dir: ""              # folder of .obj/.stl/.ply files for family mesh_dir
+    z_up: false               # imported meshes are z-up (rotated to y-up)
+    mesh_scale: 1.0           # factor from file units to metres
+    on_bad_mesh: fail         # fail | skip a mesh file that cannot be used
+
+  simulate:
+    simulations: 10000        # simulations in the dataset (the report: about 10 000)
+    friction: 0.07            # effective Coulomb coefficient (the original data decelerates at ≈0.69 m/s²)
+    friction_model: coulomb   # coulomb | rapier_coulomb | rapier_simplified
+    density: 25.0             # kg/m³, the same for every object (mass ∝ volume)
+    scale: [0.5, 1.5]         # independent per-axis scale factor range
+    speed: [1.0, 2.0]         # m/s, initial speed the impulse gives
+    force_dist_max: 0.2       # m, largest sideways turn of the impulse off the centre line
+    record_every: 10          # physics steps (1/60 s) between recorded frames
+    rest_speed: 0.01          # m/s, at rest below this speed …
+    rest_omega: 0.02          # rad/s, … and this yaw rate …
+    rest_steps: 45            # … for this many physics steps
+    max_duration: 7.0         # s, not at rest by then: discarded and redrawn
+    max_tilt_deg: 20.0        # degrees of tilt beyond which the object fell over: redrawn
+    max_redraws: 100          # redraws of one simulation before the stage fails
+    test_fraction: 0.2        # simulations of a one-object family (split `any`) held out for testing
+    val_fraction: 0.1         # of the rest, held out for validation
+    perturb: false            # perturb every trajectory once (anomaly data)
+    perturb_linear: 0.2       # m/s, radius of the disk the velocity kick is drawn from
+    perturb_angular: 0.2      # rad/s, the yaw-rate kick is this times U(0, 1)
+    unperturbed_twins: false  # with perturb, as many unperturbed simulations again
+    plot_trajectories: 12     # trajectories drawn in the dataset's figure
+
+  combine:
+    plot_trajectories: 12     # trajectories drawn in the combined dataset's figure
+
+  train:
+    model: lstm               # rnn | gru | lstm | mlp | no_rnn
+    layers: null              # stacked cells (mlp/no_rnn: FC layers); null = 3 (recurrent) or 4
+    hidden: 128               # units per cell or layer
+    points: 256               # points per cloud fed to the encoder
+    encoder: [64, 64, 64, 128, 1024]   # PointNet per-point widths before the max pool
+    head: [1024, 512, 128, 32, 9]      # shape head widths; the last is the shape feature size
+    window: 15                # transitions per training window (16 frames)
+    batch: 64                 # windows per step
+    steps: 2000               # optimiser steps
+    lr_start: 1.0e-3          # learning rate at step 0
+    lr_end: 1.0e-5            # learning rate at the last step
+    lr_schedule: exponential  # exponential (the report) | staircase (the original code)
+    decay_rate: 0.75          # staircase: factor per decay
+    decay_samples: 200000     # staircase: windows per decay
+    bn_decay_samples: 200000  # windows per halving of (1 − batch-norm EMA decay)
+    windows_per_cloud: 4      # windows of one simulation sharing one encoder pass (1 = the paper's computation)
+    train_points: null        # points drawn from each cloud per step; null = all
+    val_every: 250            # steps between validation losses
+    val_windows: 512          # validation windows
+    checkpoint_every: 200     # steps between checkpoints (a killed training resumes from the last)
+
+  evaluate:
+    horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured
+    per_step_horizon: 40      # rollout whose error is kept at every step (Figure 5)
+    final_state: true         # also measure the rest-state error (Table 3)
+    final_max_steps: 60       # cap on the rollout to rest
+    max_trajectories: 0       # test trajectories evaluated; 0 = all
+    qualitative: 8            # test trajectories whose rollouts are kept for figures
+    samples: 1                # sampled rollouts per qualitative trajectory
+    batch: 256                # trajectories per model call
+
+  anomaly:
+    window: 26                # frames scored from frame 0 (the original: 26)
+    max_per_class: 2000       # real and fake trajectories per class and split
+    batch: 256                # trajectories per model call
+
+  report:
+    table: table1             # table1 … table4, figure3 … figure5
+    rows: []                  # row label of each evaluation input, in order
+    examples: 2               # figures 3 and 4: test trajectories drawn per evaluation
+
+stages:
+  # Shape families (the report's 1 / 200 / 37 / 47 objects).
+  - name: shapes/cuboids
+    params: {family: cuboid}
+  - name: shapes/cylinders
+    params: {family: cylinders}
+  - name: shapes/mugs
+    params: {family: mugs}
+  - name: shapes/trashcans
+    params: {family: trashcans}
+
+  # Simulated datasets.
+  - name: "simulate/{family}"
+    matrix: {family: [cuboids, cylinders, mugs, trashcans]}
+    inputs: {shapes: "shapes/{family}"}
+  - name: simulate/trashcans-long       # larger impulses: about 40 recorded steps (Figure 5)
+    inputs: {shapes: shapes/trashcans}
+    params: {speed: [3.2, 4.2], max_duration: 12.0}
+  - name: simulate/trashcans-perturbed  # one velocity kick per trajectory, plus unperturbed twins (Table 4)
+    inputs: {shapes: shapes/trashcans}
+    params: {perturb: true, unperturbed_twins: true}
+  - name: combine/combined
+    inputs: {datasets: [simulate/cuboids, simulate/cylinders, simulate/mugs, simulate/trashcans]}
+
+  # Models.
+  - name: "train/cylinders-{cell}"          # the report's four recurrent modules (single rnn and gru cells)
+    matrix:
+      cell:
+        - {name: rnn, model: rnn, layers: 1}
+        - {name: gru, model: gru, layers: 1}
+        - {name: lstm1, model: lstm, layers: 1}
+        - {name: lstm3, model: lstm, layers: 3}
+    inputs: {data: simulate/cylinders}
+    params: {model: "{cell.model}", layers: "{cell.layers}"}
+  - name: "train/{dataset}-lstm3"
+    matrix: {dataset: [mugs, trashcans, trashcans-long]}
+    inputs: {data: "simulate/{dataset}"}
+  - name: "train/combined-{model}"           # LSTM-3 and the two baselines (4 FC layers of 128)
+    matrix:
+      model:
+        - {name: lstm3, kind: lstm}
+        - {name: mlp, kind: mlp}
+        - {name: no_rnn, kind: no_rnn}
+    inputs: {data: combine/combined}
+    params: {model: "{model.kind}"}
+
+  # Evaluations on the test objects.
+  - name: "evaluate/cylinders-{cell}"
+    matrix: {cell: [rnn, gru, lstm1, lstm3]}
+    inputs: {model: "train/cylinders-{cell}", data: simulate/cylinders}
+  - name: "evaluate/{dataset}-lstm3"
+    matrix: {dataset: [mugs, trashcans, trashcans-long]}
+    inputs: {model: "train/{dataset}-lstm3", data: "simulate/{dataset}"}
+  - name: "evaluate/combined-{model}"
+    matrix: {model: [lstm3, mlp, no_rnn]}
+    inputs: {model: "train/combined-{model}", data: combine/combined}
+  - name: anomaly/trashcans
+    inputs: {model: train/trashcans-lstm3, data: simulate/trashcans-perturbed}
+
+  # The report's tables and figures.
+  - name: report/table1
+    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3]}
+    params: {table: table1, rows: [rnn, gru, lstm1, lstm3]}
+  - name: report/table2
+    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3]}
+    params: {table: table2, rows: [mugs, trashcans, combined]}
+  - name: report/table3
+    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3]}
+    params: {table: table3, rows: [no_rnn, mlp, lstm3]}
+  - name: report/table4
+    inputs: {evaluations: [anomaly/trashcans]}
+    params: {table: table4, rows: [trashcans]}
+  - name: report/figure3
+    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3], data: [simulate/cylinders]}
+    params: {table: figure3, rows: [rnn, gru, lstm1, lstm3]}
+  - name: report/figure4
+    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3], data: [simulate/mugs, simulate/trashcans]}
+    params: {table: figure4, rows: [mugs, trashcans]}
+  - name: report/figure5
+    inputs: {evaluations: [evaluate/trashcans-long-lstm3]}
+    params: {table: figure5, rows: [trashcans-long]}
+
+profiles:
+  # Seconds: tiny everything, for the tests.
+  smoke:
+    shapes: {points_per_object: 64, segments: 16}
+    shapes/cylinders: {count: 8}
+    shapes/mugs: {count: 6}
+    shapes/trashcans: {count: 6}
+    simulate: {simulations: 40, plot_trajectories: 4}
+    train: {points: 32, encoder: [16, 16, 32], head: [16, 9], hidden: 16, batch: 8, windows_per_cloud: 2, steps: 6, val_every: 3, val_windows: 8, checkpoint_every: 3}
+    evaluate: {max_trajectories: 8, qualitative: 2, final_max_steps: 30, batch: 8}
+    anomaly: {max_per_class: 8, batch: 8}
+  # Minutes: CI (under 15 minutes on two cores).
+  ci:
+    shapes: {points_per_object: 256}
+    shapes/cylinders: {count: 40}
+    simulate: {simulations: 600}
+    train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
+    evaluate: {max_trajectories: 200, qualitative: 4}
+    anomaly: {max_per_class: 200}
+  # A laptop: everything in under 45 minutes on two cores (the values above).
+  default: {}
+  # The report's scale: full widths and 1024 points, every window its own encoder pass.
+  paper:
+    train: {points: 1024, windows_per_cloud: 1, steps: 50000, val_every: 1000}
