@@ -35,7 +35,10 @@ impl Adam {
         let lr_t = lr * (1.0 - self.beta2.powi(t)).sqrt() / (1.0 - self.beta1.powi(t));
         for (i, (_, var)) in self.vars.iter().enumerate() {
             let Some(g) = grads.get(var.as_tensor()) else { continue };
-            let m = ((&self.m[i] * self.beta1)? + (g * (1.0 - self.beta1))?)?;
+            // Gradients carry the backward graph, which holds the whole step's activations:
+            // moments built from them would keep every step's graph alive.
+            let g = g.detach();
+            let m = ((&self.m[i] * self.beta1)? + (&g * (1.0 - self.beta1))?)?;
             let v = ((&self.v[i] * self.beta2)? + (g.sqr()? * (1.0 - self.beta2))?)?;
             let upd = ((&m * lr_t)? / (v.sqrt()? + self.eps)?)?;
             var.set(&(var.as_tensor() - upd)?)?;

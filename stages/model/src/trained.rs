@@ -66,6 +66,12 @@ impl TrainedModel {
         Ok(TrainedModel { net, file, device: dev })
     }
 
+    /// A model from a network in memory (benchmarks and tests).
+    pub fn from_parts(net: Network, file: ModelFile) -> Self {
+        let device = net.store.device.clone();
+        TrainedModel { net, file, device }
+    }
+
     pub fn kind(&self) -> ModelKind {
         match self.file.config.variant {
             Variant::Mlp => ModelKind::Mlp,
