@@ -1,0 +1,63 @@
+//! PLY (ASCII or binary) via ply-rs: `vertex` x/y/z and `face` index lists, polygons fanned
+//! into triangles.
+
+use ply_rs::parser::Parser;
+use ply_rs::ply::{DefaultElement, Property};
+
+use crate::error::MeshProblem;
+use crate::mesh::TriMesh;
+
+pub fn parse(bytes: &[u8]) -> Result<TriMesh, MeshProblem> {
+    let parser = Parser::<DefaultElement>::new();
+    let mut reader = std::io::BufReader::new(bytes);
+    let ply = parser.read_ply(&mut reader).map_err(|e| MeshProblem::Parse(e.to_string()))?;
+    let vertices = ply.payload.get("vertex").map(Vec::as_slice).unwrap_or(&[]);
+    let mut mesh = TriMesh::default();
+    for (i, v) in vertices.iter().enumerate() {
+        let coord = |name: &str| {
+            v.get(name).and_then(scalar).ok_or_else(|| MeshProblem::Parse(format!("vertex {i} has no numeric `{name}`")))
+        };
+        mesh.vertices.push([coord("x")?, coord("y")?, coord("z")?]);
+    }
+    let faces = ply.payload.get("face").map(Vec::as_slice).unwrap_or(&[]);
+    for (i, f) in faces.iter().enumerate() {
+        let list = f
+            .get("vertex_indices")
+            .or_else(|| f.get("vertex_index"))
+            .and_then(index_list)
+            .ok_or_else(|| MeshProblem::Parse(format!("face {i} has no `vertex_indices` list")))?;
+        if list.iter().any(|&k| k < 0 || k > u32::MAX as i64) {
+            return Err(MeshProblem::Parse(format!("face {i} has an index out of range")));
+        }
+        for k in 1..list.len().saturating_sub(1) {
+            mesh.triangles.push([list[0] as u32, list[k] as u32, list[k + 1] as u32]);
+        }
+    }
+    Ok(mesh)
+}
+
+fn scalar(p: &Property) -> Option<f64> {
+    Some(match *p {
+        Property::Float(x) => x as f64,
+        Property::Double(x) => x,
+        Property::Char(x) => x as f64,
+        Property::UChar(x) => x as f64,
+        Property::Short(x) => x as f64,
+        Property::UShort(x) => x as f64,
+        Property::Int(x) => x as f64,
+        Property::UInt(x) => x as f64,
+        _ => return None,
+    })
+}
+
+fn index_list(p: &Property) -> Option<Vec<i64>> {
+    Some(match p {
+        Property::ListChar(v) => v.iter().map(|&x| x as i64).collect(),
+        Property::ListUChar(v) => v.iter().map(|&x| x as i64).collect(),
+        Property::ListShort(v) => v.iter().map(|&x| x as i64).collect(),
+        Property::ListUShort(v) => v.iter().map(|&x| x as i64).collect(),
+        Property::ListInt(v) => v.iter().map(|&x| x as i64).collect(),
+        Property::ListUInt(v) => v.iter().map(|&x| x as i64).collect(),
+        _ => return None,
+    })
+}

@@ -1,0 +1,80 @@
+//! Whether an object can stand: its static tipping angle on its flat base.
+
+use crate::mesh::TriMesh;
+use crate::vec3::Vec3;
+
+/// Largest height / base-width ratio the families allow; a uniform cylinder of this aspect tips
+/// over at atan(1/4) ≈ 14°.
+pub const MAX_ASPECT: f64 = 4.0;
+
+/// Smallest tipping angle (radians) a generated object must have: 13°, a little below the
+/// 14° of a cylinder of aspect [`MAX_ASPECT`], to allow for the polygonal footprint.
+pub const MIN_TIPPING_ANGLE: f64 = 13.0 * std::f64::consts::PI / 180.0;
+
+/// The smallest angle the object must be tilted by before its centre of mass passes over the
+/// edge of its footprint (the convex hull of the vertices at the lowest height), in radians.
+/// Zero if the footprint has no area or the centre of mass is outside it.
+pub fn tipping_angle(mesh: &TriMesh, centre_of_mass: Vec3) -> f64 {
+    let b = mesh.aabb();
+    let tol = 1e-6 * b.diagonal();
+    let base: Vec<[f64; 2]> =
+        mesh.vertices.iter().filter(|v| v[1] <= b.min[1] + tol).map(|v| [v[0], v[2]]).collect();
+    let hull = convex_hull(base);
+    if hull.len() < 3 {
+        return 0.0;
+    }
+    let c = [centre_of_mass[0], centre_of_mass[2]];
+    // Signed distance to each counter-clockwise hull edge; the smallest is the distance to the
+    // nearest edge (negative if outside).
+    let mut d = f64::INFINITY;
+    for i in 0..hull.len() {
+        let (p, q) = (hull[i], hull[(i + 1) % hull.len()]);
+        let e = [q[0] - p[0], q[1] - p[1]];
+        let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        let side = (e[0] * (c[1] - p[1]) - e[1] * (c[0] - p[0])) / len;
+        d = d.min(side);
+    }
+    if d <= 0.0 {
+        return 0.0;
+    }
+    d.atan2(centre_of_mass[1] - b.min[1])
+}
+
+/// Convex hull by Andrew's monotone chain, counter-clockwise, without collinear points.
+fn convex_hull(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    p.sort_by(|a, b| a.partial_cmp(b).expect("finite coordinates"));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let turn = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let points: Box<dyn Iterator<Item = &[f64; 2]>> =
+            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        for &q in points {
+            while hull.len() >= start + 2 && turn(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generators::cuboid::cuboid;
+
+    #[test]
+    fn a_cube_tips_at_45_degrees_and_a_tall_box_sooner() {
+        let a = tipping_angle(&cuboid([1.0, 1.0, 1.0]), [0.0, 0.5, 0.0]);
+        assert!((a - std::f64::consts::FRAC_PI_4).abs() < 1e-12, "{a}");
+        let tall = tipping_angle(&cuboid([0.2, 1.0, 0.4]), [0.0, 0.5, 0.0]);
+        assert!((tall - 0.1f64.atan2(0.5)).abs() < 1e-12);
+        assert_eq!(tipping_angle(&cuboid([1.0, 1.0, 1.0]), [0.7, 0.5, 0.0]), 0.0);
+    }
+}
