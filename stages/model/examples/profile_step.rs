@@ -12,7 +12,7 @@ use stage_model::optim::Adam;
 use stage_model::params::TrainParams;
 
 fn main() {
-    stage_model::bench::tune_allocator();
+    stage_model::tune_process();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let points: usize = args.first().and_then(|p| p.parse().ok()).unwrap_or(256);
     let share: usize = args.get(1).and_then(|p| p.parse().ok()).unwrap_or(1);
@@ -27,7 +27,8 @@ fn main() {
         delta: Tensor::randn(0f32, 0.1, (15, 64, 6), &dev).unwrap(),
         sim_ids: (0..64).collect(),
     };
-    for _ in 0..8 {
+    let mut last_cpu = 0.0;
+    for _ in 0..6 {
         let t0 = Instant::now();
         let shape = net.shape(&b.clouds, Mode::Train { bn_decay: 0.9 }).unwrap();
         let t1 = Instant::now();
@@ -42,9 +43,11 @@ fn main() {
         let faults = unsafe {
             let mut u: libc::rusage = std::mem::zeroed();
             libc::getrusage(libc::RUSAGE_SELF, &mut u);
-            (u.ru_minflt, u.ru_maxrss / 1024)
+            let cpu = |t: libc::timeval| t.tv_sec as f64 * 1e3 + t.tv_usec as f64 / 1e3;
+            (u.ru_minflt, cpu(u.ru_utime) + cpu(u.ru_stime))
         };
-        print!("minor faults so far {} max rss {} MB | ", faults.0, faults.1);
+        print!("faults {} cpu {:.0} ms (+{:.0}) | ", faults.0, faults.1, faults.1 - last_cpu);
+        last_cpu = faults.1;
         println!("encoder fwd {:.0} | full fwd {:.0} | backward {:.0} | adam {:.0} ms", ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4));
     }
 }

@@ -26,19 +26,6 @@ const TIMED_STEPS: usize = 5;
 const ROLLOUT_BATCH: usize = 256;
 const ROLLOUT_STEPS: usize = 25;
 
-/// Keeps freed memory in the process instead of returning it to the OS and page-faulting it back
-/// on every step (glibc's default for large buffers): 2.7–3.2x on a training step.
-pub fn tune_allocator() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: mallopt only changes allocator tunables; it is called before heavy allocation.
-    unsafe {
-        libc::mallopt(libc::M_ARENA_MAX, 1);
-        libc::mallopt(libc::M_MMAP_MAX, 0);
-        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
-        libc::mallopt(libc::M_TOP_PAD, 256 << 20);
-    }
-}
-
 /// The report's variants: (label, model, layers).
 const VARIANTS: [(&str, Variant, usize); 6] = [
     ("rnn", Variant::Rnn, 1),
@@ -157,7 +144,7 @@ fn time_rollout(variant: Variant, layers: usize, points: usize) -> Result<f64, M
 /// its own encoder pass) and the shared scheme training uses by default (4 windows per encoder
 /// pass), and the rollout throughput. `variant` is one of rnn, gru, lstm1, lstm3, mlp, no_rnn.
 pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option<usize>) -> String {
-    tune_allocator();
+    crate::process::tune_process();
     let mut out = String::new();
     let _ = writeln!(
         out,

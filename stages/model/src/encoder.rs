@@ -1,12 +1,14 @@
 //! The shape encoder: PointNet's shared per-point layers (each linear + batch norm + ReLU), a max
 //! pool over each cloud's points, then the shape head down to the shape feature (each FC + batch
 //! norm + ReLU, so the feature is non-negative, as in the original).
+//!
+//! Everything is channels-first, (C, clouds·points), so that every reduction is over the
+//! contiguous dimension.
 
 use candle_core::Tensor;
 
 use crate::config::ModelConfig;
 use crate::layers::{BatchNorm, Linear, Mode};
-use crate::ops::max_pool::group_max;
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -38,10 +40,13 @@ impl Encoder {
         let (n, p, _) = clouds.dims3()?;
         // Channels-first (C, N·P): every reduction (batch norm, pool) is over the contiguous dim.
         let mut x = clouds.reshape((n * p, 3))?.t()?.contiguous()?;
-        for (lin, bn) in &self.points {
+        let last = self.points.len() - 1;
+        for (lin, bn) in &self.points[..last] {
             x = bn.forward(&lin.forward_cols(&x)?, true, mode)?;
         }
-        let mut f = group_max(&x, p)?;
+        // The last layer's (C, N·P) activation is only needed through its pool: fused.
+        let (lin, bn) = &self.points[last];
+        let mut f = bn.forward_relu_max(&lin.forward_cols(&x)?, p, mode)?;
         for (lin, bn) in &self.head {
             f = bn.forward(&lin.forward_cols(&f)?, true, mode)?;
         }

@@ -144,3 +144,29 @@ fn recurrent_stacks_match_finite_differences_in_inputs_and_weights() {
         assert!(err_x < 1e-6 && err_w < 1e-6, "{}: inputs {err_x}, weights {err_w}", variant.name());
     }
 }
+
+#[test]
+fn fused_batch_norm_relu_max_matches_finite_differences_and_the_unfused_ops() {
+    use crate::ops::bn_relu_max;
+    let x = random(&[4, 12], 21);
+    // Mixed signs of γ exercise both the max and the min selection.
+    let g = Tensor::new(&[1.2f64, -0.7, 0.9, -1.5], &Device::Cpu).unwrap();
+    let b = Tensor::new(&[0.3f64, 0.2, -0.1, 0.4], &Device::Cpu).unwrap();
+    let err = worst_error(&[x.clone(), g.clone(), b.clone()], &|t| {
+        weighted(&bn_relu_max::train(&t[0], &t[1], &t[2], 1e-3, 3).unwrap().0, 22)
+    });
+    eprintln!("batch norm + relu + max: {err:.2e}");
+    assert!(err < 1e-6, "{err}");
+    let fused = bn_relu_max::train(&x, &g, &b, 1e-3, 3).unwrap().0;
+    let (y, mean, var) = bn_relu::plain(&x, &g, &b, 1e-3, true).unwrap();
+    let unfused = max_pool::plain(&y, 3).unwrap();
+    let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
+    assert!(max_diff(&fused, &unfused) < 1e-12);
+    // Inference with given statistics equals the plain affine + ReLU + pool.
+    let (m2, v2) = ((mean + 0.1).unwrap(), (var * 1.5).unwrap());
+    let ev = bn_relu_max::eval(&x, &g, &b, &m2, &v2, 1e-3, 3).unwrap();
+    let scale = (&g / (&v2 + 1e-3).unwrap().sqrt().unwrap()).unwrap();
+    let shift = (&b - (&m2 * &scale).unwrap()).unwrap();
+    let y = x.broadcast_mul(&scale.unsqueeze(1).unwrap()).unwrap().broadcast_add(&shift.unsqueeze(1).unwrap()).unwrap().relu().unwrap();
+    assert!(max_diff(&ev, &max_pool::plain(&y, 3).unwrap()) < 1e-12);
+}

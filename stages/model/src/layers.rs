@@ -6,6 +6,7 @@ use candle_core::{Tensor, Var};
 
 use crate::init::Init;
 use crate::ops::bn_relu::batch_norm_train;
+use crate::ops::bn_relu_max;
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -71,19 +72,43 @@ impl BatchNorm {
         })
     }
 
+    /// (C, G·P) → (C, G): batch norm, ReLU and the max over each group of `group` columns, fused.
+    pub fn forward_relu_max(&self, x: &Tensor, group: usize, mode: Mode) -> Result<Tensor, ModelError> {
+        match mode {
+            Mode::Train { bn_decay } => {
+                let (y, mean, var) = bn_relu_max::train(x, &self.gamma, &self.beta, self.eps, group)?;
+                self.update_running(&mean, &var, bn_decay)?;
+                Ok(y)
+            }
+            Mode::Eval => Ok(bn_relu_max::eval(
+                x,
+                &self.gamma,
+                &self.beta,
+                self.moving_mean.as_tensor(),
+                self.moving_var.as_tensor(),
+                self.eps,
+                group,
+            )?),
+        }
+    }
+
+    fn update_running(&self, mean: &Tensor, var: &Tensor, bn_decay: f64) -> Result<(), ModelError> {
+        let upd = |run: &Var, batch: &Tensor| -> Result<(), ModelError> {
+            let next = ((run.as_tensor() * bn_decay)? + (batch * (1.0 - bn_decay))?)?;
+            run.set(&next.detach())?;
+            Ok(())
+        };
+        upd(&self.moving_mean, mean)?;
+        upd(&self.moving_var, var)
+    }
+
     /// (C, N) → (C, N), with a ReLU after it if `relu`. In training mode the running statistics
     /// move towards this batch's (biased) mean and variance, as TensorFlow's batch norm does.
     pub fn forward(&self, x: &Tensor, relu: bool, mode: Mode) -> Result<Tensor, ModelError> {
         match mode {
             Mode::Train { bn_decay } => {
                 let (y, mean, var) = batch_norm_train(x, &self.gamma, &self.beta, self.eps, relu)?;
-                let upd = |run: &Var, batch: &Tensor| -> Result<(), ModelError> {
-                    let next = ((run.as_tensor() * bn_decay)? + (batch * (1.0 - bn_decay))?)?;
-                    run.set(&next.detach())?;
-                    Ok(())
-                };
-                upd(&self.moving_mean, &mean)?;
-                upd(&self.moving_var, &var)?;
+                self.update_running(&mean, &var, bn_decay)?;
                 Ok(y)
             }
             Mode::Eval => {

@@ -3,6 +3,7 @@
 //! reference in the gradient checks.
 
 pub mod bn_relu;
+pub mod bn_relu_max;
 pub mod lstm_cell;
 pub mod max_pool;
 
