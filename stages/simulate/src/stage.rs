@@ -1,0 +1,149 @@
+//! The `simulate` and `combine` stage kinds: inputs, parameters, and writing the artifact.
+
+use std::path::Path;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use stage_api::schema;
+use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError, Table};
+
+use crate::combine::combine;
+use crate::dataset::{generate, splits, Counters};
+use crate::error::SimError;
+use crate::object::Prepared;
+use crate::params::{CombineParams, SimulateParams};
+use crate::plot::{tracks, write_plots};
+use crate::shapes::ShapeSet;
+use crate::summary::Summary;
+use crate::tables::dataset_tables;
+
+/// Simulates a dataset of pushed objects sliding to rest on a plane.
+pub struct SimulateStage;
+
+/// Concatenates datasets into one.
+pub struct CombineStage;
+
+static SIMULATE_INPUTS: [InputSlot; 1] = [InputSlot {
+    name: "shapes",
+    many: false,
+    kinds: &["shapes"],
+    about: "the objects to simulate (meshes, mass properties, point clouds)",
+}];
+
+static COMBINE_INPUTS: [InputSlot; 1] = [InputSlot {
+    name: "datasets",
+    many: true,
+    kinds: &["simulate", "combine"],
+    about: "the datasets to concatenate, in order",
+}];
+
+impl Stage for SimulateStage {
+    fn kind(&self) -> &'static str {
+        "simulate"
+    }
+    fn about(&self) -> &'static str {
+        "simulates objects pushed once on a plane until they come to rest (rapier3d, 60 Hz), recording every 10th step"
+    }
+    fn inputs(&self) -> &'static [InputSlot] {
+        &SIMULATE_INPUTS
+    }
+    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
+        normalize_params::<SimulateParams>(raw)
+    }
+    fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {
+        available.max(1)
+    }
+    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
+        let p: SimulateParams = ctx.typed_params()?;
+        let shapes_dir = ctx.input("shapes")?;
+        let objects = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0])?;
+        ctx.log(format!("{} objects from {}", objects.len(), shapes_dir.display()));
+
+        let total = p.total();
+        ctx.progress.set_length(total);
+        let start = Instant::now();
+        let counters = Counters::default();
+        let on_done = |c: &Counters| {
+            let done = c.done.load(Ordering::Relaxed);
+            let rate = done as f64 / start.elapsed().as_secs_f64().max(1e-9);
+            ctx.progress.set_position(done);
+            ctx.progress.set_message(format!(
+                "{done}/{total} sims, {rate:.0} sims/s, discarded: fell {} stuck {}",
+                c.fell.load(Ordering::Relaxed),
+                c.stuck.load(Ordering::Relaxed)
+            ));
+        };
+        let records = generate(&objects, &p, ctx.seed, &counters, &on_done)?;
+        let secs = start.elapsed().as_secs_f64();
+        let steps = counters.steps.load(Ordering::Relaxed);
+        ctx.log(format!(
+            "simulated {total} in {secs:.1} s on {} threads: {:.0} sims/s, {:.0} physics steps/s",
+            ctx.threads,
+            total as f64 / secs,
+            steps as f64 / secs
+        ));
+
+        let split = splits(&records, &objects, &p, ctx.seed);
+        let (traj, sims) = dataset_tables(&records, &split, &objects);
+        // The shape tables are passed through whole, so consumers can look up any object.
+        for name in schema::SHAPE_TABLES {
+            let (from, to) = (shapes_dir.join(name), ctx.out(name));
+            std::fs::copy(&from, &to).map_err(|e| StageError::io(&from, e))?;
+        }
+        finish(ctx, &traj, &sims, p.plot_trajectories)?;
+        Ok(())
+    }
+}
+
+impl Stage for CombineStage {
+    fn kind(&self) -> &'static str {
+        "combine"
+    }
+    fn about(&self) -> &'static str {
+        "concatenates datasets: simulations renumbered in input order, objects and splits kept"
+    }
+    fn inputs(&self) -> &'static [InputSlot] {
+        &COMBINE_INPUTS
+    }
+    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
+        normalize_params::<CombineParams>(raw)
+    }
+    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
+        let p: CombineParams = ctx.typed_params()?;
+        let dirs = ctx.inputs_of("datasets");
+        let c = combine(dirs)?;
+        ctx.log(format!("combined {} datasets: {} simulations", dirs.len(), c.simulations.rows()));
+        for (name, t) in schema::SHAPE_TABLES.iter().zip(&c.shapes) {
+            t.write_parquet(&ctx.out(name))?;
+        }
+        finish(ctx, &c.trajectories, &c.simulations, p.plot_trajectories)?;
+        Ok(())
+    }
+}
+
+/// Prepares every object for scale factors ≥ `min_scale`, failing on the first that cannot stand
+/// upright (by name).
+pub fn prepare(shapes: &ShapeSet, min_scale: f64) -> Result<Vec<Prepared>, SimError> {
+    shapes.objects.iter().cloned().map(|o| Prepared::new(o, min_scale)).collect()
+}
+
+/// Writes the dataset tables, the summary (also logged) and the plots.
+fn finish(ctx: &StageContext, traj: &Table, sims: &Table, plot_n: u32) -> Result<(), StageError> {
+    traj.write_parquet(&ctx.out(schema::TRAJECTORIES))?;
+    sims.write_parquet(&ctx.out(schema::SIMULATIONS))?;
+    let summary = Summary::from_tables(traj, sims)?;
+    write_json(&ctx.out(schema::SUMMARY), &summary)?;
+    for line in summary.lines() {
+        ctx.log(line);
+    }
+    if plot_n > 0 {
+        let title = format!("{}: first {} of {} trajectories, from above", ctx.name, plot_n.min(sims.rows() as u32), sims.rows());
+        write_plots(&ctx.out_dir, "trajectories", &title, &tracks(traj, plot_n as usize)?)?;
+    }
+    Ok(())
+}
+
+fn write_json(path: &Path, v: &impl serde::Serialize) -> Result<(), StageError> {
+    let text = serde_json::to_string_pretty(v).map_err(|e| StageError::failed(format!("{}: {e}", path.display())))?;
+    std::fs::write(path, text + "\n").map_err(|e| StageError::io(path, e))
+}

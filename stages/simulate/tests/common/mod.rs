@@ -1,0 +1,64 @@
+//! Shapes artifacts built from the test meshes, and running a stage into a temporary folder.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use stage_api::{normalize_params, Stage, StageContext};
+use stage_simulate::{meshes, ShapeObject, ShapeSet, SimulateParams, SimulateStage};
+
+/// Writes a shapes artifact with these objects into `dir`.
+pub fn write_shapes(dir: &Path, objects: Vec<ShapeObject>) {
+    std::fs::create_dir_all(dir).unwrap();
+    let points: Vec<Vec<[f64; 3]>> = objects.iter().map(|o| meshes::surface_points(o, 64)).collect();
+    ShapeSet { objects }.write(dir, &points).unwrap();
+}
+
+pub fn cube() -> Vec<ShapeObject> {
+    vec![meshes::cuboid("cuboids/000", [0.6, 0.6, 0.6])]
+}
+
+pub fn cylinders() -> Vec<ShapeObject> {
+    let mut v = Vec::new();
+    for (k, (r, h)) in [(0.3, 0.6), (0.2, 0.8), (0.4, 0.3)].into_iter().enumerate() {
+        let mut o = meshes::cylinder(&format!("cylinders/{k:03}"), r, h, 48);
+        o.split = ["train", "train", "test"][k].into();
+        v.push(o);
+    }
+    v
+}
+
+pub fn cups() -> Vec<ShapeObject> {
+    let mut a = meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48);
+    let mut b = meshes::mug("mugs/001", 0.25, 0.5, 0.02, 0.04, 48);
+    a.split = "train".into();
+    b.split = "test".into();
+    vec![a, b]
+}
+
+pub fn bins() -> Vec<ShapeObject> {
+    let mut a = meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48);
+    let mut b = meshes::bin_on_foot("trashcans/001", 0.25, 0.6, 0.02, 0.03, 0.24, 0.2, 0.03, 48);
+    a.split = "train".into();
+    b.split = "val".into();
+    vec![a, b]
+}
+
+/// Runs the simulate stage on `shapes` with raw `params` and `threads` rayon threads; returns the
+/// output folder.
+pub fn run_simulate(root: &Path, name: &str, shapes: &Path, params: serde_json::Value, threads: usize) -> PathBuf {
+    let out = root.join(name);
+    std::fs::create_dir_all(&out).unwrap();
+    let stage = SimulateStage;
+    let normal = stage.params(params.as_object().unwrap()).unwrap();
+    let mut ctx = StageContext::for_test(&format!("simulate/{name}"), normal, out.clone());
+    ctx.inputs.insert("shapes".into(), vec![shapes.to_path_buf()]);
+    ctx.threads = threads;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| stage.run(&ctx)).unwrap();
+    out
+}
+
+pub fn typed(params: serde_json::Value) -> SimulateParams {
+    serde_json::from_value(normalize_params::<SimulateParams>(params.as_object().unwrap()).unwrap()).unwrap()
+}
