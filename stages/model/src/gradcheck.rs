@@ -170,3 +170,23 @@ fn fused_batch_norm_relu_max_matches_finite_differences_and_the_unfused_ops() {
     let y = x.broadcast_mul(&scale.unsqueeze(1).unwrap()).unwrap().broadcast_add(&shift.unsqueeze(1).unwrap()).unwrap().relu().unwrap();
     assert!(max_diff(&ev, &max_pool::plain(&y, 3).unwrap()) < 1e-12);
 }
+
+#[test]
+fn fused_lstm_layer_matches_finite_differences_and_the_step_by_step_cell() {
+    use crate::ops::lstm_layer::lstm_layer;
+    let xp = random(&[4, 3, 8], 31);
+    let w = random(&[2, 8], 32);
+    let err = worst_error(&[xp.clone(), w.clone()], &|t| weighted(&lstm_layer(&t[0], &t[1], 1.0).unwrap().unwrap(), 33));
+    eprintln!("lstm layer: {err:.2e}");
+    assert!(err < 1e-6, "{err}");
+    // Same hidden states as stepping the cell kernel.
+    let (mut h, mut c) = (Tensor::zeros((3, 2), DType::F64, &Device::Cpu).unwrap(), Tensor::zeros((3, 2), DType::F64, &Device::Cpu).unwrap());
+    let fused = lstm_layer(&xp, &w, 1.0).unwrap().unwrap();
+    for k in 0..4 {
+        let gates = (xp.get(k).unwrap() + h.matmul(&w).unwrap()).unwrap();
+        let (hn, cn) = lstm_cell::plain(&gates, &c, 1.0).unwrap();
+        let d = (&hn - fused.get(k).unwrap()).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
+        assert!(d < 1e-12, "step {k}: {d}");
+        (h, c) = (hn, cn);
+    }
+}

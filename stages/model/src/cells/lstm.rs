@@ -6,6 +6,7 @@ use candle_core::Tensor;
 use super::CellState;
 use crate::init::Init;
 use crate::ops::lstm_cell::lstm_cell;
+use crate::ops::lstm_layer::lstm_layer;
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -32,6 +33,12 @@ impl LstmCell {
 
     pub fn project(&self, x: &Tensor) -> Result<Tensor, ModelError> {
         Ok(x.matmul(&self.kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.bias)?)
+    }
+
+    /// The whole window from zero states with the fused layer kernel: projections (T, B, 4H) →
+    /// hidden states (T, B, H); `None` off the CPU.
+    pub fn forward_seq(&self, xp: &Tensor) -> Result<Option<Tensor>, ModelError> {
+        Ok(lstm_layer(xp, &self.kernel.narrow(0, self.input, self.hidden)?, FORGET_BIAS)?)
     }
 
     pub fn step(&self, xp: &Tensor, state: &CellState) -> Result<CellState, ModelError> {

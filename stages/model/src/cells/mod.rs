@@ -91,6 +91,12 @@ impl Recurrent {
         for cell in &self.cells {
             let xp = cell.project(&inp.reshape((t * b, inp.dim(2)?))?)?;
             let xp = xp.reshape((t, b, xp.dim(1)?))?;
+            if let Cell::Lstm(lstm) = cell {
+                if let Some(hs) = lstm.forward_seq(&xp)? {
+                    inp = hs;
+                    continue;
+                }
+            }
             let mut st = cell.zero_state(b, x)?;
             let mut hs = Vec::with_capacity(t);
             for k in 0..t {

@@ -5,6 +5,7 @@
 pub mod bn_relu;
 pub mod bn_relu_max;
 pub mod lstm_cell;
+pub mod lstm_layer;
 pub mod max_pool;
 
 use candle_core::{CpuStorage, DType, Layout, Result, Storage, Tensor, WithDType};

@@ -1,4 +1,4 @@
-//! Prints the training benchmark: `cargo run --release -p stage-model --example bench_train -- [variant] [points] [threads]`.
+//! Prints the training benchmark: `cargo run --release -p stage-model --example model_bench -- [variant] [points] [threads]`.
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -1,0 +1,196 @@
+//! A whole LSTM layer over a window as one kernel: from the input projections of every step
+//! (T, B, 4H) and the recurrent kernel (H, 4H), the hidden states (T, B, H), with backprop through
+//! time in its backward. Step by step, each LSTM step is a handful of graph nodes (and candle
+//! accumulates every node's gradient into a fresh zero tensor); here a step is one matmul forward
+//! and one backward, and the kernel's gradient is a single matmul over all steps.
+
+use std::sync::{Arc, Mutex};
+
+use candle_core::{CpuStorage, CustomOp2, DType, Device, Layout, Result, Shape, Tensor, WithDType};
+
+use super::{slice, tensor, use_custom, with_data};
+
+#[derive(Default, Clone)]
+struct Saved<T> {
+    /// Gate activations per step (T, B, 4H): σ(i), tanh(j), σ(f + bias), σ(o).
+    acts: Vec<T>,
+    /// Cell state and its tanh per step (T, B, H).
+    cells: Vec<T>,
+    tanh_cells: Vec<T>,
+}
+
+/// The activations in the tensor's own precision: the transcendental functions of the forward
+/// were most of the layer's time when done in f64 (and again in the backward, now saved).
+pub trait Activation: WithDType {
+    fn sigmoid(self) -> Self;
+    fn tanh_(self) -> Self;
+}
+impl Activation for f32 {
+    fn sigmoid(self) -> f32 {
+        1.0 / (1.0 + (-self).exp())
+    }
+    fn tanh_(self) -> f32 {
+        self.tanh()
+    }
+}
+impl Activation for f64 {
+    fn sigmoid(self) -> f64 {
+        1.0 / (1.0 + (-self).exp())
+    }
+    fn tanh_(self) -> f64 {
+        self.tanh()
+    }
+}
+
+struct LstmLayer {
+    forget_bias: f64,
+    saved32: Arc<Mutex<Saved<f32>>>,
+    saved64: Arc<Mutex<Saved<f64>>>,
+}
+
+/// a (m, k) · b (k, n), through candle's CPU matmul.
+fn matmul<T: WithDType>(a: &[T], b: &Tensor, m: usize, k: usize) -> Result<Vec<T>> {
+    Tensor::from_slice(a, (m, k), &Device::Cpu)?.matmul(b)?.flatten_all()?.to_vec1::<T>()
+}
+
+fn forward<T: Activation>(xp: &[T], w: &[T], t: usize, b: usize, h: usize, fb: f64) -> Result<(Vec<T>, Saved<T>)> {
+    let g4 = 4 * h;
+    let fb = T::from_f64(fb);
+    let wt = Tensor::from_slice(w, (h, g4), &Device::Cpu)?;
+    let mut hs = vec![T::zero(); t * b * h];
+    let mut acts = xp.to_vec();
+    let mut cells = vec![T::zero(); t * b * h];
+    let mut tanh_cells = vec![T::zero(); t * b * h];
+    for k in 0..t {
+        if k > 0 {
+            let rec = matmul(&hs[(k - 1) * b * h..k * b * h], &wt, b, h)?;
+            for (g, r) in acts[k * b * g4..(k + 1) * b * g4].iter_mut().zip(rec) {
+                *g += r;
+            }
+        }
+        for r in 0..b {
+            let row = (k * b + r) * h;
+            let a = &mut acts[(k * b + r) * g4..(k * b + r + 1) * g4];
+            for j in 0..h {
+                let (i, jj, f, o) = (a[j].sigmoid(), a[h + j].tanh_(), (a[2 * h + j] + fb).sigmoid(), a[3 * h + j].sigmoid());
+                let prev = if k > 0 { cells[row - b * h + j] } else { T::zero() };
+                let c = f * prev + i * jj;
+                let tc = c.tanh_();
+                cells[row + j] = c;
+                tanh_cells[row + j] = tc;
+                hs[row + j] = o * tc;
+                (a[j], a[h + j], a[2 * h + j], a[3 * h + j]) = (i, jj, f, o);
+            }
+        }
+    }
+    Ok((hs, Saved { acts, cells, tanh_cells }))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn backward<T: Activation>(
+    w: &[T],
+    hs: &[T],
+    dhs: &[T],
+    s: &Saved<T>,
+    t: usize,
+    b: usize,
+    h: usize,
+) -> Result<(Vec<T>, Vec<T>)> {
+    let g4 = 4 * h;
+    let one = T::one();
+    let w_t = Tensor::from_slice(w, (h, g4), &Device::Cpu)?.t()?.contiguous()?;
+    let mut dxp = vec![T::zero(); t * b * g4];
+    let mut dh_next = vec![T::zero(); b * h];
+    let mut dc_next = vec![T::zero(); b * h];
+    for k in (0..t).rev() {
+        for r in 0..b {
+            let row = (k * b + r) * h;
+            let a = &s.acts[(k * b + r) * g4..(k * b + r + 1) * g4];
+            let dg = &mut dxp[(k * b + r) * g4..(k * b + r + 1) * g4];
+            for j in 0..h {
+                let at = r * h + j;
+                let (i, jj, f, o) = (a[j], a[h + j], a[2 * h + j], a[3 * h + j]);
+                let prev = if k > 0 { s.cells[row - b * h + j] } else { T::zero() };
+                let tc = s.tanh_cells[row + j];
+                let dh = dhs[row + j] + dh_next[at];
+                let dc = dc_next[at] + dh * o * (one - tc * tc);
+                dg[j] = dc * jj * i * (one - i);
+                dg[h + j] = dc * i * (one - jj * jj);
+                dg[2 * h + j] = dc * prev * f * (one - f);
+                dg[3 * h + j] = dh * tc * o * (one - o);
+                dc_next[at] = dc * f;
+            }
+        }
+        if k > 0 {
+            dh_next = matmul(&dxp[k * b * g4..(k + 1) * b * g4], &w_t, b, g4)?;
+        }
+    }
+    // dW = Σ_k h_{k−1}ᵀ · dg_k, one matmul over the steps 1..T (h_{−1} = 0).
+    let dw = if t > 1 {
+        let hprev = Tensor::from_slice(&hs[..(t - 1) * b * h], ((t - 1) * b, h), &Device::Cpu)?;
+        let dg = Tensor::from_slice(&dxp[b * g4..], ((t - 1) * b, g4), &Device::Cpu)?;
+        hprev.t()?.matmul(&dg)?.flatten_all()?.to_vec1::<T>()?
+    } else {
+        vec![T::zero(); h * g4]
+    };
+    Ok((dxp, dw))
+}
+
+impl CustomOp2 for LstmLayer {
+    fn name(&self) -> &'static str {
+        "lstm-layer"
+    }
+
+    fn cpu_fwd(&self, sx: &CpuStorage, lx: &Layout, sw: &CpuStorage, lw: &Layout) -> Result<(CpuStorage, Shape)> {
+        let (t, b, g4) = lx.shape().dims3()?;
+        let (h, g4w) = lw.shape().dims2()?;
+        if g4 != 4 * h || g4w != g4 {
+            candle_core::bail!("lstm-layer: projections {:?} do not fit kernel {:?}", lx.shape(), lw.shape());
+        }
+        let shape = Shape::from((t, b, h));
+        match sx {
+            CpuStorage::F32(_) => {
+                let (hs, s) = forward::<f32>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias)?;
+                *self.saved32.lock().expect("saved lock") = s;
+                Ok((CpuStorage::F32(hs), shape))
+            }
+            CpuStorage::F64(_) => {
+                let (hs, s) = forward::<f64>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias)?;
+                *self.saved64.lock().expect("saved lock") = s;
+                Ok((CpuStorage::F64(hs), shape))
+            }
+            _ => candle_core::bail!("lstm-layer: only f32 and f64"),
+        }
+    }
+
+    fn bwd(&self, xp: &Tensor, w: &Tensor, hs: &Tensor, dhs: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>)> {
+        let (t, b, g4) = xp.dims3()?;
+        let h = g4 / 4;
+        macro_rules! run {
+            ($t:ty, $saved:expr) => {{
+                let s = $saved.lock().expect("saved lock");
+                let (dx, dw) = with_data::<$t, _>(w, |w| {
+                    with_data::<$t, _>(hs, |hs| with_data::<$t, _>(dhs, |d| backward(w, hs, d, &s, t, b, h)))
+                })????;
+                (tensor(dx, &[t, b, g4], xp)?, tensor(dw, &[h, g4], xp)?)
+            }};
+        }
+        let (dx, dw) = match xp.dtype() {
+            DType::F32 => run!(f32, self.saved32),
+            DType::F64 => run!(f64, self.saved64),
+            _ => candle_core::bail!("lstm-layer: only f32 and f64"),
+        };
+        Ok((Some(dx), Some(dw)))
+    }
+}
+
+/// Hidden states (T, B, H) of an LSTM layer from zero states, given every step's input projection
+/// (bias included) `xp` (T, B, 4H) and the recurrent kernel `w` (H, 4H). `None` where the kernel
+/// does not apply (not on the CPU): use the step-by-step cell there.
+pub fn lstm_layer(xp: &Tensor, w: &Tensor, forget_bias: f64) -> Result<Option<Tensor>> {
+    if !use_custom(xp) {
+        return Ok(None);
+    }
+    let op = LstmLayer { forget_bias, saved32: Arc::default(), saved64: Arc::default() };
+    Ok(Some(xp.contiguous()?.apply_op2(&w.contiguous()?, op)?))
+}
