@@ -265,3 +265,35 @@ fn bad_usage_exits_2() {
     assert_eq!(code(&out), 2);
     assert!(text(&out).contains("experiments.yaml: cannot read the manifest"), "{}", text(&out));
 }
+
+/// The real manifest at the `smoke` profile, end to end: every stage runs, the reports appear, and
+/// a second run executes nothing, says so, and is quick.
+#[test]
+fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
+    let manifest = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments.yaml")).unwrap();
+    let p = Project::new(&manifest);
+    let first = p.run(&["run", "all", "--profile", "smoke"]);
+    assert_eq!(code(&first), 0, "{}", text(&first));
+    for f in ["table1", "table2", "table3", "table4"] {
+        for ext in ["md", "csv", "json"] {
+            assert!(p.path().join(format!("reports/{f}.{ext}")).is_file(), "reports/{f}.{ext}");
+        }
+    }
+    for f in ["figure3", "figure4", "figure5"] {
+        for ext in ["svg", "png"] {
+            let path = p.path().join(format!("reports/{f}.{ext}"));
+            assert!(std::fs::metadata(&path).map(|m| m.len() > 1000).unwrap_or(false), "{}", path.display());
+        }
+    }
+    let csv = std::fs::read_to_string(p.path().join("reports/table1.csv")).unwrap();
+    assert!(csv.starts_with("row,column,ours,paper"), "{csv}");
+    assert!(csv.contains("lstm3,multi_25_pos_cm,") && csv.contains(",4.497"), "{csv}");
+    let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
+    assert!(index.contains("Profile `smoke`") && index.contains("figure5.png"), "{index}");
+    let start = Instant::now();
+    let second = p.run(&["run", "all", "--profile", "smoke"]);
+    let took = start.elapsed();
+    assert_eq!(code(&second), 0);
+    assert!(text(&second).contains("nothing to run: all 39 stage(s) are fresh"), "{}", text(&second));
+    assert!(took < Duration::from_secs(2), "second run took {took:?}");
+}

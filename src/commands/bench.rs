@@ -3,13 +3,42 @@
 use std::path::Path;
 
 use crate::cli::BenchCommand;
-use crate::store::Store;
+use crate::display::Display;
+use crate::manifest;
+use crate::scheduler::{self, RunOptions};
+use crate::store::{lock, Store};
 use crate::CliError;
 
-pub fn bench(_manifest: &Path, _store: &Store, cmd: BenchCommand) -> Result<(), CliError> {
+pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(), CliError> {
     match cmd {
-        BenchCommand::Simulate { .. } | BenchCommand::Train { .. } => {
-            Err(CliError::Usage("this benchmark is not part of this build yet".into()))
+        BenchCommand::Simulate { dataset, threads, simulations, profile } => {
+            let plan = manifest::load(manifest_file, &profile.profile)?;
+            let name = if dataset.contains('/') { dataset.clone() } else { format!("simulate/{dataset}") };
+            let i = plan.index(&name).ok_or_else(|| CliError::Usage(format!("no stage named `{name}`")))?;
+            let stage = &plan.stages[i];
+            if stage.kind.kind() != "simulate" {
+                return Err(CliError::Usage(format!("`{name}` is not a simulate stage")));
+            }
+            // The shapes the dataset is made of are built (or found in the store) first.
+            let shapes = stage.inputs["shapes"][0];
+            let selection = plan.select(&[plan.stages[shapes].name.clone()]).map_err(CliError::Usage)?;
+            let summary = {
+                let _lock = lock::acquire(&store.root, true).map_err(CliError::Failed)?;
+                scheduler::run(&plan, store, &selection, &RunOptions { jobs: 2, force: false, device: "cpu".into() }, &Display::new())
+            };
+            let built = summary.built.get(&shapes).ok_or_else(|| CliError::Failed("the shapes stage failed".into()))?;
+            let dir = store.artifact_dir("shapes", &built.fingerprint);
+            let mut params = stage.params.as_object().cloned().unwrap_or_default();
+            params.insert("simulations".into(), serde_json::json!(simulations));
+            let threads = threads.unwrap_or(2);
+            let report = stage_simulate::bench(&dir, &params, threads).map_err(|e| CliError::Failed(e.to_string()))?;
+            println!("{name} ({simulations} simulations, profile `{}`, {})", plan.profile, crate::store::record::cpu_model());
+            println!("{report}");
+            Ok(())
+        }
+        BenchCommand::Train { variant, points, threads } => {
+            print!("{}", stage_model::bench_train(variant.as_deref(), points, threads));
+            Ok(())
         }
     }
 }
