@@ -53,10 +53,8 @@ fn main() {
                 let mut t_end = 0.0;
                 let mut drift = 0.0;
                 let mut max_tilt: f64 = 0.0;
-                let mut lam = Vec::new();
                 for k in 1..3000 {
                     sc.step();
-                    lam.push(sc.normal_impulse() / (m * GRAVITY * DT));
                     let st = sc.state();
                     max_tilt = max_tilt.max(st.tilt());
                     if t_half == 0.0 && st.angvel[1] < 0.5 * w0 {
@@ -69,11 +67,6 @@ fn main() {
                     }
                 }
                 let alpha = 0.5 * w0 / t_half;
-                if matches!(cfg.kind, FrictionKind::Points) {
-                    let mean = lam.iter().sum::<f64>() / lam.len() as f64;
-                    let max = lam.iter().cloned().fold(0.0, f64::max);
-                    println!("   normal impulse / mg dt: mean {mean:.4} max {max:.3}");
-                }
                 let r_rim = rim_radius(&obj.foot);
                 let alpha_rim = MU * m * GRAVITY * r_rim / iyy;
 

@@ -17,9 +17,12 @@
 //!   at μ = 0.07: a pure slide stops at v0²/(2μg) − v0·dt/2 for every shape; spin-down follows the
 //!   rim/corner law α = μ m g r / I; sliding and spinning stop within a step of each other.
 //!   rapier's own models fail one oracle each: `Coulomb` couples slide and spin but its friction
-//!   is skewed from the slip at off-axis contacts (a cube slides 6.7 % too far, a cylinder
-//!   1.3 %), and `Simplified` brakes exactly but treats twist apart from sliding (the spin of a
-//!   pushed box stops 1.4 s before its slide, and it slides 18 % short). Both remain available.
+//!   is skewed from the slip at off-axis contacts (a cube slides 6.7 % too far, cylinders and
+//!   cups 0.8–1.9 %), and `Simplified` brakes a slide exactly but treats twist apart from it (the
+//!   spin of a pushed box stops 1.4 s before its slide, which ends 16 % short). Both remain
+//!   available (`friction_model`).
+//! - Ground contacts are forced to push straight up (`FlatGround`), and continuous collision
+//!   detection is off.
 //! - Mass properties are those of the real solid (from its second moments), attached as
 //!   additional mass properties; every collider has density 0.
 
@@ -130,6 +133,10 @@ impl Scene {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, -GRAVITY as f32, 0.0);
         world.integration_parameters.dt = DT as f32;
+        // No continuous collision detection (the original used none): objects only slide on a
+        // thick ground, yet small ones moving their own size per step would trigger rapier's
+        // automatic CCD, which costs more than the step itself.
+        world.integration_parameters.max_ccd_substeps = 0;
         if let FrictionKind::Rapier(model) = cfg.kind {
             world.integration_parameters.friction_model = model;
         }
@@ -177,9 +184,8 @@ impl Scene {
     pub fn step(&mut self) {
         if let Some(f) = &mut self.friction {
             let b = &mut self.world.bodies[self.body];
-            let (p, q, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
+            let (q, v, w) = (b.rotation(), b.linvel(), b.angvel());
             let k = Kinematics {
-                pos: [p.x as f64, p.y as f64, p.z as f64],
                 quat: [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
                 linvel: [v.x as f64, v.y as f64, v.z as f64],
                 angvel: [w.x as f64, w.y as f64, w.z as f64],

@@ -61,6 +61,8 @@ pub struct Summary {
     pub attempts: u64,
     pub fell_over: Discards,
     pub never_at_rest: Discards,
+    /// Objects with discarded attempts: object id → [fell over, never at rest].
+    pub discards_by_object: BTreeMap<String, [u64; 2]>,
 }
 
 impl Summary {
@@ -73,8 +75,17 @@ impl Summary {
         let objects: std::collections::BTreeSet<&String> = sims.get_str("object_id")?.iter().collect();
         let frames: Vec<f64> = sims.get_i64("frames")?.iter().map(|&f| f as f64).collect();
         let omega0 = sims.get_f64("omega0")?;
-        let fell: u64 = sims.get_i64("redraws_fell")?.iter().map(|&v| v as u64).sum();
-        let stuck: u64 = sims.get_i64("redraws_stuck")?.iter().map(|&v| v as u64).sum();
+        let (fells, stucks) = (sims.get_i64("redraws_fell")?, sims.get_i64("redraws_stuck")?);
+        let fell: u64 = fells.iter().map(|&v| v as u64).sum();
+        let stuck: u64 = stucks.iter().map(|&v| v as u64).sum();
+        let mut discards_by_object: BTreeMap<String, [u64; 2]> = BTreeMap::new();
+        for (i, id) in sims.get_str("object_id")?.iter().enumerate() {
+            if fells[i] > 0 || stucks[i] > 0 {
+                let e = discards_by_object.entry(id.clone()).or_default();
+                e[0] += fells[i] as u64;
+                e[1] += stucks[i] as u64;
+            }
+        }
         let attempts = n as u64 + fell + stuck;
         let frac = |c: u64| if attempts == 0 { 0.0 } else { c as f64 / attempts as f64 };
 
@@ -103,6 +114,7 @@ impl Summary {
             attempts,
             fell_over: Discards { count: fell, fraction: frac(fell) },
             never_at_rest: Discards { count: stuck, fraction: frac(stuck) },
+            discards_by_object,
         })
     }
 
@@ -136,6 +148,9 @@ impl Summary {
                 self.attempts
             ),
         ]
+        .into_iter()
+        .chain(self.discards_by_object.iter().map(|(id, [f, s])| format!("    {id}: fell over {f}, never at rest {s}")))
+        .collect()
     }
 }
 
