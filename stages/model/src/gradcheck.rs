@@ -62,6 +62,15 @@ fn batch_norm_relu_kernel_matches_finite_differences_and_the_plain_ops() {
         });
         eprintln!("batch norm (relu {relu}): custom {custom:.2e}, plain {plain:.2e}");
         assert!(custom < 1e-6 && plain < 1e-6, "custom {custom}, plain {plain}");
+        // Inference with given statistics: the kernel equals the plain affine (+ ReLU).
+        let (m2, v2) = (random(&[3], 5), (random(&[3], 6).abs().unwrap() + 0.5).unwrap());
+        let ev = bn_relu::batch_norm_eval(&x, &g, &b, &m2, &v2, 1e-3, relu).unwrap();
+        let scale = (&g / (&v2 + 1e-3).unwrap().sqrt().unwrap()).unwrap();
+        let shift = (&b - (&m2 * &scale).unwrap()).unwrap();
+        let want = x.broadcast_mul(&scale.unsqueeze(1).unwrap()).unwrap().broadcast_add(&shift.unsqueeze(1).unwrap()).unwrap();
+        let want = if relu { want.relu().unwrap() } else { want };
+        let d = (ev - want).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
+        assert!(d < 1e-12, "inference kernel differs by {d}");
         let (yc, mc, vc) = bn_relu::batch_norm_train(&x, &g, &b, 1e-3, relu).unwrap();
         let (yp, mp, vp) = bn_relu::plain(&x, &g, &b, 1e-3, relu).unwrap();
         for (a, p) in [(yc, yp), (mc, mp), (vc, vp)] {

@@ -5,7 +5,7 @@
 use candle_core::{Tensor, Var};
 
 use crate::init::Init;
-use crate::ops::bn_relu::batch_norm_train;
+use crate::ops::bn_relu::{batch_norm_eval, batch_norm_train};
 use crate::ops::bn_relu_max;
 use crate::store::Vb;
 use crate::ModelError;
@@ -111,12 +111,15 @@ impl BatchNorm {
                 self.update_running(&mean, &var, bn_decay)?;
                 Ok(y)
             }
-            Mode::Eval => {
-                let scale = (self.gamma.detach() / (self.moving_var.as_tensor() + self.eps)?.sqrt()?)?;
-                let shift = (self.beta.detach() - (self.moving_mean.as_tensor() * &scale)?)?;
-                let y = x.broadcast_mul(&scale.unsqueeze(1)?)?.broadcast_add(&shift.unsqueeze(1)?)?;
-                Ok(if relu { y.relu()? } else { y })
-            }
+            Mode::Eval => Ok(batch_norm_eval(
+                x,
+                &self.gamma,
+                &self.beta,
+                self.moving_mean.as_tensor(),
+                self.moving_var.as_tensor(),
+                self.eps,
+                relu,
+            )?),
         }
     }
 }

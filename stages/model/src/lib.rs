@@ -1,5 +1,16 @@
 //! PointNet + recurrent Gaussian dynamics model of sliding rigid objects and its baselines,
 //! trained with candle: the `train` stage, and the trained-model API used by evaluation.
+//!
+//! A `train` artifact holds `weights.safetensors` (every tensor by name, batch-norm running
+//! statistics included), `model.json` (architecture, normalisation constants, training summary),
+//! `loss.parquet` (step, loss, val_loss, lr) and `loss.svg` / `loss.png`.
+//!
+//! Losses are in normalised units (states divided by the max-based constants of `Normaliser`):
+//! the Gaussian NLL of the state changes, summed over the window's steps and the 6 dimensions and
+//! averaged over windows; for `no_rnn`, the squared error of the normalised rest-pose change
+//! [Δx, Δz, Δyaw], summed over the 3 dimensions and averaged over simulations.
+//!
+//! Processes that train should call `tune_process()` first thing in `main`.
 
 pub mod bench;
 pub mod cells;

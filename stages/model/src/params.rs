@@ -67,7 +67,7 @@ pub struct TrainParams {
     pub window: usize,
     /// Windows per training step. Default 64.
     pub batch: usize,
-    /// Optimiser steps. Default 2000.
+    /// Optimiser steps. Default 1000.
     pub steps: usize,
     /// Learning rate at step 0. Default 1e-3.
     pub lr_start: f64,
@@ -108,7 +108,7 @@ impl Default for TrainParams {
             head: vec![1024, 512, 128, 32, 9],
             window: 15,
             batch: 64,
-            steps: 2000,
+            steps: 1000,
             lr_start: 1e-3,
             lr_end: 1e-5,
             lr_schedule: LrSchedule::Exponential,

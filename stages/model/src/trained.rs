@@ -301,3 +301,13 @@ impl TrainedModel {
             .collect())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// Evaluation may share one model between threads.
+    #[test]
+    fn trained_models_are_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<super::TrainedModel>();
+    }
+}

@@ -20,11 +20,13 @@ struct Stats {
 struct BnRelu {
     eps: f64,
     relu: bool,
+    /// `Some` = inference with these (mean, variance); `None` = batch statistics.
+    fixed: Option<Stats>,
     /// Filled by the forward pass; read by the caller (running statistics) and the backward.
     stats: Arc<Mutex<Stats>>,
 }
 
-fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool) -> (Vec<T>, Stats) {
+fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool, fixed: Option<&Stats>) -> (Vec<T>, Stats) {
     let c = g.len();
     let mut y = vec![T::zero(); c * n];
     let mut mean = vec![0f64; c];
@@ -34,8 +36,13 @@ fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bo
         .zip(mean.par_iter_mut().zip(var.par_iter_mut()))
         .enumerate()
         .for_each(|(ch, ((yr, xr), (m, v)))| {
-            let mu = xr.iter().map(|a| a.to_f64()).sum::<f64>() / n as f64;
-            let s2 = xr.iter().map(|a| (a.to_f64() - mu).powi(2)).sum::<f64>() / n as f64;
+            let (mu, s2) = match fixed {
+                Some(f) => (f.mean[ch], f.var[ch]),
+                None => {
+                    let mu = xr.iter().map(|a| a.to_f64()).sum::<f64>() / n as f64;
+                    (mu, xr.iter().map(|a| (a.to_f64() - mu).powi(2)).sum::<f64>() / n as f64)
+                }
+            };
             let inv = 1.0 / (s2 + eps).sqrt();
             let scale = g[ch].to_f64() * inv;
             let shift = b[ch].to_f64() - mu * scale;
@@ -117,7 +124,7 @@ impl CustomOp3 for BnRelu {
         }
         macro_rules! run {
             ($t:ty, $wrap:path) => {{
-                let (y, st) = forward::<$t>(slice(sx, lx)?, slice(sg, lg)?, slice(sb, lb)?, n, self.eps, self.relu);
+                let (y, st) = forward::<$t>(slice(sx, lx)?, slice(sg, lg)?, slice(sb, lb)?, n, self.eps, self.relu, self.fixed.as_ref());
                 *self.stats.lock().expect("stats lock") = st;
                 Ok(($wrap(y), Shape::from((c, n))))
             }};
@@ -137,6 +144,9 @@ impl CustomOp3 for BnRelu {
         y: &Tensor,
         dy: &Tensor,
     ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        if self.fixed.is_some() {
+            candle_core::bail!("batch-norm-relu: no backward with fixed statistics");
+        }
         let (c, n) = x.dims2()?;
         let st = self.stats.lock().expect("stats lock").clone();
         macro_rules! run {
@@ -168,12 +178,25 @@ pub fn batch_norm_train(x: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, rel
     }
     let stats = Arc::new(Mutex::new(Stats::default()));
     let x = x.contiguous()?;
-    let y = x.apply_op3(gamma, beta, BnRelu { eps, relu, stats: stats.clone() })?;
+    let y = x.apply_op3(gamma, beta, BnRelu { eps, relu, fixed: None, stats: stats.clone() })?;
     let st = stats.lock().expect("stats lock").clone();
     let c = st.mean.len();
     let mean = Tensor::from_vec(st.mean, c, x.device())?.to_dtype(x.dtype())?;
     let var = Tensor::from_vec(st.var, c, x.device())?.to_dtype(x.dtype())?;
     Ok((y, mean, var))
+}
+
+/// Inference with the running statistics `mean`, `var` (C): one pass, no backward.
+pub fn batch_norm_eval(x: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor, var: &Tensor, eps: f64, relu: bool) -> Result<Tensor> {
+    if !use_custom(x) {
+        let scale = (gamma / (var + eps)?.sqrt()?)?;
+        let shift = (beta - (mean * &scale)?)?;
+        let y = x.broadcast_mul(&scale.unsqueeze(1)?)?.broadcast_add(&shift.unsqueeze(1)?)?;
+        return if relu { y.relu() } else { Ok(y) };
+    }
+    let fixed = Stats { mean: mean.to_dtype(DType::F64)?.to_vec1()?, var: var.to_dtype(DType::F64)?.to_vec1()? };
+    let op = BnRelu { eps, relu, fixed: Some(fixed), stats: Arc::default() };
+    x.contiguous()?.apply_op3_no_bwd(&gamma.detach(), &beta.detach(), &op)
 }
 
 /// The same with plain candle ops (reference and non-CPU path).
