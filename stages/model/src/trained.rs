@@ -42,7 +42,8 @@ pub struct TeacherForced {
     /// Per trajectory, per step t in 0..T: true state t plus the predicted mean change (SI).
     pub means: Vec<Vec<State>>,
     /// Per trajectory: Σ over the T steps and 6 dims of log N(Δ_true; μ, σ²), in normalised units
-    /// (as the original computed it; the anomaly threshold −200 refers to this). Convert with
+    /// (as the original computed it). The original's anomaly rule "real if the summed NLL of the
+    /// 25 transitions is below −200" reads `log_likelihood > 200` here. Convert with
     /// `TrainedModel::log_likelihood_to_si` for the density of the SI changes.
     pub log_likelihood: Vec<f64>,
 }
