@@ -20,7 +20,11 @@ fn main() {
         (meshes::bin_on_foot("bin", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48), [1.0, 1.0, 1.0]),
         (meshes::bin_on_foot("bin", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48), [1.3, 0.9, 0.8]),
     ];
-    for kind in [FrictionKind::Points, FrictionKind::Rapier(FrictionModel::Coulomb), FrictionKind::Rapier(FrictionModel::Simplified)] {
+    for kind in [
+        FrictionKind::Points,
+        FrictionKind::Rapier(FrictionModel::Coulomb),
+        FrictionKind::Rapier(FrictionModel::Simplified),
+    ] {
         {
             println!("== {kind:?}");
             let cfg = PhysicsConfig { friction: MU, kind };

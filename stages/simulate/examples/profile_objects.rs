@@ -15,7 +15,14 @@ fn main() {
     for p in objects.iter().take(6) {
         let obj = p.scaled([1.2, 0.9, 0.8]);
         let kind = std::env::var("KIND").unwrap_or_default();
-        let cfg = if kind == "rapier" { PhysicsConfig { friction: 0.07, kind: stage_simulate::scene::FrictionKind::Rapier(rapier3d::prelude::FrictionModel::Coulomb) } } else { cfg };
+        let cfg = if kind == "rapier" {
+            PhysicsConfig {
+                friction: 0.07,
+                kind: stage_simulate::scene::FrictionKind::Rapier(rapier3d::prelude::FrictionModel::Coulomb),
+            }
+        } else {
+            cfg
+        };
         let (mut t_new, mut t_push, mut t_step, mut steps, mut pairs, mut sweeps) = (0.0, 0.0, 0.0, 0u64, 0usize, 0u64);
         for _ in 0..20 {
             let t0 = std::time::Instant::now();

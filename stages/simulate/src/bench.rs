@@ -65,7 +65,12 @@ pub fn bench(
 }
 
 /// Benchmarks prepared objects: one run on 1 thread, and one on `threads` if that is more.
-pub fn bench_objects(objects: &[Prepared], p: &SimulateParams, threads: usize, seed: u64) -> Result<BenchReport, SimError> {
+pub fn bench_objects(
+    objects: &[Prepared],
+    p: &SimulateParams,
+    threads: usize,
+    seed: u64,
+) -> Result<BenchReport, SimError> {
     let mut counts = [1, threads.max(1)].to_vec();
     counts.dedup();
     let mut runs = Vec::new();

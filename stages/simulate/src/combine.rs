@@ -30,7 +30,10 @@ pub fn combine(dirs: &[PathBuf]) -> Result<Combined, SimError> {
         let ids = s.get_i64("sim_id")?.to_vec();
         let renumber: BTreeMap<i64, i64> = ids.iter().enumerate().map(|(k, &id)| (id, offset + k as i64)).collect();
         if renumber.len() != ids.len() {
-            return Err(SimError::Datasets(format!("{}: sim_id values repeat", dir.join(schema::SIMULATIONS).display())));
+            return Err(SimError::Datasets(format!(
+                "{}: sim_id values repeat",
+                dir.join(schema::SIMULATIONS).display()
+            )));
         }
         map_i64(&mut s, "sim_id", |v| renumber.get(&v).copied(), &dir.join(schema::SIMULATIONS))?;
         map_i64(&mut t, "sim_id", |v| renumber.get(&v).copied(), &dir.join(schema::TRAJECTORIES))?;
@@ -39,7 +42,8 @@ pub fn combine(dirs: &[PathBuf]) -> Result<Combined, SimError> {
         trajs.push(t);
     }
     let mut shapes = Vec::new();
-    let objects: Vec<Table> = dirs.iter().map(|d| Table::read_parquet(&d.join(schema::OBJECTS))).collect::<Result<_, _>>()?;
+    let objects: Vec<Table> =
+        dirs.iter().map(|d| Table::read_parquet(&d.join(schema::OBJECTS))).collect::<Result<_, _>>()?;
     // Which input supplies each object: the first that has it; later copies must be identical.
     let mut owner: BTreeMap<String, (usize, usize)> = BTreeMap::new();
     for (k, t) in objects.iter().enumerate() {
@@ -66,13 +70,18 @@ pub fn combine(dirs: &[PathBuf]) -> Result<Combined, SimError> {
             .map(|(k, d)| {
                 let t = if name == schema::OBJECTS { objects[k].clone() } else { Table::read_parquet(&d.join(name))? };
                 let ids = t.get_str("object_id")?;
-                let keep: Vec<usize> = (0..t.rows()).filter(|&r| owner.get(&ids[r]).is_some_and(|o| o.0 == k)).collect();
+                let keep: Vec<usize> =
+                    (0..t.rows()).filter(|&r| owner.get(&ids[r]).is_some_and(|o| o.0 == k)).collect();
                 Ok(take_rows(&t, &keep))
             })
             .collect::<Result<_, SimError>>()?;
         shapes.push(concat(&parts, name)?);
     }
-    Ok(Combined { trajectories: concat(&trajs, schema::TRAJECTORIES)?, simulations: concat(&sims, schema::SIMULATIONS)?, shapes })
+    Ok(Combined {
+        trajectories: concat(&trajs, schema::TRAJECTORIES)?,
+        simulations: concat(&sims, schema::SIMULATIONS)?,
+        shapes,
+    })
 }
 
 fn map_i64(t: &mut Table, name: &str, f: impl Fn(i64) -> Option<i64>, path: &Path) -> Result<(), SimError> {

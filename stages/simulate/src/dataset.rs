@@ -53,7 +53,6 @@ pub fn run_config(p: &SimulateParams) -> RunConfig {
     }
 }
 
-
 /// Simulation `index`: the object is drawn once (uniformly); each attempt draws the scale, the push
 /// and, if perturbed, the kick. A perturbed simulation is first run unperturbed to learn which
 /// frames move, then rerun from scratch with the kick (runs are deterministic, so the two agree up
@@ -92,7 +91,17 @@ pub fn simulate_one(
         }
         match attempt_run.outcome {
             Outcome::Done(r) => {
-                return Ok(SimRecord { index, object, scale, push, run: r, kick, redraws_fell: fell, redraws_stuck: stuck, steps })
+                return Ok(SimRecord {
+                    index,
+                    object,
+                    scale,
+                    push,
+                    run: r,
+                    kick,
+                    redraws_fell: fell,
+                    redraws_stuck: stuck,
+                    steps,
+                })
             }
             Outcome::FellOver => fell += 1,
             Outcome::NeverAtRest => stuck += 1,

@@ -101,7 +101,11 @@ impl Footprint {
                 let disc = ((tr * tr / 4.0) - det).max(0.0).sqrt();
                 let (l1, l2) = (tr / 2.0 + disc, tr / 2.0 - disc);
                 let mut angle = if m[1].abs() < 1e-12 * tr {
-                    if m[0] >= m[2] { 0.0 } else { std::f64::consts::FRAC_PI_2 }
+                    if m[0] >= m[2] {
+                        0.0
+                    } else {
+                        std::f64::consts::FRAC_PI_2
+                    }
                 } else {
                     (l1 - m[0]).atan2(m[1])
                 };

@@ -111,7 +111,8 @@ pub fn min_area_rect(hull: &[P2]) -> Rect {
         let rect = Rect { center: [mid[0] * c - mid[1] * s, mid[0] * s + mid[1] * c], half, angle };
         let area = rect.area();
         // Prefer orientations near the body axes when areas tie to 1e-9 relative.
-        let tilt = (angle.rem_euclid(std::f64::consts::FRAC_PI_2)).min(std::f64::consts::FRAC_PI_2 - angle.rem_euclid(std::f64::consts::FRAC_PI_2));
+        let tilt = (angle.rem_euclid(std::f64::consts::FRAC_PI_2))
+            .min(std::f64::consts::FRAC_PI_2 - angle.rem_euclid(std::f64::consts::FRAC_PI_2));
         match &best {
             Some((a, t, _)) if area > a * (1.0 + 1e-9) || (area > a * (1.0 - 1e-9) && tilt >= *t) => {}
             _ => best = Some((area, tilt, rect)),
@@ -249,7 +250,8 @@ mod tests {
 
     #[test]
     fn ray_hits_nearest_face_of_unit_cube() {
-        let v: Vec<P3> = (0..8).map(|i| [(i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64 - 0.5, ((i >> 2) & 1) as f64 - 0.5]).collect();
+        let v: Vec<P3> =
+            (0..8).map(|i| [(i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64 - 0.5, ((i >> 2) & 1) as f64 - 0.5]).collect();
         // Two triangles of the +x face and two of the −x face.
         let t = [[1, 3, 7], [1, 7, 5], [0, 4, 6], [0, 6, 2]];
         let (d, n) = ray_mesh([5.0, 0.1, 0.1], [-1.0, 0.0, 0.0], &v, &t).unwrap();

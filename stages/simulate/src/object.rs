@@ -36,7 +36,11 @@ impl Prepared {
             .map_err(|reason| SimError::CannotStand { object: obj.id.clone(), reason })?;
         // A box is one native cuboid at full height whatever its scale; anything else may need
         // the hull (a plain cylinder only once scaling makes it elliptic).
-        let rest = if footprint.prism && footprint.kind == FootKind::Rect { None } else { rest_hull(&obj, &footprint, min_scale) };
+        let rest = if footprint.prism && footprint.kind == FootKind::Rect {
+            None
+        } else {
+            rest_hull(&obj, &footprint, min_scale)
+        };
         Ok(Prepared { obj, footprint, rest })
     }
 
@@ -66,8 +70,33 @@ fn rest_hull(obj: &ShapeObject, footprint: &Footprint, min_scale: f64) -> Option
     if pts.len() < 4 {
         return None;
     }
-    ConvexPolyhedron::from_convex_hull(&pts)
+    let full = ConvexPolyhedron::from_convex_hull(&pts)?;
+    if full.points().len() <= REST_VERTICES {
+        return Some(full);
+    }
+    // The rest only meets the ground once the object tips, so a coarser hull does: the support
+    // points of the full hull in evenly spread directions (a Fibonacci sphere), which keep it
+    // inside the full hull and so above the lift. The broad phase bounds it every step.
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut support: Vec<usize> = (0..REST_DIRECTIONS)
+        .map(|k| {
+            let y = 1.0 - 2.0 * (k as f64 + 0.5) / REST_DIRECTIONS as f64;
+            let (r, a) = ((1.0 - y * y).sqrt(), golden * k as f64);
+            let d = Vector::new((r * a.cos()) as f32, y as f32, (r * a.sin()) as f32);
+            let dots = full.points().iter().map(|p| p.dot(d));
+            dots.enumerate().fold((0, f32::MIN), |best, (i, v)| if v > best.1 { (i, v) } else { best }).0
+        })
+        .collect();
+    support.sort_unstable();
+    support.dedup();
+    let coarse: Vec<Vector> = support.iter().map(|&i| full.points()[i]).collect();
+    ConvexPolyhedron::from_convex_hull(&coarse).or(Some(full))
 }
+
+/// Rest hulls with more vertices than this are coarsened ...
+const REST_VERTICES: usize = 64;
+/// ... to the support points in this many directions.
+const REST_DIRECTIONS: usize = 96;
 
 /// One simulation's instance of an object.
 #[derive(Debug, Clone)]

@@ -122,7 +122,10 @@ impl Params for SimulateParams {
         }
         check_interval("speed", self.speed, 0.0, 100.0)?;
         if !(self.speed[0] > 0.0) {
-            return Err(ParamError::Invalid { key: "speed".into(), reason: "the lowest speed must be above 0 m/s".into() });
+            return Err(ParamError::Invalid {
+                key: "speed".into(),
+                reason: "the lowest speed must be above 0 m/s".into(),
+            });
         }
         check_range("force_dist_max", self.force_dist_max, 0.0, 100.0)?;
         check_range("record_every", self.record_every, 1, 10_000)?;
@@ -150,7 +153,11 @@ impl Params for SimulateParams {
 impl SimulateParams {
     /// Simulations in the dataset, twins included.
     pub fn total(&self) -> u64 {
-        if self.perturb && self.unperturbed_twins { 2 * self.simulations } else { self.simulations }
+        if self.perturb && self.unperturbed_twins {
+            2 * self.simulations
+        } else {
+            self.simulations
+        }
     }
 
     /// Whether simulation `index` is perturbed (the twins come after the perturbed ones).

@@ -47,7 +47,19 @@ mod tests {
     use rand::SeedableRng;
 
     fn frame(k: u32, v: f64) -> Frame {
-        Frame { frame: k, step: 10 * k as u64, t: 0.0, x: 0.0, z: 0.0, yaw: 0.0, vx: v, vz: 0.0, omega: 0.0, y: 0.0, q: [0.0, 0.0, 0.0, 1.0] }
+        Frame {
+            frame: k,
+            step: 10 * k as u64,
+            t: 0.0,
+            x: 0.0,
+            z: 0.0,
+            yaw: 0.0,
+            vx: v,
+            vz: 0.0,
+            omega: 0.0,
+            y: 0.0,
+            q: [0.0, 0.0, 0.0, 1.0],
+        }
     }
 
     #[test]

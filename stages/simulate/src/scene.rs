@@ -26,10 +26,11 @@
 //! - Mass properties are those of the real solid (from its second moments), attached as
 //!   additional mass properties; every collider has density 0.
 
-use rapier3d::prelude::{
-    ActiveHooks, ColliderBuilder, SharedShape, ContactModificationContext, FrictionModel, PhysicsHooks, PhysicsWorld, Pose, RigidBodyBuilder, RigidBodyHandle, Rotation, Vector,
-};
 use rapier3d::math::Matrix;
+use rapier3d::prelude::{
+    ActiveHooks, ColliderBuilder, ContactModificationContext, FrictionModel, PhysicsHooks, PhysicsWorld, Pose,
+    RigidBodyBuilder, RigidBodyHandle, Rotation, SharedShape, Vector,
+};
 
 use crate::footprint::FootShape;
 use crate::friction::{Kinematics, PointFriction};
@@ -170,8 +171,8 @@ impl Scene {
         for c in colliders(obj) {
             world.colliders.insert_with_parent(c.friction(mu).restitution(0.0).density(0.0), body, &mut world.bodies);
         }
-        let friction = (cfg.kind == FrictionKind::Points)
-            .then(|| PointFriction::new(cfg.friction, friction_points(obj), mass, i));
+        let friction =
+            (cfg.kind == FrictionKind::Points).then(|| PointFriction::new(cfg.friction, friction_points(obj), mass, i));
         let normal_impulse = mass * GRAVITY * DT;
         let mut scene = Scene { world, body, steps: 0, friction, normal_impulse };
         // Mass properties are otherwise only computed during the first step, and the impulse
@@ -276,9 +277,12 @@ fn colliders(obj: &ScaledObject) -> Vec<ColliderBuilder> {
     let yc = (obj.min_y + t / 2.0) as f32;
     let mut out = Vec::new();
     let foot = match &obj.foot {
-        FootShape::Rect(r) => ColliderBuilder::cuboid(r.half[0] as f32, (t / 2.0) as f32, r.half[1] as f32).position(
-            Pose::from_parts(Vector::new(r.center[0] as f32, yc, r.center[1] as f32), Rotation::from_rotation_y(-r.angle as f32)),
-        ),
+        FootShape::Rect(r) => {
+            ColliderBuilder::cuboid(r.half[0] as f32, (t / 2.0) as f32, r.half[1] as f32).position(Pose::from_parts(
+                Vector::new(r.center[0] as f32, yc, r.center[1] as f32),
+                Rotation::from_rotation_y(-r.angle as f32),
+            ))
+        }
         FootShape::Round { center, semi, angle } => {
             // rapier has no elliptic cylinder; the mean semi-axis keeps the rim law's lever.
             let radius = 0.5 * (semi[0] + semi[1]);
@@ -336,9 +340,6 @@ fn is_ellipse(foot: &FootShape) -> bool {
 
 /// A vertical prism over a convex polygon (x, z) between heights y0 and y1.
 fn prism_of(poly: &[[f64; 2]], y0: f64, y1: f64) -> ColliderBuilder {
-    let pts: Vec<Vector> = poly
-        .iter()
-        .flat_map(|p| [v3([p[0], y0, p[1]]), v3([p[0], y1, p[1]])])
-        .collect();
+    let pts: Vec<Vector> = poly.iter().flat_map(|p| [v3([p[0], y0, p[1]]), v3([p[0], y1, p[1]])]).collect();
     ColliderBuilder::convex_hull(&pts).expect("a prism over a non-degenerate polygon has a hull")
 }

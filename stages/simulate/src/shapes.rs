@@ -114,7 +114,11 @@ impl ShapeSet {
         let bbox = |axis: usize, max: bool| {
             col(&|o: &ShapeObject| {
                 let it = o.vertices.iter().map(|v| v[axis]);
-                if max { it.fold(f64::MIN, f64::max) } else { it.fold(f64::MAX, f64::min) }
+                if max {
+                    it.fold(f64::MIN, f64::max)
+                } else {
+                    it.fold(f64::MAX, f64::min)
+                }
             })
         };
         let s = |i: usize, j: usize| col(&|o: &ShapeObject| o.mass.second_moments[i][j]);
@@ -150,7 +154,12 @@ impl ShapeSet {
                 t.4.push(p[2]);
             }
         }
-        Table::new().str("object_id", t.0).i64("point", t.1).f64("x", t.2).f64("y", t.3).f64("z", t.4)
+        Table::new()
+            .str("object_id", t.0)
+            .i64("point", t.1)
+            .f64("x", t.2)
+            .f64("y", t.3)
+            .f64("z", t.4)
             .write_parquet(&dir.join(schema::POINTS))?;
 
         let mut v = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -163,7 +172,12 @@ impl ShapeSet {
                 v.4.push(p[2]);
             }
         }
-        Table::new().str("object_id", v.0).i64("vertex", v.1).f64("x", v.2).f64("y", v.3).f64("z", v.4)
+        Table::new()
+            .str("object_id", v.0)
+            .i64("vertex", v.1)
+            .f64("x", v.2)
+            .f64("y", v.3)
+            .f64("z", v.4)
             .write_parquet(&dir.join(schema::MESH_VERTICES))?;
 
         let mut f = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -176,7 +190,12 @@ impl ShapeSet {
                 f.4.push(tri[2] as i64);
             }
         }
-        Table::new().str("object_id", f.0).i64("triangle", f.1).i64("a", f.2).i64("b", f.3).i64("c", f.4)
+        Table::new()
+            .str("object_id", f.0)
+            .i64("triangle", f.1)
+            .i64("a", f.2)
+            .i64("b", f.3)
+            .i64("c", f.4)
             .write_parquet(&dir.join(schema::MESH_TRIANGLES))?;
         Ok(())
     }

@@ -137,7 +137,12 @@ fn finish(ctx: &StageContext, traj: &Table, sims: &Table, plot_n: u32) -> Result
         ctx.log(line);
     }
     if plot_n > 0 {
-        let title = format!("{}: first {} of {} trajectories, from above", ctx.name, plot_n.min(sims.rows() as u32), sims.rows());
+        let title = format!(
+            "{}: first {} of {} trajectories, from above",
+            ctx.name,
+            plot_n.min(sims.rows() as u32),
+            sims.rows()
+        );
         write_plots(&ctx.out_dir, "trajectories", &title, &tracks(traj, plot_n as usize)?)?;
     }
     Ok(())

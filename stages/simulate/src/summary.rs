@@ -53,6 +53,8 @@ pub struct Summary {
     /// Yaw rate right after the impulse (rad/s), signed and absolute.
     pub initial_spin_radps: Stats,
     pub abs_initial_spin_radps: Stats,
+    /// Angle between the impulse and the line from its point to the centre of mass (degrees).
+    pub impulse_angle_deg: Stats,
     /// Distance of the last frame from the start in the plane (m).
     pub final_displacement_m: Stats,
     /// Unwrapped yaw of the last frame (degrees), signed and absolute.
@@ -89,6 +91,20 @@ impl Summary {
         let attempts = n as u64 + fell + stuck;
         let frac = |c: u64| if attempts == 0 { 0.0 } else { c as f64 / attempts as f64 };
 
+        // The centre of mass starts above the origin.
+        let (jx, jz, cx, cz) = (
+            sims.get_f64("impulse_x")?,
+            sims.get_f64("impulse_z")?,
+            sims.get_f64("contact_x")?,
+            sims.get_f64("contact_z")?,
+        );
+        let angles: Vec<f64> = (0..n)
+            .map(|i| {
+                let (dot, cross) = (-cx[i] * jx[i] - cz[i] * jz[i], -cx[i] * jz[i] + cz[i] * jx[i]);
+                cross.abs().atan2(dot).to_degrees()
+            })
+            .collect();
+
         // The last row of each simulation (rows are grouped by sim_id, frames in order).
         let (ids, x, z, yaw) = (traj.get_i64("sim_id")?, traj.get_f64("x")?, traj.get_f64("z")?, traj.get_f64("yaw")?);
         let (mut disp, mut rot) = (Vec::with_capacity(n), Vec::with_capacity(n));
@@ -108,6 +124,7 @@ impl Summary {
             initial_speed_mps: Stats::of(sims.get_f64("v0")?),
             initial_spin_radps: Stats::of(omega0),
             abs_initial_spin_radps: Stats::of(&omega0.iter().map(|w| w.abs()).collect::<Vec<_>>()),
+            impulse_angle_deg: Stats::of(&angles),
             final_displacement_m: Stats::of(&disp),
             total_rotation_deg: Stats::of(&rot),
             abs_total_rotation_deg: Stats::of(&rot.iter().map(|r| r.abs()).collect::<Vec<_>>()),
@@ -136,6 +153,7 @@ impl Summary {
             s("duration", &self.duration_s, "s"),
             s("initial speed", &self.initial_speed_mps, "m/s"),
             s("|initial spin|", &self.abs_initial_spin_radps, "rad/s"),
+            s("impulse off centre line", &self.impulse_angle_deg, "deg"),
             s("final displacement", &self.final_displacement_m, "m"),
             s("total rotation", &self.total_rotation_deg, "deg"),
             s("|total rotation|", &self.abs_total_rotation_deg, "deg"),

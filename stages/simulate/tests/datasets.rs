@@ -42,7 +42,12 @@ fn cube_dataset_statistics_are_comparable_to_the_original() {
 
 #[test]
 fn discards_stay_below_one_percent_for_every_kind_of_object() {
-    for (name, objects) in [("cube", common::cube()), ("cylinders", common::cylinders()), ("cups", common::cups()), ("bins", common::bins())] {
+    for (name, objects) in [
+        ("cube", common::cube()),
+        ("cylinders", common::cylinders()),
+        ("cups", common::cups()),
+        ("bins", common::bins()),
+    ] {
         let s = summary_of(objects, serde_json::json!({"simulations": 150}), 5);
         println!("{name}: {}", s.lines()[0]);
         for line in &s.lines()[1..] {

@@ -68,7 +68,10 @@ fn pushed_box_stops_at_the_coulomb_distance_and_time() {
             let st = run_until_rest(&mut sc, 0.01, 0.02);
             let d = st.x.hypot(st.z);
             let (d_ideal, t_ideal) = (v0 * v0 / (2.0 * MU * GRAVITY), v0 / (MU * GRAVITY));
-            println!("box {s:?} v0 {v0} angle {angle}: d {d:.4} (ideal {d_ideal:.4}), t {:.3} (ideal {t_ideal:.3})", st.t_v);
+            println!(
+                "box {s:?} v0 {v0} angle {angle}: d {d:.4} (ideal {d_ideal:.4}), t {:.3} (ideal {t_ideal:.3})",
+                st.t_v
+            );
             assert!((d - d_ideal).abs() <= v0 * DT, "stop distance {d} vs {d_ideal}");
             // The direction is kept (tilting under the friction torque of a box with unequal
             // pitch and roll inertia may turn it by a few milliradians).
@@ -87,10 +90,13 @@ fn rim_alpha(obj: &ScaledObject, mass: f64, iyy: f64) -> f64 {
         FootShape::Rect(r) => r.half[0].hypot(r.half[1]),
         FootShape::Round { semi, .. } => {
             // Mean radius of the 8 rim points of an ellipse.
-            (0..8).map(|k| {
-                let t = std::f64::consts::TAU * k as f64 / 8.0;
-                (semi[0] * t.cos()).hypot(semi[1] * t.sin())
-            }).sum::<f64>() / 8.0
+            (0..8)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / 8.0;
+                    (semi[0] * t.cos()).hypot(semi[1] * t.sin())
+                })
+                .sum::<f64>()
+                / 8.0
         }
         FootShape::Polygon(_) => unreachable!("no polygon footprints here"),
     };
@@ -119,7 +125,12 @@ fn spin_in_place_decelerates_at_the_rim_law_without_drifting() {
             let st = run_until_rest(&mut sc, 0.01, 0.02);
             let want = rim_alpha(&obj, m, iyy);
             let drift = st.x.hypot(st.z);
-            println!("{} {s:?}: α {alpha:.3} rad/s² (rim law {want:.3}, ratio {:.3}), drift {:.2} mm", obj.id, alpha / want, drift * 1e3);
+            println!(
+                "{} {s:?}: α {alpha:.3} rad/s² (rim law {want:.3}, ratio {:.3}), drift {:.2} mm",
+                obj.id,
+                alpha / want,
+                drift * 1e3
+            );
             assert!((alpha / want - 1.0).abs() < 0.10, "{} {s:?}: α {alpha} vs {want}", obj.id);
             assert!(drift < 0.01, "{} {s:?}: drifted {drift} m", obj.id);
         }
@@ -140,7 +151,10 @@ fn sliding_and_spinning_stop_together() {
                 sc.apply_impulse_at([v0 * m, 0.0, 0.0], [0.0, -obj.min_y, offset * half_z]);
                 let st = run_until_rest(&mut sc, 0.01, 0.02);
                 let gap = (st.t_v - st.t_w).abs() / DT;
-                println!("{} {s:?} v0 {v0} ω0 {:.2}: slide stops {:.3} s, spin {:.3} s ({gap:.0} steps apart)", obj.id, st.yaw_rate0, st.t_v, st.t_w);
+                println!(
+                    "{} {s:?} v0 {v0} ω0 {:.2}: slide stops {:.3} s, spin {:.3} s ({gap:.0} steps apart)",
+                    obj.id, st.yaw_rate0, st.t_v, st.t_w
+                );
                 assert!(gap <= 20.0, "{} {s:?}: stops {gap} steps apart", obj.id);
                 // A spinning object slides farther than v0²/(2μg) (minus the Euler offset).
                 let d = st.x.hypot(st.z);
@@ -152,7 +166,11 @@ fn sliding_and_spinning_stop_together() {
 
 #[test]
 fn cup_and_bin_spinning_fast_in_place_stay_upright() {
-    for o in [meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48), meshes::mug("mugs/001", 0.2, 0.5, 0.02, 0.03, 48), meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48)] {
+    for o in [
+        meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48),
+        meshes::mug("mugs/001", 0.2, 0.5, 0.02, 0.03, 48),
+        meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48),
+    ] {
         let prep = Prepared::new(o, 0.5).unwrap();
         for s in SCALES {
             let obj = prep.scaled(s);
