@@ -80,8 +80,11 @@ pub struct TrainParams {
     /// Staircase only: training windows (samples) per decay. Default 200000.
     pub decay_samples: usize,
     /// Training windows between halvings of (1 − batch-norm EMA decay), which starts at 0.5 and is
-    /// capped at 0.99 (the original's schedule). Default 200000.
-    pub bn_decay_samples: usize,
+    /// capped at 0.99 (the original's schedule, 200000 there). `null` (default) = a sixth of the
+    /// run's windows, so the decay reaches its cap near the end as it did over the original's run
+    /// (1.2 M windows); with 200000 a short run would end with running statistics averaged over
+    /// only the last two batches.
+    pub bn_decay_samples: Option<usize>,
     /// Work sharing: windows cut from each simulation per step, sharing one encoder pass
     /// (`batch / windows_per_cloud` clouds per step). 1 = the paper's computation. Must divide
     /// `batch`. Ignored by `no_rnn` (one sample per simulation). Default 4.
@@ -114,7 +117,7 @@ impl Default for TrainParams {
             lr_schedule: LrSchedule::Exponential,
             decay_rate: 0.75,
             decay_samples: 200_000,
-            bn_decay_samples: 200_000,
+            bn_decay_samples: None,
             windows_per_cloud: 4,
             train_points: None,
             val_every: 250,
@@ -136,6 +139,10 @@ impl TrainParams {
         } else {
             self.windows_per_cloud
         }
+    }
+    /// Windows between halvings of (1 − batch-norm decay), default filled in.
+    pub fn bn_decay_samples(&self) -> usize {
+        self.bn_decay_samples.unwrap_or((self.batch * self.steps / 6).max(1))
     }
     /// Points per cloud in a training step.
     pub fn train_points(&self) -> usize {
@@ -165,7 +172,9 @@ impl Params for TrainParams {
         check_range("lr_end", self.lr_end, 1e-12, 1e6)?;
         check_range("decay_rate", self.decay_rate, 1e-6, 1.0)?;
         check_range("decay_samples", self.decay_samples, 1, usize::MAX)?;
-        check_range("bn_decay_samples", self.bn_decay_samples, 1, usize::MAX)?;
+        if let Some(n) = self.bn_decay_samples {
+            check_range("bn_decay_samples", n, 1, usize::MAX)?;
+        }
         check_range("windows_per_cloud", self.windows_per_cloud, 1, self.batch)?;
         if self.batch % self.windows_per_cloud() != 0 {
             return Err(ParamError::Invalid {

@@ -19,7 +19,7 @@ pub fn learning_rate(p: &TrainParams, step: usize) -> f64 {
 /// EMA decay of the batch-norm running statistics at `step`: 1 − 0.5·0.5^k capped at 0.99, with
 /// k = ⌊windows seen / bn_decay_samples⌋ (the PointNet schedule of the original).
 pub fn bn_decay(p: &TrainParams, step: usize) -> f64 {
-    let k = (step as u64 * p.batch as u64 / p.bn_decay_samples as u64).min(60) as i32;
+    let k = (step as u64 * p.batch as u64 / p.bn_decay_samples() as u64).min(60) as i32;
     (1.0 - 0.5 * 0.5f64.powi(k)).min(0.99)
 }
 
@@ -33,7 +33,7 @@ mod tests {
         assert!((learning_rate(&p, 0) - 1e-3).abs() < 1e-15);
         assert!((learning_rate(&p, 100) - 1e-5).abs() < 1e-15);
         assert!((learning_rate(&p, 50) - 1e-4).abs() < 1e-12);
-        let s = TrainParams { lr_schedule: LrSchedule::Staircase, ..TrainParams::default() };
+        let s = TrainParams { lr_schedule: LrSchedule::Staircase, bn_decay_samples: Some(200_000), ..TrainParams::default() };
         // 200 000 samples / 64 = 3125 iterations per decay.
         assert_eq!(learning_rate(&s, 3124), 1e-3);
         assert!((learning_rate(&s, 3125) - 7.5e-4).abs() < 1e-15);
@@ -41,5 +41,10 @@ mod tests {
         assert_eq!(bn_decay(&s, 0), 0.5);
         assert_eq!(bn_decay(&s, 3125), 0.75);
         assert_eq!(bn_decay(&s, 1_000_000), 0.99);
+        // By default the schedule spans the run: 600 steps × 64 / 6 = 6400 windows per halving.
+        let d = TrainParams { steps: 600, ..TrainParams::default() };
+        assert_eq!(bn_decay(&d, 99), 0.5);
+        assert_eq!(bn_decay(&d, 100), 0.75);
+        assert_eq!(bn_decay(&d, 599), 1.0 - 0.5 * 0.5f64.powi(5));
     }
 }
