@@ -14,6 +14,9 @@ pub enum SimError {
     /// The object cannot be simulated upright on the plane.
     #[error("object `{object}` cannot stand upright: {reason}")]
     CannotStand { object: String, reason: String },
+    /// Several objects cannot (listed with their reasons).
+    #[error("objects cannot stand upright: {0}")]
+    CannotStandMany(String),
     /// The horizontal ray toward the centre of mass never met the surface.
     #[error("object `{object}`: no surface point found at the height of its centre of mass after {tries} rays")]
     NoImpulsePoint { object: String, tries: u32 },

@@ -121,10 +121,27 @@ impl Stage for CombineStage {
     }
 }
 
-/// Prepares every object for scale factors ≥ `min_scale`, failing on the first that cannot stand
-/// upright (by name).
+/// Prepares every object for scale factors ≥ `min_scale`; fails naming every object that cannot
+/// stand upright.
 pub fn prepare(shapes: &ShapeSet, min_scale: f64) -> Result<Vec<Prepared>, SimError> {
-    shapes.objects.iter().cloned().map(|o| Prepared::new(o, min_scale)).collect()
+    let (mut ok, mut bad) = (Vec::new(), Vec::new());
+    for o in &shapes.objects {
+        match Prepared::new(o.clone(), min_scale) {
+            Ok(p) => ok.push(p),
+            Err(SimError::CannotStand { object, reason }) => bad.push((object, reason)),
+            Err(e) => return Err(e),
+        }
+    }
+    match bad.len() {
+        0 => Ok(ok),
+        1 => {
+            let (object, reason) = bad.remove(0);
+            Err(SimError::CannotStand { object, reason })
+        }
+        _ => Err(SimError::CannotStandMany(
+            bad.iter().map(|(o, r)| format!("`{o}` ({r})")).collect::<Vec<_>>().join("; "),
+        )),
+    }
 }
 
 /// Writes the dataset tables, the summary (also logged) and the plots.
