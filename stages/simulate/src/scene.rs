@@ -15,7 +15,9 @@
 //!   footprint (its corners, or 8 points on its rim), solved exactly by `friction.rs`, while
 //!   rapier, with frictionless contacts, handles gravity, the normal contact and tipping. Measured
 //!   at μ = 0.07: a pure slide stops at v0²/(2μg) − v0·dt/2 for every shape; spin-down follows the
-//!   rim/corner law α = μ m g r / I; sliding and spinning stop within a step of each other.
+//!   rim/corner law α = μ m g r / I within 1.5 % (3 % for ellipses); sliding and spinning stop
+//!   within 0–2 steps of each other for round footprints and 3–12 steps for boxes, whose corner
+//!   contacts let the spin die just before the slide, as the 4-point Coulomb model predicts.
 //!   rapier's own models fail one oracle each: `Coulomb` couples slide and spin but its friction
 //!   is skewed from the slip at off-axis contacts (a cube slides 6.7 % too far, cylinders and
 //!   cups 0.8–1.9 %), and `Simplified` brakes a slide exactly but treats twist apart from it (the
