@@ -143,7 +143,7 @@ stages:
     inputs: {shapes: "shapes/{family}"}
   - name: simulate/trashcans-long       # larger impulses: about 40 recorded steps (Figure 5)
     inputs: {shapes: shapes/trashcans}
-    params: {speed: [3.2, 4.2], max_duration: 12.0}
+    params: {speed: [2.9, 3.9], max_duration: 12.0}
   - name: simulate/trashcans-perturbed  # one velocity kick per trajectory, plus unperturbed twins (Table 4)
     inputs: {shapes: shapes/trashcans}
     params: {perturb: true, unperturbed_twins: true}

@@ -91,6 +91,41 @@ pub enum Command {
         #[command(flatten)]
         profile: ProfileArg,
     },
+    /// Roll a trained model out from a simulation's initial state: the mean and sampled
+    /// trajectories, beside the simulated truth, as CSV.
+    Sample {
+        /// A train stage, e.g. `train/cylinders-lstm3`.
+        #[arg(long)]
+        model: String,
+        /// The dataset stage to take the simulation from [default: the one the model was trained on].
+        #[arg(long)]
+        data: Option<String>,
+        /// The simulation's `sim_id`.
+        #[arg(long)]
+        sim: i64,
+        /// Steps to roll out.
+        #[arg(long, default_value_t = 25)]
+        steps: usize,
+        /// Sampled rollouts besides the mean.
+        #[arg(long, default_value_t = 3)]
+        samples: usize,
+        /// Seed of the samples.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
+    /// The log-likelihood a trained model gives a simulation's recorded trajectory.
+    Score {
+        #[arg(long)]
+        model: String,
+        #[arg(long)]
+        data: Option<String>,
+        #[arg(long)]
+        sim: i64,
+        #[command(flatten)]
+        profile: ProfileArg,
+    },
     /// Benchmarks that print a table (simulation and training speed).
     #[command(subcommand)]
     Bench(BenchCommand),

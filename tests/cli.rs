@@ -290,6 +290,14 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(csv.contains("lstm3,multi_25_pos_cm,") && csv.contains(",4.497"), "{csv}");
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
     assert!(index.contains("Profile `smoke`") && index.contains("figure5.png"), "{index}");
+    let sampled = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--samples", "2", "--profile", "smoke"]);
+    assert_eq!(code(&sampled), 0, "{}", text(&sampled));
+    let csv = String::from_utf8_lossy(&sampled.stdout);
+    assert_eq!(csv.lines().count(), 1 + 5 * 6, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().starts_with("truth,0,0,"), "{csv}");
+    assert_eq!(csv.lines().filter(|l| l.starts_with("sample,1,")).count(), 6, "{csv}");
+    let scored = text(&p.run(&["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke"]));
+    assert!(scored.contains("simulation 0:") && scored.contains("log-likelihood"), "{scored}");
     let start = Instant::now();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     let took = start.elapsed();

@@ -6,6 +6,7 @@ mod dag;
 mod gc;
 mod path;
 mod run;
+mod sample;
 mod status;
 
 use std::path::{Path, PathBuf};
@@ -48,6 +49,14 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Check { profile } => {
             let plan = manifest::load(&cli.manifest, &profile.profile)?;
             check::check(&plan, &store_for(&cli.manifest))
+        }
+        Command::Sample { model, data, sim, steps, samples, seed, profile } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            sample::sample(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, steps, samples, seed)
+        }
+        Command::Score { model, data, sim, profile } => {
+            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
         }
         Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),
     }
