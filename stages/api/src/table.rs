@@ -159,7 +159,7 @@ impl Table {
     }
 
     /// Writes the table as one Parquet file with pinned properties (fixed `created_by`, snappy,
-    /// one row group per 64 Ki rows), so identical rows give identical bytes.
+    /// row groups of 64 Ki rows), so identical rows give identical bytes.
     pub fn write_parquet(&self, path: &Path) -> Result<(), TableError> {
         let io = |e: &dyn std::fmt::Display| TableError::Io { path: path.into(), reason: e.to_string() };
         let n = self.rows();
@@ -183,7 +183,7 @@ impl Table {
             .set_writer_version(WriterVersion::PARQUET_1_0)
             .set_compression(Compression::SNAPPY)
             .set_statistics_enabled(EnabledStatistics::Chunk)
-            .set_max_row_group_size(65_536)
+            .set_max_row_group_row_count(Some(65_536))
             .build();
         let file = File::create(path).map_err(|e| io(&e))?;
         let mut w = ArrowWriter::try_new(file, schema, Some(props)).map_err(|e| io(&e))?;
