@@ -23,6 +23,9 @@ pub struct ModelConfig {
     pub head: Vec<usize>,
     /// Batch-norm epsilon (TensorFlow/PointNet: 1e-3).
     pub bn_eps: f64,
+    /// Initialise the output layer's bias Xavier-random (the original) instead of at zero.
+    #[serde(default)]
+    pub xavier_output_bias: bool,
 }
 
 impl ModelConfig {
@@ -35,6 +38,7 @@ impl ModelConfig {
             encoder: p.encoder.clone(),
             head: p.head.clone(),
             bn_eps: 1e-3,
+            xavier_output_bias: p.xavier_output_bias,
         }
     }
     /// Size of the shape feature.

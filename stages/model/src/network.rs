@@ -25,7 +25,8 @@ pub struct Network {
     pub cfg: ModelConfig,
     pub encoder: Encoder,
     pub body: Body,
-    /// H → 12 (means, log σ), or H → 3 for `no_rnn`. Its bias is Xavier-random as in the original.
+    /// H → 12 (means, log σ), or H → 3 for `no_rnn`. Its bias starts at zero, or Xavier-random as
+    /// in the original (`ModelConfig::xavier_output_bias`).
     pub out: Linear,
     pub store: Arc<Store>,
 }
@@ -40,7 +41,8 @@ impl Network {
             Body::Mlp(Mlp::new(input, cfg.hidden, cfg.layers, cfg.bn_eps, vb.pp("mlp"))?)
         };
         let outputs = if cfg.variant == Variant::NoRnn { FINAL_DIMS } else { 2 * STATE_DIMS };
-        let out = Linear::new(cfg.hidden, outputs, Some(Init::Xavier { fan_in: 1, fan_out: outputs }), vb.pp("output"))?;
+        let bias = if cfg.xavier_output_bias { Init::Xavier { fan_in: 1, fan_out: outputs } } else { Init::ZERO };
+        let out = Linear::new(cfg.hidden, outputs, Some(bias), vb.pp("output"))?;
         Ok(Network { cfg: cfg.clone(), encoder, body, out, store })
     }
 

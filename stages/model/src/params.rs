@@ -92,6 +92,12 @@ pub struct TrainParams {
     /// Work sharing: points drawn (without replacement, seeded) from each cloud per training step;
     /// `null` = all `points`. Validation and inference always use all `points`. Default null.
     pub train_points: Option<usize>,
+    /// Initialise the output layer's bias Xavier-random, U(±0.68), as the original did. Default
+    /// false (zero): the random bias puts the first step's predicted means up to 0.68 normalised
+    /// units off (metres here), the first step from the zero state learns slowest, and a short run
+    /// does not recover — on a cylinders dataset, 400 steps left a 1.96 m error after one step of
+    /// a mean rollout, against 0.22 m with a zero bias.
+    pub xavier_output_bias: bool,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
@@ -120,6 +126,7 @@ impl Default for TrainParams {
             bn_decay_samples: None,
             windows_per_cloud: 4,
             train_points: None,
+            xavier_output_bias: false,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
