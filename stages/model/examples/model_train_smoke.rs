@@ -1,6 +1,6 @@
 //! Times the `train` stage end to end (data loading, batches, validation, outputs) at the paper's
 //! widths on a synthetic dataset, or on a dataset artifact given as the fifth argument:
-//! `cargo run --release -p stage-model --example model_train_smoke -- [model] [points] [windows_per_cloud] [steps] [data dir]`.
+//! `cargo run --release -p stage-model --example model_train_smoke -- [model] [points] [windows_per_cloud] [steps] [data dir] [lr_end]`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -26,7 +26,8 @@ fn main() {
     };
     let raw = serde_json::json!({
         "model": model, "points": points, "windows_per_cloud": share, "steps": steps,
-        "val_every": steps / 2, "checkpoint_every": steps / 2
+        "val_every": steps / 2, "checkpoint_every": steps / 2,
+        "lr_end": args.get(5).and_then(|v| v.parse::<f64>().ok()).unwrap_or(1e-5)
     });
     let params = stage_model::TrainStage.params(raw.as_object().unwrap()).unwrap();
     let mut ctx = common::context(&data, dir.join("out"), params);
