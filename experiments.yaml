@@ -95,7 +95,7 @@ defaults:
     batch: 64                 # windows per step
     steps: 1000               # optimiser steps (the default profile: ~2.5 min per model on two cores)
     lr_start: 1.0e-3          # learning rate at step 0
-    lr_end: 1.0e-5            # learning rate at the last step
+    lr_end: 1.0e-4            # learning rate at the last step (the report: 1e-5 over ~3 M steps; see `paper`)
     lr_schedule: exponential  # exponential (the report) | staircase (the original code)
     decay_rate: 0.75          # staircase: factor per decay
     decay_samples: 200000     # staircase: windows per decay
@@ -105,6 +105,7 @@ defaults:
     val_every: 250            # steps between validation losses
     val_windows: 512          # validation windows
     checkpoint_every: 200     # steps between checkpoints (a killed training resumes from the last)
+    xavier_output_bias: false # start the output bias Xavier-random as the original did (else zero)
 
   evaluate:
     horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured
@@ -166,11 +167,11 @@ stages:
   - name: "train/combined-{model}"           # LSTM-3 and the two baselines (4 FC layers of 128)
     matrix:
       model:
-        - {name: lstm3, kind: lstm}
-        - {name: mlp, kind: mlp}
-        - {name: no_rnn, kind: no_rnn}
+        - {name: lstm3, kind: lstm, steps: 1000}
+        - {name: mlp, kind: mlp, steps: 1000}
+        - {name: no_rnn, kind: no_rnn, steps: 500}   # one encoder pass per simulation, no work to share
     inputs: {data: combine/combined}
-    params: {model: "{model.kind}"}
+    params: {model: "{model.kind}", steps: "{model.steps}"}
 
   # Evaluations on the test objects.
   - name: "evaluate/cylinders-{cell}"
@@ -231,4 +232,4 @@ profiles:
   default: {}
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
   paper:
-    train: {points: 1024, windows_per_cloud: 1, steps: 50000, val_every: 1000}
+    train: {points: 1024, windows_per_cloud: 1, steps: 50000, lr_end: 1.0e-5, val_every: 1000}

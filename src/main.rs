@@ -1,7 +1,6 @@
 //! `pipeline`: the command-line entry point. Parses arguments, runs one command, prints the whole
 //! error chain and maps it to an exit code in one place.
 
-mod allocator;
 mod cli;
 mod commands;
 mod display;
@@ -32,7 +31,8 @@ pub enum CliError {
 }
 
 fn main() -> ExitCode {
-    allocator::tune();
+    // Allocator and thread-pool settings for the model stages; first, before any thread exists.
+    stage_model::tune_process();
     let cli = cli::Cli::parse();
     match commands::dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
