@@ -233,3 +233,15 @@ profiles:
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
   paper:
     train: {points: 1024, windows_per_cloud: 1, steps: 50000, lr_end: 1.0e-5, val_every: 1000}
+
+# What `pipeline check --profile P` verifies. Cells are `STAGE ROW COLUMN` of the regenerated tables.
+# Values are chosen from what each profile's scale can reach (far fewer training steps than the
+# report's ~3 million); orderings are the report's claims.
+expectations:
+  ci:
+    - {cell: report/table1 lstm3 single_15_pos_cm, max: 40, note: "a trained one-step predictor (an untrained one is off by metres)"}
+    - {cell: report/table1 lstm3 single_25_pos_cm, max: 30}
+    - {cell: report/table1 lstm3 multi_25_pos_cm, max: 500}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], note: "the report: LSTM-3 beats GRU"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], note: "the report: LSTM-3 beats the basic RNN"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps"}
