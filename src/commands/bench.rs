@@ -14,7 +14,7 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
         BenchCommand::Simulate { dataset, threads, simulations, profile } => {
             let plan = manifest::load(manifest_file, &profile.profile)?;
             let name = if dataset.contains('/') { dataset.clone() } else { format!("simulate/{dataset}") };
-            let i = plan.index(&name).ok_or_else(|| CliError::Usage(format!("no stage named `{name}`")))?;
+            let i = super::path::stage_index(&plan, &name)?;
             let stage = &plan.stages[i];
             if stage.kind.kind() != "simulate" {
                 return Err(CliError::Usage(format!("`{name}` is not a simulate stage")));

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use stage_api::{schema, Table};
 use stage_model::{State, TrainedModel};
 
+use super::path::{built_dir, stage_index};
 use crate::manifest::Plan;
-use crate::resolve::{resolve, Resolved};
 use crate::store::Store;
 use crate::CliError;
 
@@ -18,19 +18,9 @@ struct Simulation {
     scale: [f64; 3],
 }
 
-fn artifact(plan: &Plan, store: &Store, stage: &str) -> Result<PathBuf, CliError> {
-    let i = plan.index(stage).ok_or_else(|| CliError::Usage(format!("no stage named `{stage}`")))?;
-    let selection = plan.select(&[stage.to_string()]).map_err(CliError::Usage)?;
-    match resolve(plan, store, &selection).remove(&i) {
-        Some(Resolved::Fresh { fingerprint, .. }) => Ok(store.artifact_dir(plan.stages[i].kind.kind(), &fingerprint)),
-        Some(other) => Err(CliError::Failed(format!("`{stage}` is not built: {}", other.sentence()))),
-        None => Err(CliError::Failed(format!("`{stage}` is not built"))),
-    }
-}
-
 /// The model of a train stage and the dataset it was trained on (or `data`, if given).
 fn model_and_data(plan: &Plan, store: &Store, model: &str, data: Option<&str>) -> Result<(TrainedModel, PathBuf), CliError> {
-    let i = plan.index(model).ok_or_else(|| CliError::Usage(format!("no stage named `{model}`")))?;
+    let i = stage_index(plan, model)?;
     if plan.stages[i].kind.kind() != "train" {
         return Err(CliError::Usage(format!("`{model}` is not a train stage")));
     }
@@ -38,9 +28,9 @@ fn model_and_data(plan: &Plan, store: &Store, model: &str, data: Option<&str>) -
         Some(d) => d.to_string(),
         None => plan.stages[plan.stages[i].inputs["data"][0]].name.clone(),
     };
-    let dir = artifact(plan, store, model)?;
+    let dir = built_dir(plan, store, model)?;
     let m = TrainedModel::load(&dir, "cpu").map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
-    Ok((m, artifact(plan, store, &data)?))
+    Ok((m, built_dir(plan, store, &data)?))
 }
 
 fn read_simulation(dir: &Path, sim: i64) -> Result<Simulation, CliError> {
