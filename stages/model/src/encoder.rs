@@ -44,9 +44,10 @@ impl Encoder {
         for (lin, bn) in &self.points[..last] {
             x = bn.forward(&lin.forward_cols(&x)?, true, mode)?;
         }
-        // The last layer's (C, N·P) activation is only needed through its pool: fused.
+        // The last layer's (C, N·P) activation is only needed through its pool: fused, and never
+        // formed (see `ops::feature_max`).
         let (lin, bn) = &self.points[last];
-        let mut f = bn.forward_relu_max(&lin.forward_cols(&x)?, p, mode)?;
+        let mut f = bn.forward_linear_relu_max(lin, &x, p, mode)?;
         for (lin, bn) in &self.head {
             f = bn.forward(&lin.forward_cols(&f)?, true, mode)?;
         }

@@ -155,29 +155,67 @@ fn recurrent_stacks_match_finite_differences_in_inputs_and_weights() {
 }
 
 #[test]
-fn fused_batch_norm_relu_max_matches_finite_differences_and_the_unfused_ops() {
-    use crate::ops::bn_relu_max;
-    let x = random(&[4, 12], 21);
+fn fused_linear_batch_norm_relu_max_matches_finite_differences_and_the_unfused_ops() {
+    use crate::ops::feature_max;
+    // K = 3 inputs, C = 5 channels (more than one per tile would need > 128), 4 clouds of 3.
+    let h = random(&[3, 12], 21);
+    let w = random(&[3, 5], 22);
     // Mixed signs of γ exercise both the max and the min selection.
-    let g = Tensor::new(&[1.2f64, -0.7, 0.9, -1.5], &Device::Cpu).unwrap();
-    let b = Tensor::new(&[0.3f64, 0.2, -0.1, 0.4], &Device::Cpu).unwrap();
-    let err = worst_error(&[x.clone(), g.clone(), b.clone()], &|t| {
-        weighted(&bn_relu_max::train(&t[0], &t[1], &t[2], 1e-3, 3).unwrap().0, 22)
-    });
-    eprintln!("batch norm + relu + max: {err:.2e}");
+    let g = Tensor::new(&[1.2f64, -0.7, 0.9, -1.5, 0.4], &Device::Cpu).unwrap();
+    let b = Tensor::new(&[0.3f64, 0.2, -0.1, 0.4, 0.0], &Device::Cpu).unwrap();
+    let fused = |t: &[Tensor]| weighted(&feature_max::train(&t[0], &t[1], &t[2], &t[3], 1e-3, 3).unwrap().0, 23);
+    let err = worst_error(&[h.clone(), w.clone(), g.clone(), b.clone()], &fused);
+    eprintln!("linear + batch norm + relu + max: {err:.2e}");
     assert!(err < 1e-6, "{err}");
-    let fused = bn_relu_max::train(&x, &g, &b, 1e-3, 3).unwrap().0;
-    let (y, mean, var) = bn_relu::plain(&x, &g, &b, 1e-3, true).unwrap();
-    let unfused = max_pool::plain(&y, 3).unwrap();
     let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
-    assert!(max_diff(&fused, &unfused) < 1e-12);
-    // Inference with given statistics equals the plain affine + ReLU + pool.
-    let (m2, v2) = ((mean + 0.1).unwrap(), (var * 1.5).unwrap());
-    let ev = bn_relu_max::eval(&x, &g, &b, &m2, &v2, 1e-3, 3).unwrap();
+    let (yf, mf, vf) = feature_max::train(&h, &w, &g, &b, 1e-3, 3).unwrap();
+    let (yp, mp, vp) = feature_max::plain(&h, &w, &g, &b, 1e-3, 3).unwrap();
+    for (a, p) in [(&yf, &yp), (&mf, &mp), (&vf, &vp)] {
+        assert!(max_diff(a, p) < 1e-12, "fused and plain differ by {}", max_diff(a, p));
+    }
+    // The same gradients as autodiff through the plain ops, for every input.
+    let vars: Vec<Var> = [&h, &w, &g, &b].iter().map(|t| Var::from_tensor(t).unwrap()).collect();
+    let ts: Vec<Tensor> = vars.iter().map(|v| v.as_tensor().clone()).collect();
+    let gf = fused(&ts).backward().unwrap();
+    let gp = weighted(&feature_max::plain(&ts[0], &ts[1], &ts[2], &ts[3], 1e-3, 3).unwrap().0, 23).backward().unwrap();
+    for v in &vars {
+        let d = max_diff(gf.get(v.as_tensor()).unwrap(), gp.get(v.as_tensor()).unwrap());
+        assert!(d < 1e-10, "gradient differs from the plain ops' by {d}");
+    }
+    // Inference with given statistics equals the plain linear + affine + ReLU + pool.
+    let (m2, v2) = ((mp + 0.1).unwrap(), (vp * 1.5).unwrap());
+    let ev = feature_max::eval(&h, &w, &g, &b, &m2, &v2, 1e-3, 3).unwrap();
+    let z = w.t().unwrap().matmul(&h).unwrap();
     let scale = (&g / (&v2 + 1e-3).unwrap().sqrt().unwrap()).unwrap();
     let shift = (&b - (&m2 * &scale).unwrap()).unwrap();
-    let y = x.broadcast_mul(&scale.unsqueeze(1).unwrap()).unwrap().broadcast_add(&shift.unsqueeze(1).unwrap()).unwrap().relu().unwrap();
+    let y = z.broadcast_mul(&scale.unsqueeze(1).unwrap()).unwrap().broadcast_add(&shift.unsqueeze(1).unwrap()).unwrap().relu().unwrap();
     assert!(max_diff(&ev, &max_pool::plain(&y, 3).unwrap()) < 1e-12);
+}
+
+#[test]
+fn fused_feature_layer_agrees_with_the_plain_ops_at_real_widths_in_f32() {
+    use crate::ops::feature_max;
+    // Several channel tiles (300 > 128) and clouds, in the dtype training uses.
+    let h = random(&[64, 8 * 50], 24).relu().unwrap().to_dtype(DType::F32).unwrap();
+    let w = (random(&[64, 300], 25) * 0.2).unwrap().to_dtype(DType::F32).unwrap();
+    let g = (random(&[300], 26) * 1.5).unwrap().to_dtype(DType::F32).unwrap();
+    let b = (random(&[300], 27) * 0.5).unwrap().to_dtype(DType::F32).unwrap();
+    let dy = random(&[300, 8], 28).to_dtype(DType::F32).unwrap();
+    let run = |fused: bool| {
+        let vars: Vec<Var> = [&h, &w, &g, &b].iter().map(|t| Var::from_tensor(t).unwrap()).collect();
+        let f = if fused { feature_max::train } else { feature_max::plain };
+        let (y, m, v) = f(vars[0].as_tensor(), vars[1].as_tensor(), vars[2].as_tensor(), vars[3].as_tensor(), 1e-3, 50).unwrap();
+        let grads = (&y * &dy).unwrap().sum_all().unwrap().backward().unwrap();
+        let mut out = vec![y, m, v];
+        out.extend(vars.iter().map(|v| grads.get(v.as_tensor()).unwrap().clone()));
+        out
+    };
+    let (a, b) = (run(true), run(false));
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+        let scale = y.abs().unwrap().max_all().unwrap().to_scalar::<f32>().unwrap().max(1e-3);
+        let d = (x - y).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f32>().unwrap() / scale;
+        assert!(d < 2e-4, "output {i}: relative difference {d}");
+    }
 }
 
 #[test]

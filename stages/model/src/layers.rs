@@ -6,7 +6,7 @@ use candle_core::{Tensor, Var};
 
 use crate::init::Init;
 use crate::ops::bn_relu::{batch_norm_eval, batch_norm_train};
-use crate::ops::bn_relu_max;
+use crate::ops::feature_max;
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -72,16 +72,21 @@ impl BatchNorm {
         })
     }
 
-    /// (C, G·P) → (C, G): batch norm, ReLU and the max over each group of `group` columns, fused.
-    pub fn forward_relu_max(&self, x: &Tensor, group: usize, mode: Mode) -> Result<Tensor, ModelError> {
+    /// (K, G·P) → (C, G): `linear` (without bias) to C channels, then this batch norm, ReLU and
+    /// the max over each group of `group` columns, fused without forming the (C, G·P) activation.
+    pub fn forward_linear_relu_max(&self, linear: &Linear, x: &Tensor, group: usize, mode: Mode) -> Result<Tensor, ModelError> {
+        if linear.b.is_some() {
+            return Err(ModelError::Input("a linear layer before batch norm has no bias".into()));
+        }
         match mode {
             Mode::Train { bn_decay } => {
-                let (y, mean, var) = bn_relu_max::train(x, &self.gamma, &self.beta, self.eps, group)?;
+                let (y, mean, var) = feature_max::train(x, &linear.w, &self.gamma, &self.beta, self.eps, group)?;
                 self.update_running(&mean, &var, bn_decay)?;
                 Ok(y)
             }
-            Mode::Eval => Ok(bn_relu_max::eval(
+            Mode::Eval => Ok(feature_max::eval(
                 x,
+                &linear.w,
                 &self.gamma,
                 &self.beta,
                 self.moving_mean.as_tensor(),

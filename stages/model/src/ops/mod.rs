@@ -3,7 +3,8 @@
 //! reference in the gradient checks.
 
 pub mod bn_relu;
-pub mod bn_relu_max;
+pub mod feature_max;
+pub mod gemm;
 pub mod lstm_cell;
 pub mod lstm_layer;
 pub mod max_pool;

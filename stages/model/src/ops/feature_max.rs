@@ -1,0 +1,341 @@
+//! PointNet's last per-point layer — linear (no bias), batch norm, ReLU and the max over each
+//! cloud's points — as one op that never forms its (C, N) activation.
+//!
+//! At the paper's widths this layer (K = 128 → C = 1024 channels at every point) is nine tenths
+//! of the encoder's arithmetic, and a plain backward costs twice its forward again. But:
+//! - the batch statistics of z = Wᵀh are forms in the input's moments: μ = Wᵀh̄ and
+//!   σ² = diag(Wᵀ Σ W), with Σ the K × K covariance of h (K² work per point, not K·C);
+//! - the output depends on one point per channel and cloud (ReLU∘affine is monotone), so z is
+//!   computed tile by tile (one cloud, 128 channels) and reduced at once to its extreme;
+//! - batch norm's gradient with respect to z is k·D + a·(z − μ) + c₀ per channel, with D non-zero
+//!   only at the picked points; so dW = h dzᵀ = k·(gathered columns of h) + a·(Σ W)·N and
+//!   dh = W dz = (W diag(a) Wᵀ)(h − h̄) + W c₀ + (scattered columns of W): again K² per point.
+//!
+//! The result is the same function and gradient as linear → batch norm → ReLU → max, to rounding.
+
+use std::sync::{Arc, Mutex};
+
+use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, Tensor, WithDType};
+use rayon::prelude::*;
+
+use super::gemm::{matmul, sum_f64, Mat};
+use super::{bn_relu, max_pool, slice, tensor, use_custom, with_data};
+
+/// Output channels per forward tile: 128 channels × P points stay in a core's L2 cache.
+const TILE: usize = 128;
+
+/// What the backward needs from a training forward pass.
+#[derive(Default, Clone)]
+struct Saved {
+    /// The centred input h − h̄, (K, N).
+    hc: Option<Tensor>,
+    /// (h − h̄)(h − h̄)ᵀ W, (K, C).
+    gram_w: Option<Tensor>,
+    /// Batch mean and biased variance per channel.
+    mean: Vec<f64>,
+    var: Vec<f64>,
+    /// Per (channel, cloud): the picked point within the cloud and z − μ there.
+    pick: Vec<u32>,
+    centred: Vec<f64>,
+}
+
+struct FeatureMax {
+    eps: f64,
+    group: usize,
+    /// `Some((mean, var))` = inference with these statistics; `None` = batch statistics.
+    fixed: Option<(Vec<f64>, Vec<f64>)>,
+    saved: Arc<Mutex<Saved>>,
+}
+
+/// Sizes of one call: K inputs, N = G·P points, C channels.
+#[derive(Clone, Copy)]
+struct Dims {
+    k: usize,
+    n: usize,
+    c: usize,
+    p: usize,
+}
+
+impl Dims {
+    fn groups(&self) -> usize {
+        self.n / self.p
+    }
+}
+
+/// Per (channel, cloud) of `x` (K, N): the point where z = Wᵀx is largest (`scale` ≥ 0) or
+/// smallest, and z there; computed tile by tile on the rayon pool.
+fn extremes<T: WithDType>(x: &[T], w: &[T], scale: &[f64], d: Dims) -> (Vec<u32>, Vec<f64>) {
+    let (groups, blocks) = (d.groups(), d.c.div_ceil(TILE));
+    let tiles: Vec<(Vec<u32>, Vec<f64>)> = (0..groups * blocks)
+        .into_par_iter()
+        .map_init(
+            || vec![T::zero(); TILE * d.p],
+            |buf, item| {
+                let (g, b) = (item / blocks, item % blocks);
+                let (c0, cn) = (b * TILE, TILE.min(d.c - b * TILE));
+                let tile = &mut buf[..cn * d.p];
+                let wt = Mat { data: &w[c0..], rows: cn, cols: d.k, rs: 1, cs: d.c };
+                let xg = Mat { data: &x[g * d.p..], rows: d.k, cols: d.p, rs: d.n, cs: 1 };
+                matmul(tile, d.p, wt, xg, false, false);
+                tile.chunks(d.p)
+                    .enumerate()
+                    .map(|(j, row)| {
+                        let up = scale[c0 + j] >= 0.0;
+                        let (mut at, mut best) = (0usize, row[0]);
+                        for (i, &v) in row.iter().enumerate().skip(1) {
+                            if (up && v > best) || (!up && v < best) {
+                                (at, best) = (i, v);
+                            }
+                        }
+                        (at as u32, best.to_f64())
+                    })
+                    .unzip()
+            },
+        )
+        .collect();
+    // Tiles are (cloud, channel block); the outputs are laid out (channel, cloud).
+    let (mut pick, mut value) = (vec![0u32; d.c * groups], vec![0f64; d.c * groups]);
+    for (item, (tp, tv)) in tiles.into_iter().enumerate() {
+        let (g, c0) = (item / blocks, (item % blocks) * TILE);
+        for (j, (p, v)) in tp.into_iter().zip(tv).enumerate() {
+            pick[(c0 + j) * groups + g] = p;
+            value[(c0 + j) * groups + g] = v;
+        }
+    }
+    (pick, value)
+}
+
+/// Training-mode statistics: h − h̄, (h − h̄)(h − h̄)ᵀW, and per channel μ and σ².
+#[allow(clippy::type_complexity)]
+fn moments<T: WithDType>(h: &[T], w: &[T], d: Dims) -> (Vec<T>, Vec<T>, Vec<f64>, Vec<f64>) {
+    let hbar: Vec<f64> = h.par_chunks(d.n).map(|r| sum_f64(r) / d.n as f64).collect();
+    let mut hc = vec![T::zero(); d.k * d.n];
+    hc.par_chunks_mut(d.n).zip(h.par_chunks(d.n)).zip(hbar.par_iter()).for_each(|((o, r), &m)| {
+        let m = T::from_f64(m);
+        o.iter_mut().zip(r).for_each(|(o, &v)| *o = v - m);
+    });
+    let mut gram = vec![T::zero(); d.k * d.k];
+    let hcm = Mat::rows(&hc, d.k, d.n, d.n);
+    matmul(&mut gram, d.k, hcm, hcm.t(), false, true);
+    let mut gram_w = vec![T::zero(); d.k * d.c];
+    matmul(&mut gram_w, d.c, Mat::rows(&gram, d.k, d.k, d.k), Mat::rows(w, d.k, d.c, d.c), false, true);
+    let (mut mean, mut var) = (vec![0f64; d.c], vec![0f64; d.c]);
+    for r in 0..d.k {
+        let (wr, gr) = (&w[r * d.c..(r + 1) * d.c], &gram_w[r * d.c..(r + 1) * d.c]);
+        for ch in 0..d.c {
+            mean[ch] += wr[ch].to_f64() * hbar[r];
+            var[ch] += wr[ch].to_f64() * gr[ch].to_f64();
+        }
+    }
+    var.iter_mut().for_each(|v| *v = v.max(0.0) / d.n as f64);
+    (hc, gram_w, mean, var)
+}
+
+impl FeatureMax {
+    fn forward<T: WithDType>(&self, h: &[T], w: &[T], gb: &[T], d: Dims) -> Result<(Vec<T>, Saved)> {
+        let (gamma, beta) = gb.split_at(d.c);
+        let (hc, gram_w, mean, var) = match &self.fixed {
+            None => {
+                let (hc, gw, m, v) = moments(h, w, d);
+                (Some(hc), Some(gw), m, v)
+            }
+            Some((m, v)) => (None, None, m.clone(), v.clone()),
+        };
+        let scale: Vec<f64> = (0..d.c).map(|ch| gamma[ch].to_f64() / (var[ch] + self.eps).sqrt()).collect();
+        // Training reduces the centred input, so its values are z − μ; inference the raw one.
+        let (pick, value) = extremes(hc.as_deref().unwrap_or(h), w, &scale, d);
+        let groups = d.groups();
+        let y = (0..d.c * groups)
+            .map(|i| {
+                let ch = i / groups;
+                let centred = if hc.is_some() { value[i] } else { value[i] - mean[ch] };
+                T::from_f64((centred * scale[ch] + beta[ch].to_f64()).max(0.0))
+            })
+            .collect();
+        let dev = Device::Cpu;
+        let saved = Saved {
+            hc: hc.map(|v| Tensor::from_vec(v, (d.k, d.n), &dev)).transpose()?,
+            gram_w: gram_w.map(|v| Tensor::from_vec(v, (d.k, d.c), &dev)).transpose()?,
+            mean,
+            var,
+            pick,
+            centred: value,
+        };
+        Ok((y, saved))
+    }
+}
+
+/// Gradients (dh, dW, [dγ; dβ]) from the output's gradient `dy` (C, G).
+#[allow(clippy::too_many_arguments)]
+fn backward<T: WithDType>(
+    hc: &[T],
+    gram_w: &[T],
+    w: &[T],
+    gb: &[T],
+    y: &[T],
+    dy: &[T],
+    s: &Saved,
+    eps: f64,
+    d: Dims,
+) -> (Vec<T>, Vec<T>, Vec<T>) {
+    let groups = d.groups();
+    let nf = d.n as f64;
+    // D: the gradient at each picked point's normalised value where the ReLU passed it.
+    let dd: Vec<f64> = (0..d.c * groups).map(|i| if y[i] > T::zero() { dy[i].to_f64() } else { 0.0 }).collect();
+    let (mut kc, mut ac, mut c0) = (vec![0f64; d.c], vec![0f64; d.c], vec![0f64; d.c]);
+    let mut dgb = vec![T::zero(); 2 * d.c];
+    for ch in 0..d.c {
+        let inv = 1.0 / (s.var[ch] + eps).sqrt();
+        let row = ch * groups..(ch + 1) * groups;
+        let sdz: f64 = dd[row.clone()].iter().sum();
+        let sdzx: f64 = dd[row.clone()].iter().zip(&s.centred[row]).map(|(a, z)| a * z * inv).sum();
+        kc[ch] = gb[ch].to_f64() * inv;
+        ac[ch] = -kc[ch] * inv * sdzx / nf;
+        c0[ch] = -kc[ch] * sdz / nf;
+        dgb[ch] = T::from_f64(sdzx);
+        dgb[d.c + ch] = T::from_f64(sdz);
+    }
+    let picked = |ch: usize, g: usize| g * d.p + s.pick[ch * groups + g] as usize;
+
+    // dW = k·(h − h̄ at the picks, weighted by D) + a·(h − h̄)(h − h̄)ᵀW.
+    let mut dw = vec![T::zero(); d.k * d.c];
+    dw.par_chunks_mut(d.c).enumerate().for_each(|(r, out)| {
+        let (hr, gr) = (&hc[r * d.n..(r + 1) * d.n], &gram_w[r * d.c..(r + 1) * d.c]);
+        for ch in 0..d.c {
+            let gathered: f64 = (0..groups).map(|g| dd[ch * groups + g] * hr[picked(ch, g)].to_f64()).sum();
+            out[ch] = T::from_f64(kc[ch] * gathered + ac[ch] * gr[ch].to_f64());
+        }
+    });
+
+    // dh = (W diag(a) Wᵀ)(h − h̄) + W c₀ + k·D-weighted columns of W at the picks.
+    let wa: Vec<T> = w.iter().enumerate().map(|(i, &v)| v * T::from_f64(ac[i % d.c])).collect();
+    let mut a = vec![T::zero(); d.k * d.k];
+    matmul(&mut a, d.k, Mat::rows(&wa, d.k, d.c, d.c), Mat::rows(w, d.k, d.c, d.c).t(), false, true);
+    let mut dh = vec![T::zero(); d.k * d.n];
+    matmul(&mut dh, d.n, Mat::rows(&a, d.k, d.k, d.k), Mat::rows(hc, d.k, d.n, d.n), false, true);
+    dh.par_chunks_mut(d.n).enumerate().for_each(|(r, out)| {
+        let wr = &w[r * d.c..(r + 1) * d.c];
+        let shift = T::from_f64((0..d.c).map(|ch| wr[ch].to_f64() * c0[ch]).sum());
+        out.iter_mut().for_each(|v| *v += shift);
+        for ch in 0..d.c {
+            let coef = kc[ch] * wr[ch].to_f64();
+            for g in 0..groups {
+                let dv = dd[ch * groups + g];
+                if dv != 0.0 {
+                    out[picked(ch, g)] += T::from_f64(coef * dv);
+                }
+            }
+        }
+    });
+    (dh, dw, dgb)
+}
+
+impl CustomOp3 for FeatureMax {
+    fn name(&self) -> &'static str {
+        "linear-batch-norm-relu-max"
+    }
+
+    fn cpu_fwd(
+        &self,
+        sh: &CpuStorage,
+        lh: &Layout,
+        sw: &CpuStorage,
+        lw: &Layout,
+        sgb: &CpuStorage,
+        lgb: &Layout,
+    ) -> Result<(CpuStorage, Shape)> {
+        let (k, n) = lh.shape().dims2()?;
+        let (kw, c) = lw.shape().dims2()?;
+        let p = self.group;
+        if kw != k || lgb.shape().dims2()? != (2, c) || p == 0 || n % p != 0 {
+            candle_core::bail!(
+                "linear-batch-norm-relu-max: input {:?}, kernel {:?}, γβ {:?}, groups of {p}",
+                lh.shape(),
+                lw.shape(),
+                lgb.shape()
+            );
+        }
+        let d = Dims { k, n, c, p };
+        macro_rules! run {
+            ($t:ty, $wrap:path) => {{
+                let (y, s) = self.forward::<$t>(slice(sh, lh)?, slice(sw, lw)?, slice(sgb, lgb)?, d)?;
+                *self.saved.lock().expect("saved lock") = s;
+                Ok(($wrap(y), Shape::from((c, n / p))))
+            }};
+        }
+        match sh {
+            CpuStorage::F32(_) => run!(f32, CpuStorage::F32),
+            CpuStorage::F64(_) => run!(f64, CpuStorage::F64),
+            _ => candle_core::bail!("linear-batch-norm-relu-max: only f32 and f64"),
+        }
+    }
+
+    fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        let s = self.saved.lock().expect("saved lock").clone();
+        let (Some(hc), Some(gram_w)) = (&s.hc, &s.gram_w) else {
+            candle_core::bail!("linear-batch-norm-relu-max: no backward with fixed statistics");
+        };
+        let (k, n) = h.dims2()?;
+        let c = w.dim(1)?;
+        let d = Dims { k, n, c, p: self.group };
+        macro_rules! run {
+            ($t:ty) => {{
+                let (dh, dw, dgb) = with_data::<$t, _>(hc, |hc| {
+                    with_data::<$t, _>(gram_w, |gw| {
+                        with_data::<$t, _>(w, |w| {
+                            with_data::<$t, _>(gb, |gb| {
+                                with_data::<$t, _>(y, |y| with_data::<$t, _>(dy, |dy| backward(hc, gw, w, gb, y, dy, &s, self.eps, d)))
+                            })
+                        })
+                    })
+                })??????;
+                (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
+            }};
+        }
+        let (dh, dw, dgb) = match h.dtype() {
+            DType::F32 => run!(f32),
+            DType::F64 => run!(f64),
+            _ => candle_core::bail!("linear-batch-norm-relu-max: only f32 and f64"),
+        };
+        Ok((Some(dh), Some(dw), Some(dgb)))
+    }
+}
+
+/// Training mode: `h` (K, G·P), kernel `w` (K, C), `gamma`, `beta` (C) → the pooled features
+/// (C, G), with the batch mean and (biased) variance of z = Wᵀh per channel (detached, for the
+/// running statistics).
+pub fn train(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, group: usize) -> Result<(Tensor, Tensor, Tensor)> {
+    if !use_custom(h) {
+        return plain(h, w, gamma, beta, eps, group);
+    }
+    let saved = Arc::new(Mutex::new(Saved::default()));
+    let gb = Tensor::stack(&[gamma, beta], 0)?;
+    let y = h.contiguous()?.apply_op3(&w.contiguous()?, &gb, FeatureMax { eps, group, fixed: None, saved: saved.clone() })?;
+    let s = saved.lock().expect("saved lock").clone();
+    let c = s.mean.len();
+    let mean = Tensor::from_vec(s.mean, c, h.device())?.to_dtype(h.dtype())?;
+    let var = Tensor::from_vec(s.var, c, h.device())?.to_dtype(h.dtype())?;
+    Ok((y, mean, var))
+}
+
+/// Inference with the running statistics `mean`, `var` (C): no backward.
+#[allow(clippy::too_many_arguments)]
+pub fn eval(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor, var: &Tensor, eps: f64, group: usize) -> Result<Tensor> {
+    if !use_custom(h) {
+        let z = w.t()?.matmul(h)?;
+        let y = bn_relu::batch_norm_eval(&z, gamma, beta, mean, var, eps, true)?;
+        return max_pool::plain(&y, group);
+    }
+    let fixed = (mean.to_dtype(DType::F64)?.to_vec1()?, var.to_dtype(DType::F64)?.to_vec1()?);
+    let op = FeatureMax { eps, group, fixed: Some(fixed), saved: Arc::default() };
+    let gb = Tensor::stack(&[gamma.detach(), beta.detach()], 0)?;
+    h.contiguous()?.apply_op3_no_bwd(&w.detach().contiguous()?, &gb, &op)
+}
+
+/// The same with plain candle ops: linear, batch norm + ReLU, group max (reference and non-CPU
+/// path).
+pub fn plain(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, group: usize) -> Result<(Tensor, Tensor, Tensor)> {
+    let z = w.t()?.matmul(h)?;
+    let (y, mean, var) = bn_relu::plain(&z, gamma, beta, eps, true)?;
+    Ok((max_pool::plain(&y, group)?, mean, var))
+}
