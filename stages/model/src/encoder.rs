@@ -42,14 +42,14 @@ impl Encoder {
         let mut x = clouds.reshape((n * p, 3))?.t()?.contiguous()?;
         let last = self.points.len() - 1;
         for (lin, bn) in &self.points[..last] {
-            x = bn.forward(&lin.forward_cols(&x)?, true, mode)?;
+            x = bn.forward_linear(lin, &x, true, mode)?;
         }
         // The last layer's (C, N·P) activation is only needed through its pool: fused, and never
         // formed (see `ops::feature_max`).
         let (lin, bn) = &self.points[last];
         let mut f = bn.forward_linear_relu_max(lin, &x, p, mode)?;
         for (lin, bn) in &self.head {
-            f = bn.forward(&lin.forward_cols(&f)?, true, mode)?;
+            f = bn.forward_linear(lin, &f, true, mode)?;
         }
         Ok(f.t()?.contiguous()?)
     }

@@ -155,6 +155,31 @@ fn recurrent_stacks_match_finite_differences_in_inputs_and_weights() {
 }
 
 #[test]
+fn fused_linear_batch_norm_matches_finite_differences_and_the_plain_ops() {
+    use crate::ops::linear_bn;
+    let h = random(&[3, 9], 41);
+    let w = random(&[3, 4], 42);
+    let g = Tensor::new(&[1.2f64, -0.7, 0.9, 1.5], &Device::Cpu).unwrap();
+    let b = Tensor::new(&[0.3f64, 0.2, -0.1, 0.4], &Device::Cpu).unwrap();
+    let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
+    for relu in [false, true] {
+        let fused = |t: &[Tensor]| weighted(&linear_bn::train(&t[0], &t[1], &t[2], &t[3], 1e-3, relu).unwrap().0, 43);
+        let err = worst_error(&[h.clone(), w.clone(), g.clone(), b.clone()], &fused);
+        eprintln!("linear + batch norm (relu {relu}): {err:.2e}");
+        assert!(err < 1e-6, "{err}");
+        let (yf, mf, vf) = linear_bn::train(&h, &w, &g, &b, 1e-3, relu).unwrap();
+        let (yp, mp, vp) = linear_bn::plain(&h, &w, &g, &b, 1e-3, relu).unwrap();
+        for (a, p) in [(&yf, &yp), (&mf, &mp), (&vf, &vp)] {
+            assert!(max_diff(a, p) < 1e-12, "fused and plain differ by {}", max_diff(a, p));
+        }
+        let (m2, v2) = ((mp + 0.1).unwrap(), (vp * 1.5).unwrap());
+        let ev = linear_bn::eval(&h, &w, &g, &b, &m2, &v2, 1e-3, relu).unwrap();
+        let want = bn_relu::batch_norm_eval(&w.t().unwrap().matmul(&h).unwrap(), &g, &b, &m2, &v2, 1e-3, relu).unwrap();
+        assert!(max_diff(&ev, &want) < 1e-12);
+    }
+}
+
+#[test]
 fn fused_linear_batch_norm_relu_max_matches_finite_differences_and_the_unfused_ops() {
     use crate::ops::feature_max;
     // K = 3 inputs, C = 5 channels (more than one per tile would need > 128), 4 clouds of 3.

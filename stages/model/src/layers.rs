@@ -5,8 +5,7 @@
 use candle_core::{Tensor, Var};
 
 use crate::init::Init;
-use crate::ops::bn_relu::{batch_norm_eval, batch_norm_train};
-use crate::ops::feature_max;
+use crate::ops::{feature_max, linear_bn};
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -107,17 +106,22 @@ impl BatchNorm {
         upd(&self.moving_var, var)
     }
 
-    /// (C, N) → (C, N), with a ReLU after it if `relu`. In training mode the running statistics
-    /// move towards this batch's (biased) mean and variance, as TensorFlow's batch norm does.
-    pub fn forward(&self, x: &Tensor, relu: bool, mode: Mode) -> Result<Tensor, ModelError> {
+    /// (K, N) → (C, N): `linear` (without bias) to C channels, then this batch norm, with a ReLU
+    /// after it if `relu`, as one op. In training mode the running statistics move towards this
+    /// batch's (biased) mean and variance, as TensorFlow's batch norm does.
+    pub fn forward_linear(&self, linear: &Linear, x: &Tensor, relu: bool, mode: Mode) -> Result<Tensor, ModelError> {
+        if linear.b.is_some() {
+            return Err(ModelError::Input("a linear layer before batch norm has no bias".into()));
+        }
         match mode {
             Mode::Train { bn_decay } => {
-                let (y, mean, var) = batch_norm_train(x, &self.gamma, &self.beta, self.eps, relu)?;
+                let (y, mean, var) = linear_bn::train(x, &linear.w, &self.gamma, &self.beta, self.eps, relu)?;
                 self.update_running(&mean, &var, bn_decay)?;
                 Ok(y)
             }
-            Mode::Eval => Ok(batch_norm_eval(
+            Mode::Eval => Ok(linear_bn::eval(
                 x,
+                &linear.w,
                 &self.gamma,
                 &self.beta,
                 self.moving_mean.as_tensor(),

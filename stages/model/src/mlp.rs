@@ -27,7 +27,7 @@ impl Mlp {
     pub fn forward(&self, x: &Tensor, mode: Mode) -> Result<Tensor, ModelError> {
         let mut x = x.clone();
         for (lin, bn) in &self.layers {
-            x = bn.forward(&lin.forward_cols(&x)?, false, mode)?.tanh()?;
+            x = bn.forward_linear(lin, &x, false, mode)?.tanh()?;
         }
         Ok(x)
     }

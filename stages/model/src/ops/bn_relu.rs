@@ -8,13 +8,49 @@ use std::sync::{Arc, Mutex};
 use candle_core::{CpuStorage, CustomOp3, DType, Layout, Result, Shape, Tensor, WithDType};
 use rayon::prelude::*;
 
+use super::gemm::sum_f64;
 use super::{slice, tensor, use_custom, with_data};
 
 /// Per-channel batch statistics of one forward pass.
 #[derive(Default, Clone)]
-struct Stats {
-    mean: Vec<f64>,
-    var: Vec<f64>,
+pub(crate) struct Stats {
+    pub mean: Vec<f64>,
+    pub var: Vec<f64>,
+}
+
+/// Σ (x − μ)² in f64, with independent partial sums so the loop vectorises.
+fn sum_sq_dev<T: WithDType>(x: &[T], mu: f64) -> f64 {
+    let mut acc = [0f64; 8];
+    let mut chunks = x.chunks_exact(8);
+    for ch in &mut chunks {
+        for (a, v) in acc.iter_mut().zip(ch) {
+            *a += (v.to_f64() - mu).powi(2);
+        }
+    }
+    acc.iter().sum::<f64>() + chunks.remainder().iter().map(|v| (v.to_f64() - mu).powi(2)).sum::<f64>()
+}
+
+/// (Σ dy, Σ dy·(x − μ)) over the elements the ReLU passed (y > 0), or all if not `relu`.
+fn masked_sums<T: WithDType>(dy: &[T], x: &[T], y: &[T], relu: bool, mu: f64) -> (f64, f64) {
+    const L: usize = 8;
+    let (mut s, mut sx) = ([0f64; L], [0f64; L]);
+    let n = dy.len();
+    let whole = n - n % L;
+    let term = |i: usize| if !relu || y[i] > T::zero() { dy[i].to_f64() } else { 0.0 };
+    for base in (0..whole).step_by(L) {
+        for j in 0..L {
+            let d = term(base + j);
+            s[j] += d;
+            sx[j] += d * (x[base + j].to_f64() - mu);
+        }
+    }
+    let (mut s0, mut sx0) = (s.iter().sum::<f64>(), sx.iter().sum::<f64>());
+    for i in whole..n {
+        let d = term(i);
+        s0 += d;
+        sx0 += d * (x[i].to_f64() - mu);
+    }
+    (s0, sx0)
 }
 
 struct BnRelu {
@@ -26,7 +62,7 @@ struct BnRelu {
     stats: Arc<Mutex<Stats>>,
 }
 
-fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool, fixed: Option<&Stats>) -> (Vec<T>, Stats) {
+pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool, fixed: Option<&Stats>) -> (Vec<T>, Stats) {
     let c = g.len();
     let mut y = vec![T::zero(); c * n];
     let mut mean = vec![0f64; c];
@@ -39,8 +75,8 @@ fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bo
             let (mu, s2) = match fixed {
                 Some(f) => (f.mean[ch], f.var[ch]),
                 None => {
-                    let mu = xr.iter().map(|a| a.to_f64()).sum::<f64>() / n as f64;
-                    (mu, xr.iter().map(|a| (a.to_f64() - mu).powi(2)).sum::<f64>() / n as f64)
+                    let mu = sum_f64(xr) / n as f64;
+                    (mu, sum_sq_dev(xr, mu) / n as f64)
                 }
             };
             let inv = 1.0 / (s2 + eps).sqrt();
@@ -58,7 +94,7 @@ fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bo
 }
 
 #[allow(clippy::too_many_arguments)]
-fn backward<T: WithDType>(
+pub(crate) fn backward<T: WithDType>(
     x: &[T],
     g: &[T],
     y: &[T],
@@ -81,14 +117,8 @@ fn backward<T: WithDType>(
             let mu = st.mean[ch];
             let inv = 1.0 / (st.var[ch] + eps).sqrt();
             let mask = |i: usize| !relu || yr[i] > T::zero();
-            let (mut sdz, mut sdzx) = (0f64, 0f64);
-            for i in 0..n {
-                if mask(i) {
-                    let dz = dyr[i].to_f64();
-                    sdz += dz;
-                    sdzx += dz * (xr[i].to_f64() - mu) * inv;
-                }
-            }
+            let (sdz, sdzx) = masked_sums(dyr, xr, yr, relu, mu);
+            let sdzx = sdzx * inv;
             // dx = γ·inv/N · (N·dz − Σdz − x̂·Σ(dz·x̂)), written as dz·k + x·a + c0.
             let k = g[ch].to_f64() * inv;
             let a = -k * inv * sdzx / n as f64;

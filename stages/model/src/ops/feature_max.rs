@@ -62,6 +62,24 @@ impl Dims {
     }
 }
 
+/// The first index of the extreme of `row` under `better` (a strict order): the extreme value by
+/// a lane-wise fold the compiler vectorises, then its first position.
+fn arg_extreme<T: WithDType>(row: &[T], better: impl Fn(T, T) -> bool + Copy) -> usize {
+    const LANES: usize = 16;
+    let mut lanes = [row[0]; LANES];
+    let mut chunks = row.chunks_exact(LANES);
+    for ch in &mut chunks {
+        for (l, &v) in lanes.iter_mut().zip(ch) {
+            *l = if better(v, *l) { v } else { *l };
+        }
+    }
+    let mut best = lanes[0];
+    for &v in lanes.iter().skip(1).chain(chunks.remainder()) {
+        best = if better(v, best) { v } else { best };
+    }
+    row.iter().position(|&v| v == best).unwrap_or(0)
+}
+
 /// Per (channel, cloud) of `x` (K, N): the point where z = Wᵀx is largest (`scale` ≥ 0) or
 /// smallest, and z there; computed tile by tile on the rayon pool.
 fn extremes<T: WithDType>(x: &[T], w: &[T], scale: &[f64], d: Dims) -> (Vec<u32>, Vec<f64>) {
@@ -80,14 +98,8 @@ fn extremes<T: WithDType>(x: &[T], w: &[T], scale: &[f64], d: Dims) -> (Vec<u32>
                 tile.chunks(d.p)
                     .enumerate()
                     .map(|(j, row)| {
-                        let up = scale[c0 + j] >= 0.0;
-                        let (mut at, mut best) = (0usize, row[0]);
-                        for (i, &v) in row.iter().enumerate().skip(1) {
-                            if (up && v > best) || (!up && v < best) {
-                                (at, best) = (i, v);
-                            }
-                        }
-                        (at as u32, best.to_f64())
+                        let at = if scale[c0 + j] >= 0.0 { arg_extreme(row, |a, b| a > b) } else { arg_extreme(row, |a, b| a < b) };
+                        (at as u32, row[at].to_f64())
                     })
                     .unzip()
             },
@@ -136,14 +148,18 @@ impl FeatureMax {
         let (gamma, beta) = gb.split_at(d.c);
         let (hc, gram_w, mean, var) = match &self.fixed {
             None => {
+                let t0 = std::time::Instant::now();
                 let (hc, gw, m, v) = moments(h, w, d);
+                if std::env::var_os("FM_TIME").is_some() { eprintln!("moments {:.2} ms", t0.elapsed().as_secs_f64()*1e3); }
                 (Some(hc), Some(gw), m, v)
             }
             Some((m, v)) => (None, None, m.clone(), v.clone()),
         };
         let scale: Vec<f64> = (0..d.c).map(|ch| gamma[ch].to_f64() / (var[ch] + self.eps).sqrt()).collect();
         // Training reduces the centred input, so its values are z − μ; inference the raw one.
+        let t0 = std::time::Instant::now();
         let (pick, value) = extremes(hc.as_deref().unwrap_or(h), w, &scale, d);
+        if std::env::var_os("FM_TIME").is_some() { eprintln!("extremes {:.2} ms", t0.elapsed().as_secs_f64()*1e3); }
         let groups = d.groups();
         let y = (0..d.c * groups)
             .map(|i| {
@@ -180,6 +196,8 @@ fn backward<T: WithDType>(
 ) -> (Vec<T>, Vec<T>, Vec<T>) {
     let groups = d.groups();
     let nf = d.n as f64;
+    let t0 = std::time::Instant::now();
+    let lap = |what: &str| if std::env::var_os("FM_TIME").is_some() { eprintln!("  bwd {what} {:.2} ms", t0.elapsed().as_secs_f64()*1e3); };
     // D: the gradient at each picked point's normalised value where the ReLU passed it.
     let dd: Vec<f64> = (0..d.c * groups).map(|i| if y[i] > T::zero() { dy[i].to_f64() } else { 0.0 }).collect();
     let (mut kc, mut ac, mut c0) = (vec![0f64; d.c], vec![0f64; d.c], vec![0f64; d.c]);
@@ -207,12 +225,14 @@ fn backward<T: WithDType>(
         }
     });
 
+    lap("dw");
     // dh = (W diag(a) Wᵀ)(h − h̄) + W c₀ + k·D-weighted columns of W at the picks.
     let wa: Vec<T> = w.iter().enumerate().map(|(i, &v)| v * T::from_f64(ac[i % d.c])).collect();
     let mut a = vec![T::zero(); d.k * d.k];
     matmul(&mut a, d.k, Mat::rows(&wa, d.k, d.c, d.c), Mat::rows(w, d.k, d.c, d.c).t(), false, true);
     let mut dh = vec![T::zero(); d.k * d.n];
     matmul(&mut dh, d.n, Mat::rows(&a, d.k, d.k, d.k), Mat::rows(hc, d.k, d.n, d.n), false, true);
+    lap("a h");
     dh.par_chunks_mut(d.n).enumerate().for_each(|(r, out)| {
         let wr = &w[r * d.c..(r + 1) * d.c];
         let shift = T::from_f64((0..d.c).map(|ch| wr[ch].to_f64() * c0[ch]).sum());
@@ -227,6 +247,7 @@ fn backward<T: WithDType>(
             }
         }
     });
+    lap("scatter");
     (dh, dw, dgb)
 }
 

@@ -6,8 +6,10 @@
 
 use std::sync::{Arc, Mutex};
 
-use candle_core::{CpuStorage, CustomOp2, DType, Device, Layout, Result, Shape, Tensor, WithDType};
+use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor};
 
+use super::activation::Activation;
+use super::gemm::{matmul, Mat};
 use super::{slice, tensor, use_custom, with_data};
 
 #[derive(Default, Clone)]
@@ -19,89 +21,58 @@ struct Saved<T> {
     tanh_cells: Vec<T>,
 }
 
-/// The activations in the tensor's own precision: the transcendental functions of the forward
-/// were most of the layer's time when done in f64 (and again in the backward, now saved).
-pub trait Activation: WithDType {
-    fn sigmoid(self) -> Self;
-    fn tanh_(self) -> Self;
-}
-impl Activation for f32 {
-    fn sigmoid(self) -> f32 {
-        1.0 / (1.0 + (-self).exp())
-    }
-    fn tanh_(self) -> f32 {
-        self.tanh()
-    }
-}
-impl Activation for f64 {
-    fn sigmoid(self) -> f64 {
-        1.0 / (1.0 + (-self).exp())
-    }
-    fn tanh_(self) -> f64 {
-        self.tanh()
-    }
-}
-
 struct LstmLayer {
     forget_bias: f64,
     saved32: Arc<Mutex<Saved<f32>>>,
     saved64: Arc<Mutex<Saved<f64>>>,
 }
 
-/// a (m, k) · b (k, n), through candle's CPU matmul.
-fn matmul<T: WithDType>(a: &[T], b: &Tensor, m: usize, k: usize) -> Result<Vec<T>> {
-    Tensor::from_slice(a, (m, k), &Device::Cpu)?.matmul(b)?.flatten_all()?.to_vec1::<T>()
-}
-
-fn forward<T: Activation>(xp: &[T], w: &[T], t: usize, b: usize, h: usize, fb: f64) -> Result<(Vec<T>, Saved<T>)> {
+fn forward<T: Activation>(xp: &[T], w: &[T], t: usize, b: usize, h: usize, fb: f64) -> (Vec<T>, Saved<T>) {
     let g4 = 4 * h;
+    let (bh, bg) = (b * h, b * g4);
     let fb = T::from_f64(fb);
-    let wt = Tensor::from_slice(w, (h, g4), &Device::Cpu)?;
-    let mut hs = vec![T::zero(); t * b * h];
+    let mut hs = vec![T::zero(); t * bh];
     let mut acts = xp.to_vec();
-    let mut cells = vec![T::zero(); t * b * h];
-    let mut tanh_cells = vec![T::zero(); t * b * h];
+    let mut cells = vec![T::zero(); t * bh];
+    let mut tanh_cells = vec![T::zero(); t * bh];
     for k in 0..t {
         if k > 0 {
-            let rec = matmul(&hs[(k - 1) * b * h..k * b * h], &wt, b, h)?;
-            for (g, r) in acts[k * b * g4..(k + 1) * b * g4].iter_mut().zip(rec) {
-                *g += r;
-            }
+            // gates_k += h_{k−1} W, in place.
+            let prev = Mat::rows(&hs[(k - 1) * bh..k * bh], b, h, h);
+            matmul(&mut acts[k * bg..(k + 1) * bg], g4, prev, Mat::rows(w, h, g4, g4), true, true);
         }
         for r in 0..b {
             let row = (k * b + r) * h;
             let a = &mut acts[(k * b + r) * g4..(k * b + r + 1) * g4];
-            for j in 0..h {
-                let (i, jj, f, o) = (a[j].sigmoid(), a[h + j].tanh_(), (a[2 * h + j] + fb).sigmoid(), a[3 * h + j].sigmoid());
-                let prev = if k > 0 { cells[row - b * h + j] } else { T::zero() };
-                let c = f * prev + i * jj;
-                let tc = c.tanh_();
-                cells[row + j] = c;
-                tanh_cells[row + j] = tc;
-                hs[row + j] = o * tc;
-                (a[j], a[h + j], a[2 * h + j], a[3 * h + j]) = (i, jj, f, o);
+            let (i, rest) = a.split_at_mut(h);
+            let (jj, rest) = rest.split_at_mut(h);
+            let (f, o) = rest.split_at_mut(h);
+            T::sigmoid_in_place(i, T::zero());
+            T::tanh_in_place(jj);
+            T::sigmoid_in_place(f, fb);
+            T::sigmoid_in_place(o, T::zero());
+            for q in 0..h {
+                let prev = if k > 0 { cells[row - bh + q] } else { T::zero() };
+                cells[row + q] = f[q] * prev + i[q] * jj[q];
+            }
+            let tc = &mut tanh_cells[row..row + h];
+            tc.copy_from_slice(&cells[row..row + h]);
+            T::tanh_in_place(tc);
+            for q in 0..h {
+                hs[row + q] = o[q] * tc[q];
             }
         }
     }
-    Ok((hs, Saved { acts, cells, tanh_cells }))
+    (hs, Saved { acts, cells, tanh_cells })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn backward<T: Activation>(
-    w: &[T],
-    hs: &[T],
-    dhs: &[T],
-    s: &Saved<T>,
-    t: usize,
-    b: usize,
-    h: usize,
-) -> Result<(Vec<T>, Vec<T>)> {
+fn backward<T: Activation>(w: &[T], hs: &[T], dhs: &[T], s: &Saved<T>, t: usize, b: usize, h: usize) -> (Vec<T>, Vec<T>) {
     let g4 = 4 * h;
+    let (bh, bg) = (b * h, b * g4);
     let one = T::one();
-    let w_t = Tensor::from_slice(w, (h, g4), &Device::Cpu)?.t()?.contiguous()?;
-    let mut dxp = vec![T::zero(); t * b * g4];
-    let mut dh_next = vec![T::zero(); b * h];
-    let mut dc_next = vec![T::zero(); b * h];
+    let mut dxp = vec![T::zero(); t * bg];
+    let mut dh_next = vec![T::zero(); bh];
+    let mut dc_next = vec![T::zero(); bh];
     for k in (0..t).rev() {
         for r in 0..b {
             let row = (k * b + r) * h;
@@ -110,7 +81,7 @@ fn backward<T: Activation>(
             for j in 0..h {
                 let at = r * h + j;
                 let (i, jj, f, o) = (a[j], a[h + j], a[2 * h + j], a[3 * h + j]);
-                let prev = if k > 0 { s.cells[row - b * h + j] } else { T::zero() };
+                let prev = if k > 0 { s.cells[row - bh + j] } else { T::zero() };
                 let tc = s.tanh_cells[row + j];
                 let dh = dhs[row + j] + dh_next[at];
                 let dc = dc_next[at] + dh * o * (one - tc * tc);
@@ -122,18 +93,19 @@ fn backward<T: Activation>(
             }
         }
         if k > 0 {
-            dh_next = matmul(&dxp[k * b * g4..(k + 1) * b * g4], &w_t, b, g4)?;
+            // dh_{k−1} = dg_k Wᵀ.
+            let dg = Mat::rows(&dxp[k * bg..(k + 1) * bg], b, g4, g4);
+            matmul(&mut dh_next, h, dg, Mat::rows(w, h, g4, g4).t(), false, true);
         }
     }
-    // dW = Σ_k h_{k−1}ᵀ · dg_k, one matmul over the steps 1..T (h_{−1} = 0).
-    let dw = if t > 1 {
-        let hprev = Tensor::from_slice(&hs[..(t - 1) * b * h], ((t - 1) * b, h), &Device::Cpu)?;
-        let dg = Tensor::from_slice(&dxp[b * g4..], ((t - 1) * b, g4), &Device::Cpu)?;
-        hprev.t()?.matmul(&dg)?.flatten_all()?.to_vec1::<T>()?
-    } else {
-        vec![T::zero(); h * g4]
-    };
-    Ok((dxp, dw))
+    // dW = Σ_k h_{k−1}ᵀ · dg_k, one product over the steps 1..T (h_{−1} = 0).
+    let mut dw = vec![T::zero(); h * g4];
+    if t > 1 {
+        let rows = (t - 1) * b;
+        let hprev = Mat::rows(&hs[..rows * h], rows, h, h);
+        matmul(&mut dw, g4, hprev.t(), Mat::rows(&dxp[bg..], rows, g4, g4), false, true);
+    }
+    (dxp, dw)
 }
 
 impl CustomOp2 for LstmLayer {
@@ -150,12 +122,12 @@ impl CustomOp2 for LstmLayer {
         let shape = Shape::from((t, b, h));
         match sx {
             CpuStorage::F32(_) => {
-                let (hs, s) = forward::<f32>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias)?;
+                let (hs, s) = forward::<f32>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias);
                 *self.saved32.lock().expect("saved lock") = s;
                 Ok((CpuStorage::F32(hs), shape))
             }
             CpuStorage::F64(_) => {
-                let (hs, s) = forward::<f64>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias)?;
+                let (hs, s) = forward::<f64>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias);
                 *self.saved64.lock().expect("saved lock") = s;
                 Ok((CpuStorage::F64(hs), shape))
             }
@@ -171,7 +143,7 @@ impl CustomOp2 for LstmLayer {
                 let s = $saved.lock().expect("saved lock");
                 let (dx, dw) = with_data::<$t, _>(w, |w| {
                     with_data::<$t, _>(hs, |hs| with_data::<$t, _>(dhs, |d| backward(w, hs, d, &s, t, b, h)))
-                })????;
+                })???;
                 (tensor(dx, &[t, b, g4], xp)?, tensor(dw, &[h, g4], xp)?)
             }};
         }

@@ -2,9 +2,11 @@
 //! dominate a training step, each with a plain-candle fallback used on other devices and as the
 //! reference in the gradient checks.
 
+pub mod activation;
 pub mod bn_relu;
 pub mod feature_max;
 pub mod gemm;
+pub mod linear_bn;
 pub mod lstm_cell;
 pub mod lstm_layer;
 pub mod max_pool;
