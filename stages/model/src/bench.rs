@@ -22,7 +22,7 @@ use crate::ModelError;
 
 const BATCH: usize = 64;
 const WINDOW: usize = 15;
-const TIMED_STEPS: usize = 5;
+const TIMED_STEPS: usize = 9;
 const ROLLOUT_BATCH: usize = 256;
 const ROLLOUT_STEPS: usize = 25;
 

@@ -4,6 +4,8 @@
 
 use candle_core::WithDType;
 
+use super::simd;
+
 pub trait Activation: WithDType {
     /// x ← σ(x + shift) for every element.
     fn sigmoid_in_place(xs: &mut [Self], shift: Self);
@@ -22,10 +24,10 @@ impl Activation for f64 {
 
 impl Activation for f32 {
     fn sigmoid_in_place(xs: &mut [f32], shift: f32) {
-        xs.iter_mut().for_each(|x| *x = 1.0 / (1.0 + exp_f32(-(*x + shift))));
+        simd::dispatch(#[inline(always)] || xs.iter_mut().for_each(|x| *x = 1.0 / (1.0 + exp_f32(-(*x + shift)))));
     }
     fn tanh_in_place(xs: &mut [f32]) {
-        xs.iter_mut().for_each(|x| *x = 1.0 - 2.0 / (exp_f32(2.0 * *x) + 1.0));
+        simd::dispatch(#[inline(always)] || xs.iter_mut().for_each(|x| *x = 1.0 - 2.0 / (exp_f32(2.0 * *x) + 1.0)));
     }
 }
 

@@ -9,6 +9,7 @@ use candle_core::{CpuStorage, CustomOp3, DType, Layout, Result, Shape, Tensor, W
 use rayon::prelude::*;
 
 use super::gemm::sum_f64;
+use super::simd;
 use super::{slice, tensor, use_custom, with_data};
 
 /// Per-channel batch statistics of one forward pass.
@@ -19,36 +20,36 @@ pub(crate) struct Stats {
 }
 
 /// Σ (x − μ)² in f64, with independent partial sums so the loop vectorises.
+#[inline(always)]
 fn sum_sq_dev<T: WithDType>(x: &[T], mu: f64) -> f64 {
+    let (chunks, tail) = x.as_chunks::<8>();
     let mut acc = [0f64; 8];
-    let mut chunks = x.chunks_exact(8);
-    for ch in &mut chunks {
+    for ch in chunks {
         for (a, v) in acc.iter_mut().zip(ch) {
             *a += (v.to_f64() - mu).powi(2);
         }
     }
-    acc.iter().sum::<f64>() + chunks.remainder().iter().map(|v| (v.to_f64() - mu).powi(2)).sum::<f64>()
+    acc.iter().sum::<f64>() + tail.iter().map(|v| (v.to_f64() - mu).powi(2)).sum::<f64>()
 }
 
 /// (Σ dy, Σ dy·(x − μ)) over the elements the ReLU passed (y > 0), or all if not `relu`.
+#[inline(always)]
 fn masked_sums<T: WithDType>(dy: &[T], x: &[T], y: &[T], relu: bool, mu: f64) -> (f64, f64) {
-    const L: usize = 8;
-    let (mut s, mut sx) = ([0f64; L], [0f64; L]);
-    let n = dy.len();
-    let whole = n - n % L;
-    let term = |i: usize| if !relu || y[i] > T::zero() { dy[i].to_f64() } else { 0.0 };
-    for base in (0..whole).step_by(L) {
-        for j in 0..L {
-            let d = term(base + j);
-            s[j] += d;
-            sx[j] += d * (x[base + j].to_f64() - mu);
+    let term = |d: T, y: T| if !relu || y > T::zero() { d.to_f64() } else { 0.0 };
+    let ((d8, dt), (x8, xt), (y8, yt)) = (dy.as_chunks::<8>(), x.as_chunks::<8>(), y.as_chunks::<8>());
+    let (mut s, mut sx) = ([0f64; 8], [0f64; 8]);
+    for ((d, xv), yv) in d8.iter().zip(x8).zip(y8) {
+        for j in 0..8 {
+            let dj = term(d[j], yv[j]);
+            s[j] += dj;
+            sx[j] += dj * (xv[j].to_f64() - mu);
         }
     }
     let (mut s0, mut sx0) = (s.iter().sum::<f64>(), sx.iter().sum::<f64>());
-    for i in whole..n {
-        let d = term(i);
-        s0 += d;
-        sx0 += d * (x[i].to_f64() - mu);
+    for ((&d, &xv), &yv) in dt.iter().zip(xt).zip(yt) {
+        let dj = term(d, yv);
+        s0 += dj;
+        sx0 += dj * (xv.to_f64() - mu);
     }
     (s0, sx0)
 }
@@ -72,23 +73,25 @@ pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f6
         .zip(mean.par_iter_mut().zip(var.par_iter_mut()))
         .enumerate()
         .for_each(|(ch, ((yr, xr), (m, v)))| {
-            let (mu, s2) = match fixed {
-                Some(f) => (f.mean[ch], f.var[ch]),
-                None => {
-                    let mu = sum_f64(xr) / n as f64;
-                    (mu, sum_sq_dev(xr, mu) / n as f64)
+            simd::dispatch(#[inline(always)] || {
+                let (mu, s2) = match fixed {
+                    Some(f) => (f.mean[ch], f.var[ch]),
+                    None => {
+                        let mu = sum_f64(xr) / n as f64;
+                        (mu, sum_sq_dev(xr, mu) / n as f64)
+                    }
+                };
+                let inv = 1.0 / (s2 + eps).sqrt();
+                let scale = g[ch].to_f64() * inv;
+                let shift = b[ch].to_f64() - mu * scale;
+                let (scale, shift) = (T::from_f64(scale), T::from_f64(shift));
+                for (o, &a) in yr.iter_mut().zip(xr) {
+                    let z = a * scale + shift;
+                    *o = if relu && z < T::zero() { T::zero() } else { z };
                 }
-            };
-            let inv = 1.0 / (s2 + eps).sqrt();
-            let scale = g[ch].to_f64() * inv;
-            let shift = b[ch].to_f64() - mu * scale;
-            let (scale, shift) = (T::from_f64(scale), T::from_f64(shift));
-            for (o, &a) in yr.iter_mut().zip(xr) {
-                let z = a * scale + shift;
-                *o = if relu && z < T::zero() { T::zero() } else { z };
-            }
-            *m = mu;
-            *v = s2;
+                *m = mu;
+                *v = s2;
+            })
         });
     (y, Stats { mean, var })
 }
@@ -112,24 +115,25 @@ pub(crate) fn backward<T: WithDType>(
         .zip(dg.par_iter_mut().zip(db.par_iter_mut()))
         .enumerate()
         .for_each(|(ch, (dxr, (dgo, dbo)))| {
-            let r = ch * n..(ch + 1) * n;
-            let (xr, yr, dyr) = (&x[r.clone()], &y[r.clone()], &dy[r]);
-            let mu = st.mean[ch];
-            let inv = 1.0 / (st.var[ch] + eps).sqrt();
-            let mask = |i: usize| !relu || yr[i] > T::zero();
-            let (sdz, sdzx) = masked_sums(dyr, xr, yr, relu, mu);
-            let sdzx = sdzx * inv;
-            // dx = γ·inv/N · (N·dz − Σdz − x̂·Σ(dz·x̂)), written as dz·k + x·a + c0.
-            let k = g[ch].to_f64() * inv;
-            let a = -k * inv * sdzx / n as f64;
-            let c0 = -k * sdz / n as f64 - a * mu;
-            let (kt, at, ct) = (T::from_f64(k), T::from_f64(a), T::from_f64(c0));
-            for i in 0..n {
-                let dz = if mask(i) { dyr[i] } else { T::zero() };
-                dxr[i] = dz * kt + xr[i] * at + ct;
-            }
-            *dgo = T::from_f64(sdzx);
-            *dbo = T::from_f64(sdz);
+            simd::dispatch(#[inline(always)] || {
+                let r = ch * n..(ch + 1) * n;
+                let (xr, yr, dyr) = (&x[r.clone()], &y[r.clone()], &dy[r]);
+                let mu = st.mean[ch];
+                let inv = 1.0 / (st.var[ch] + eps).sqrt();
+                let (sdz, sdzx) = masked_sums(dyr, xr, yr, relu, mu);
+                let sdzx = sdzx * inv;
+                // dx = γ·inv/N · (N·dz − Σdz − x̂·Σ(dz·x̂)), written as dz·k + x·a + c0.
+                let k = g[ch].to_f64() * inv;
+                let a = -k * inv * sdzx / n as f64;
+                let c0 = -k * sdz / n as f64 - a * mu;
+                let (kt, at, ct) = (T::from_f64(k), T::from_f64(a), T::from_f64(c0));
+                for ((o, &d), (&xv, &yv)) in dxr.iter_mut().zip(dyr).zip(xr.iter().zip(yr)) {
+                    let dz = if !relu || yv > T::zero() { d } else { T::zero() };
+                    *o = dz * kt + xv * at + ct;
+                }
+                *dgo = T::from_f64(sdzx);
+                *dbo = T::from_f64(sdz);
+            })
         });
     (dx, dg, db)
 }

@@ -18,11 +18,14 @@ use std::sync::{Arc, Mutex};
 use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, Tensor, WithDType};
 use rayon::prelude::*;
 
-use super::gemm::{matmul, sum_f64, Mat};
-use super::{bn_relu, max_pool, slice, tensor, use_custom, with_data};
+use super::gemm::{add_transposed, axpy, matmul, sum_f64, transpose, Mat};
+use super::{bn_relu, max_pool, simd, slice, tensor, use_custom, with_data};
 
-/// Output channels per forward tile: 128 channels × P points stay in a core's L2 cache.
-const TILE: usize = 128;
+/// Output channels per forward tile: about 2¹⁷ values (channels × P points), at least 512 channels
+/// so that the matrix kernel runs on large blocks — measured fastest for P from 64 to 1024.
+fn tile_channels(p: usize) -> usize {
+    ((1usize << 17) / p.max(1)).clamp(512, 1024)
+}
 
 /// What the backward needs from a training forward pass.
 #[derive(Default, Clone)]
@@ -64,6 +67,7 @@ impl Dims {
 
 /// The first index of the extreme of `row` under `better` (a strict order): the extreme value by
 /// a lane-wise fold the compiler vectorises, then its first position.
+#[inline(always)]
 fn arg_extreme<T: WithDType>(row: &[T], better: impl Fn(T, T) -> bool + Copy) -> usize {
     const LANES: usize = 16;
     let mut lanes = [row[0]; LANES];
@@ -83,32 +87,33 @@ fn arg_extreme<T: WithDType>(row: &[T], better: impl Fn(T, T) -> bool + Copy) ->
 /// Per (channel, cloud) of `x` (K, N): the point where z = Wᵀx is largest (`scale` ≥ 0) or
 /// smallest, and z there; computed tile by tile on the rayon pool.
 fn extremes<T: WithDType>(x: &[T], w: &[T], scale: &[f64], d: Dims) -> (Vec<u32>, Vec<f64>) {
-    let (groups, blocks) = (d.groups(), d.c.div_ceil(TILE));
+    let tile = tile_channels(d.p);
+    let (groups, blocks) = (d.groups(), d.c.div_ceil(tile));
     let tiles: Vec<(Vec<u32>, Vec<f64>)> = (0..groups * blocks)
         .into_par_iter()
         .map_init(
-            || vec![T::zero(); TILE * d.p],
+            || vec![T::zero(); tile.min(d.c) * d.p],
             |buf, item| {
                 let (g, b) = (item / blocks, item % blocks);
-                let (c0, cn) = (b * TILE, TILE.min(d.c - b * TILE));
+                let (c0, cn) = (b * tile, tile.min(d.c - b * tile));
                 let tile = &mut buf[..cn * d.p];
                 let wt = Mat { data: &w[c0..], rows: cn, cols: d.k, rs: 1, cs: d.c };
                 let xg = Mat { data: &x[g * d.p..], rows: d.k, cols: d.p, rs: d.n, cs: 1 };
                 matmul(tile, d.p, wt, xg, false, false);
-                tile.chunks(d.p)
+                simd::dispatch(#[inline(always)] || tile.chunks(d.p)
                     .enumerate()
-                    .map(|(j, row)| {
+                    .map(#[inline(always)] |(j, row)| {
                         let at = if scale[c0 + j] >= 0.0 { arg_extreme(row, |a, b| a > b) } else { arg_extreme(row, |a, b| a < b) };
                         (at as u32, row[at].to_f64())
                     })
-                    .unzip()
+                    .unzip())
             },
         )
         .collect();
     // Tiles are (cloud, channel block); the outputs are laid out (channel, cloud).
     let (mut pick, mut value) = (vec![0u32; d.c * groups], vec![0f64; d.c * groups]);
     for (item, (tp, tv)) in tiles.into_iter().enumerate() {
-        let (g, c0) = (item / blocks, (item % blocks) * TILE);
+        let (g, c0) = (item / blocks, (item % blocks) * tile);
         for (j, (p, v)) in tp.into_iter().zip(tv).enumerate() {
             pick[(c0 + j) * groups + g] = p;
             value[(c0 + j) * groups + g] = v;
@@ -124,7 +129,7 @@ fn moments<T: WithDType>(h: &[T], w: &[T], d: Dims) -> (Vec<T>, Vec<T>, Vec<f64>
     let mut hc = vec![T::zero(); d.k * d.n];
     hc.par_chunks_mut(d.n).zip(h.par_chunks(d.n)).zip(hbar.par_iter()).for_each(|((o, r), &m)| {
         let m = T::from_f64(m);
-        o.iter_mut().zip(r).for_each(|(o, &v)| *o = v - m);
+        simd::dispatch(#[inline(always)] || o.iter_mut().zip(r).for_each(|(o, &v)| *o = v - m));
     });
     let mut gram = vec![T::zero(); d.k * d.k];
     let hcm = Mat::rows(&hc, d.k, d.n, d.n);
@@ -215,16 +220,25 @@ fn backward<T: WithDType>(
     }
     let picked = |ch: usize, g: usize| g * d.p + s.pick[ch * groups + g] as usize;
 
-    // dW = k·(h − h̄ at the picks, weighted by D) + a·(h − h̄)(h − h̄)ᵀW.
-    let mut dw = vec![T::zero(); d.k * d.c];
-    dw.par_chunks_mut(d.c).enumerate().for_each(|(r, out)| {
-        let (hr, gr) = (&hc[r * d.n..(r + 1) * d.n], &gram_w[r * d.c..(r + 1) * d.c]);
-        for ch in 0..d.c {
-            let gathered: f64 = (0..groups).map(|g| dd[ch * groups + g] * hr[picked(ch, g)].to_f64()).sum();
-            out[ch] = T::from_f64(kc[ch] * gathered + ac[ch] * gr[ch].to_f64());
+    // dW = k·(h − h̄ at the picks, weighted by D) + a·(h − h̄)(h − h̄)ᵀW. The gather reads whole
+    // points, so it runs on the transpose, (N, K).
+    lap("coef");
+    let hct = transpose(hc, d.k, d.n);
+    lap("hct");
+    let mut gathered = vec![T::zero(); d.c * d.k];
+    gathered.par_chunks_mut(d.k).enumerate().for_each(|(ch, out)| simd::dispatch(#[inline(always)] || {
+        for g in 0..groups {
+            let dv = dd[ch * groups + g];
+            if dv != 0.0 {
+                let at = picked(ch, g);
+                axpy(out, T::from_f64(kc[ch] * dv), &hct[at * d.k..(at + 1) * d.k]);
+            }
         }
-    });
-
+    }));
+    let mut dw = transpose(&gathered, d.c, d.k);
+    for (i, v) in dw.iter_mut().enumerate() {
+        *v += T::from_f64(ac[i % d.c] * gram_w[i].to_f64());
+    }
     lap("dw");
     // dh = (W diag(a) Wᵀ)(h − h̄) + W c₀ + k·D-weighted columns of W at the picks.
     let wa: Vec<T> = w.iter().enumerate().map(|(i, &v)| v * T::from_f64(ac[i % d.c])).collect();
@@ -233,20 +247,21 @@ fn backward<T: WithDType>(
     let mut dh = vec![T::zero(); d.k * d.n];
     matmul(&mut dh, d.n, Mat::rows(&a, d.k, d.k, d.k), Mat::rows(hc, d.k, d.n, d.n), false, true);
     lap("a h");
-    dh.par_chunks_mut(d.n).enumerate().for_each(|(r, out)| {
-        let wr = &w[r * d.c..(r + 1) * d.c];
-        let shift = T::from_f64((0..d.c).map(|ch| wr[ch].to_f64() * c0[ch]).sum());
-        out.iter_mut().for_each(|v| *v += shift);
+    // The scatter, cloud by cloud into points' rows (N, K), then added transposed with W c₀.
+    let wk = transpose(w, d.k, d.c);
+    let mut scattered = vec![T::zero(); d.n * d.k];
+    scattered.par_chunks_mut(d.p * d.k).enumerate().for_each(|(g, out)| simd::dispatch(#[inline(always)] || {
         for ch in 0..d.c {
-            let coef = kc[ch] * wr[ch].to_f64();
-            for g in 0..groups {
-                let dv = dd[ch * groups + g];
-                if dv != 0.0 {
-                    out[picked(ch, g)] += T::from_f64(coef * dv);
-                }
+            let dv = dd[ch * groups + g];
+            if dv != 0.0 {
+                let at = s.pick[ch * groups + g] as usize;
+                axpy(&mut out[at * d.k..(at + 1) * d.k], T::from_f64(kc[ch] * dv), &wk[ch * d.k..(ch + 1) * d.k]);
             }
         }
-    });
+    }));
+    lap("scatter rows");
+    let shift: Vec<T> = (0..d.k).map(|r| T::from_f64((0..d.c).map(|ch| w[r * d.c + ch].to_f64() * c0[ch]).sum())).collect();
+    add_transposed(&mut dh, &scattered, &shift, d.k, d.n);
     lap("scatter");
     (dh, dw, dgb)
 }

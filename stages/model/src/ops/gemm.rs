@@ -2,6 +2,7 @@
 //! custom ops' products on strided sub-blocks of their own buffers.
 
 use candle_core::WithDType;
+use rayon::prelude::*;
 
 /// A read-only strided matrix view: element (r, c) is `data[r * rs + c * cs]`.
 #[derive(Clone, Copy)]
@@ -77,16 +78,67 @@ pub fn matmul<T: WithDType>(dst: &mut [T], dst_rs: usize, a: Mat<'_, T>, b: Mat<
 }
 
 /// Sum in f64 with independent partial sums, so the loop does not wait on one addition chain.
+#[inline(always)]
 pub fn sum_f64<T: WithDType>(x: &[T]) -> f64 {
+    let (chunks, tail) = x.as_chunks::<8>();
     let mut acc = [0f64; 8];
-    let mut chunks = x.chunks_exact(8);
-    for ch in &mut chunks {
+    for ch in chunks {
         for (a, v) in acc.iter_mut().zip(ch) {
             *a += v.to_f64();
         }
     }
-    let tail: f64 = chunks.remainder().iter().map(|v| v.to_f64()).sum();
-    acc.iter().sum::<f64>() + tail
+    acc.iter().sum::<f64>() + tail.iter().map(|v| v.to_f64()).sum::<f64>()
+}
+
+/// y += a·x.
+#[inline(always)]
+pub fn axpy<T: WithDType>(y: &mut [T], a: T, x: &[T]) {
+    y.iter_mut().zip(x).for_each(|(y, &x)| *y += a * x);
+}
+
+/// Rows of output handled together by the transposing kernels: one cache line of f32 input.
+const STRIP: usize = 16;
+
+/// The transpose (cols, rows) of the row-major `src` (rows, cols), on the rayon pool.
+pub fn transpose<T: WithDType>(src: &[T], rows: usize, cols: usize) -> Vec<T> {
+    assert_eq!(src.len(), rows * cols, "transpose: buffer is not {rows} × {cols}");
+    let mut dst = vec![T::zero(); rows * cols];
+    if rows == 0 || cols == 0 {
+        return dst;
+    }
+    dst.par_chunks_mut(STRIP * rows).enumerate().for_each(|(strip, out)| {
+        let c0 = strip * STRIP;
+        let cn = out.len() / rows;
+        for r in 0..rows {
+            for (j, &v) in src[r * cols + c0..r * cols + c0 + cn].iter().enumerate() {
+                out[j * rows + r] = v;
+            }
+        }
+    });
+    dst
+}
+
+/// dst (rows, cols) += srcᵀ + shift per row, with `src` (cols, rows); on the rayon pool.
+pub fn add_transposed<T: WithDType>(dst: &mut [T], src: &[T], shift: &[T], rows: usize, cols: usize) {
+    assert!(dst.len() == rows * cols && src.len() == rows * cols && shift.len() == rows, "add_transposed: sizes");
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    dst.par_chunks_mut(STRIP * cols).enumerate().for_each(|(strip, out)| {
+        let r0 = strip * STRIP;
+        let rn = out.len() / cols;
+        // STRIP × STRIP blocks, each output row's line written once: the output rows are a
+        // power-of-two stride apart and would evict each other from the cache otherwise.
+        for c0 in (0..cols).step_by(STRIP) {
+            let cn = STRIP.min(cols - c0);
+            for j in 0..rn {
+                let row = &mut out[j * cols + c0..j * cols + c0 + cn];
+                for (q, v) in row.iter_mut().enumerate() {
+                    *v += src[(c0 + q) * rows + r0 + j] + shift[r0 + j];
+                }
+            }
+        }
+    });
 }
 
 #[cfg(test)]
@@ -114,6 +166,20 @@ mod tests {
         let a = [1.0f32; 5];
         let mut dst = [0.0f32; 4];
         matmul(&mut dst, 2, Mat::rows(&a, 2, 3, 3), Mat::rows(&a, 3, 2, 2), false, false);
+    }
+
+    #[test]
+    fn transposes_round_trip_and_add() {
+        // 3 × 37: more than one strip of columns, and a partial one.
+        let (rows, cols) = (3usize, 37usize);
+        let src: Vec<f32> = (0..rows * cols).map(|i| i as f32).collect();
+        let t = transpose(&src, rows, cols);
+        assert_eq!(t[5 * rows + 2], src[2 * cols + 5]);
+        assert_eq!(transpose(&t, cols, rows), src);
+        let mut dst = vec![1.0f32; rows * cols];
+        add_transposed(&mut dst, &t, &[10.0, 20.0, 30.0], rows, cols);
+        assert_eq!(dst[2 * cols + 5], 1.0 + src[2 * cols + 5] + 30.0);
+        assert_eq!(dst[0], 1.0 + 0.0 + 10.0);
     }
 
     #[test]

@@ -10,6 +10,7 @@ use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor};
 
 use super::activation::Activation;
 use super::gemm::{matmul, Mat};
+use super::simd;
 use super::{slice, tensor, use_custom, with_data};
 
 #[derive(Default, Clone)]
@@ -35,6 +36,7 @@ fn forward<T: Activation>(xp: &[T], w: &[T], t: usize, b: usize, h: usize, fb: f
     let mut acts = xp.to_vec();
     let mut cells = vec![T::zero(); t * bh];
     let mut tanh_cells = vec![T::zero(); t * bh];
+    let zeros = vec![T::zero(); h];
     for k in 0..t {
         if k > 0 {
             // gates_k += h_{k−1} W, in place.
@@ -51,9 +53,10 @@ fn forward<T: Activation>(xp: &[T], w: &[T], t: usize, b: usize, h: usize, fb: f
             T::tanh_in_place(jj);
             T::sigmoid_in_place(f, fb);
             T::sigmoid_in_place(o, T::zero());
-            for q in 0..h {
-                let prev = if k > 0 { cells[row - bh + q] } else { T::zero() };
-                cells[row + q] = f[q] * prev + i[q] * jj[q];
+            let (before, now) = cells.split_at_mut(row);
+            let prev = if k > 0 { &before[row - bh..row - bh + h] } else { &zeros[..] };
+            for (q, c) in now[..h].iter_mut().enumerate() {
+                *c = f[q] * prev[q] + i[q] * jj[q];
             }
             let tc = &mut tanh_cells[row..row + h];
             tc.copy_from_slice(&cells[row..row + h]);
@@ -73,24 +76,34 @@ fn backward<T: Activation>(w: &[T], hs: &[T], dhs: &[T], s: &Saved<T>, t: usize,
     let mut dxp = vec![T::zero(); t * bg];
     let mut dh_next = vec![T::zero(); bh];
     let mut dc_next = vec![T::zero(); bh];
+    let zeros = vec![T::zero(); h];
     for k in (0..t).rev() {
         for r in 0..b {
             let row = (k * b + r) * h;
             let a = &s.acts[(k * b + r) * g4..(k * b + r + 1) * g4];
+            let (i, rest) = a.split_at(h);
+            let (jj, rest) = rest.split_at(h);
+            let (f, o) = rest.split_at(h);
             let dg = &mut dxp[(k * b + r) * g4..(k * b + r + 1) * g4];
-            for j in 0..h {
-                let at = r * h + j;
-                let (i, jj, f, o) = (a[j], a[h + j], a[2 * h + j], a[3 * h + j]);
-                let prev = if k > 0 { s.cells[row - bh + j] } else { T::zero() };
-                let tc = s.tanh_cells[row + j];
-                let dh = dhs[row + j] + dh_next[at];
-                let dc = dc_next[at] + dh * o * (one - tc * tc);
-                dg[j] = dc * jj * i * (one - i);
-                dg[h + j] = dc * i * (one - jj * jj);
-                dg[2 * h + j] = dc * prev * f * (one - f);
-                dg[3 * h + j] = dh * tc * o * (one - o);
-                dc_next[at] = dc * f;
-            }
+            let (di, rest) = dg.split_at_mut(h);
+            let (dj, rest) = rest.split_at_mut(h);
+            let (df, dout) = rest.split_at_mut(h);
+            let prev = if k > 0 { &s.cells[row - bh..row - bh + h] } else { &zeros[..] };
+            let tcs = &s.tanh_cells[row..row + h];
+            let dhr = &dhs[row..row + h];
+            let (dhn, dcn) = (&dh_next[r * h..(r + 1) * h], &mut dc_next[r * h..(r + 1) * h]);
+            simd::dispatch(#[inline(always)] || {
+                for q in 0..h {
+                    let tc = tcs[q];
+                    let dh = dhr[q] + dhn[q];
+                    let dc = dcn[q] + dh * o[q] * (one - tc * tc);
+                    di[q] = dc * jj[q] * i[q] * (one - i[q]);
+                    dj[q] = dc * i[q] * (one - jj[q] * jj[q]);
+                    df[q] = dc * prev[q] * f[q] * (one - f[q]);
+                    dout[q] = dh * tc * o[q] * (one - o[q]);
+                    dcn[q] = dc * f[q];
+                }
+            });
         }
         if k > 0 {
             // dh_{k−1} = dg_k Wᵀ.
