@@ -58,8 +58,11 @@ pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> 
     Ok(())
 }
 
+/// A checkpoint's record and its tensors by name (weights and optimiser moments).
+pub type Loaded = (Checkpoint, HashMap<String, Tensor>);
+
 /// The checkpoint in `dir` if there is one written with `params`.
-pub fn load(dir: &Path, params: &serde_json::Value) -> Result<Option<(Checkpoint, HashMap<String, Tensor>)>, ModelError> {
+pub fn load(dir: &Path, params: &serde_json::Value) -> Result<Option<Loaded>, ModelError> {
     let path = dir.join(STATE_JSON);
     let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
     let mut ck: Checkpoint = serde_json::from_str(&text).map_err(|e| ModelError::Format { path: path.clone(), reason: e.to_string() })?;

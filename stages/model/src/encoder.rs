@@ -3,12 +3,13 @@
 //! norm + ReLU, so the feature is non-negative, as in the original).
 //!
 //! Everything is channels-first, (C, clouds·points), so that every reduction is over the
-//! contiguous dimension.
+//! contiguous dimension. The per-point layers carry no bias (batch norm cancels it).
 
 use candle_core::Tensor;
 
 use crate::config::ModelConfig;
 use crate::layers::{BatchNorm, Linear, Mode};
+use crate::ops::point_trunk::{trunk, TrunkLayer};
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -39,15 +40,27 @@ impl Encoder {
     pub fn forward(&self, clouds: &Tensor, mode: Mode) -> Result<Tensor, ModelError> {
         let (n, p, _) = clouds.dims3()?;
         // Channels-first (C, N·P): every reduction (batch norm, pool) is over the contiguous dim.
-        let mut x = clouds.reshape((n * p, 3))?.t()?.contiguous()?;
-        let last = self.points.len() - 1;
-        for (lin, bn) in &self.points[..last] {
-            x = bn.forward_linear(lin, &x, true, mode)?;
-        }
-        // The last layer's (C, N·P) activation is only needed through its pool: fused, and never
-        // formed (see `ops::feature_max`).
-        let (lin, bn) = &self.points[last];
-        let mut f = bn.forward_linear_relu_max(lin, &x, p, mode)?;
+        let x = clouds.reshape((n * p, 3))?.t()?.contiguous()?;
+        // The per-point layers and the pool run as one op (see `ops::point_trunk`).
+        let layers: Vec<TrunkLayer> = self
+            .points
+            .iter()
+            .map(|(lin, bn)| TrunkLayer { kernel: &lin.w, gamma: bn.gamma(), beta: bn.beta() })
+            .collect();
+        let eps = self.points[0].1.eps();
+        let mut f = match mode {
+            Mode::Train { bn_decay } => {
+                let (f, stats) = trunk(&x, &layers, eps, p, None)?;
+                for ((_, bn), (mean, var)) in self.points.iter().zip(&stats) {
+                    bn.update_running(mean, var, bn_decay)?;
+                }
+                f
+            }
+            Mode::Eval => {
+                let running: Vec<(Tensor, Tensor)> = self.points.iter().map(|(_, bn)| bn.running()).collect();
+                trunk(&x, &layers, eps, p, Some(&running))?.0
+            }
+        };
         for (lin, bn) in &self.head {
             f = bn.forward_linear(lin, &f, true, mode)?;
         }

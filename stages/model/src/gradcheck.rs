@@ -49,55 +49,6 @@ fn weighted(y: &Tensor, seed: u64) -> Tensor {
 }
 
 #[test]
-fn batch_norm_relu_kernel_matches_finite_differences_and_the_plain_ops() {
-    let x = random(&[3, 7], 1);
-    let g = (random(&[3], 2) + 1.5).unwrap();
-    let b = random(&[3], 3);
-    for relu in [false, true] {
-        let custom = worst_error(&[x.clone(), g.clone(), b.clone()], &|t| {
-            weighted(&bn_relu::batch_norm_train(&t[0], &t[1], &t[2], 1e-3, relu).unwrap().0, 4)
-        });
-        let plain = worst_error(&[x.clone(), g.clone(), b.clone()], &|t| {
-            weighted(&bn_relu::plain(&t[0], &t[1], &t[2], 1e-3, relu).unwrap().0, 4)
-        });
-        eprintln!("batch norm (relu {relu}): custom {custom:.2e}, plain {plain:.2e}");
-        assert!(custom < 1e-6 && plain < 1e-6, "custom {custom}, plain {plain}");
-        // Inference with given statistics: the kernel equals the plain affine (+ ReLU).
-        let (m2, v2) = (random(&[3], 5), (random(&[3], 6).abs().unwrap() + 0.5).unwrap());
-        let ev = bn_relu::batch_norm_eval(&x, &g, &b, &m2, &v2, 1e-3, relu).unwrap();
-        let scale = (&g / (&v2 + 1e-3).unwrap().sqrt().unwrap()).unwrap();
-        let shift = (&b - (&m2 * &scale).unwrap()).unwrap();
-        let want = x.broadcast_mul(&scale.unsqueeze(1).unwrap()).unwrap().broadcast_add(&shift.unsqueeze(1).unwrap()).unwrap();
-        let want = if relu { want.relu().unwrap() } else { want };
-        let d = (ev - want).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
-        assert!(d < 1e-12, "inference kernel differs by {d}");
-        let (yc, mc, vc) = bn_relu::batch_norm_train(&x, &g, &b, 1e-3, relu).unwrap();
-        let (yp, mp, vp) = bn_relu::plain(&x, &g, &b, 1e-3, relu).unwrap();
-        for (a, p) in [(yc, yp), (mc, mp), (vc, vp)] {
-            let d = (a - p).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
-            assert!(d < 1e-12, "custom and plain differ by {d}");
-        }
-    }
-}
-
-#[test]
-fn max_pool_kernel_matches_finite_differences() {
-    let x = random(&[4, 12], 5);
-    let err = worst_error(&[x.clone()], &|t| weighted(&max_pool::group_max(&t[0], 3).unwrap(), 6));
-    eprintln!("group max pool: {err:.2e}");
-    assert!(err < 1e-6, "{err}");
-    let d = (max_pool::group_max(&x, 3).unwrap() - max_pool::plain(&x, 3).unwrap())
-        .unwrap()
-        .abs()
-        .unwrap()
-        .max_all()
-        .unwrap()
-        .to_scalar::<f64>()
-        .unwrap();
-    assert_eq!(d, 0.0);
-}
-
-#[test]
 fn lstm_cell_kernel_matches_finite_differences_and_the_plain_ops() {
     let gates = (random(&[3, 16], 7) * 2.0).unwrap();
     let c = random(&[3, 4], 8);
@@ -241,6 +192,49 @@ fn fused_feature_layer_agrees_with_the_plain_ops_at_real_widths_in_f32() {
         let d = (x - y).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f32>().unwrap() / scale;
         assert!(d < 2e-4, "output {i}: relative difference {d}");
     }
+}
+
+#[test]
+fn point_trunk_matches_the_chain_of_layer_ops_and_finite_differences() {
+    use crate::ops::point_trunk::{plain, trunk, TrunkLayer};
+    let x = random(&[3, 12], 51);
+    let widths = [3usize, 4, 5, 6];
+    let params: Vec<Var> = (0..3)
+        .flat_map(|l| {
+            let (k, c) = (widths[l], widths[l + 1]);
+            [random(&[k, c], 52 + l as u64), (random(&[c], 60 + l as u64) * 1.2).unwrap(), random(&[c], 70 + l as u64)]
+        })
+        .map(|t| Var::from_tensor(&t).unwrap())
+        .collect();
+    let ts: Vec<Tensor> = params.iter().map(|v| v.as_tensor().clone()).collect();
+    let layers = |t: &[Tensor]| -> Vec<(Tensor, Tensor, Tensor)> { t.chunks(3).map(|c| (c[0].clone(), c[1].clone(), c[2].clone())).collect() };
+    let run = |t: &[Tensor], fused: bool| {
+        let ls = layers(t);
+        let tl: Vec<TrunkLayer> = ls.iter().map(|(k, g, b)| TrunkLayer { kernel: k, gamma: g, beta: b }).collect();
+        if fused { trunk(&x, &tl, 1e-3, 3, None).unwrap() } else { plain(&x, &tl, 1e-3, 3, None).unwrap() }
+    };
+    let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
+    let ((yf, sf), (yp, sp)) = (run(&ts, true), run(&ts, false));
+    assert!(max_diff(&yf, &yp) < 1e-12, "outputs differ by {}", max_diff(&yf, &yp));
+    assert_eq!(sf.len(), 3);
+    for ((mf, vf), (mp, vp)) in sf.iter().zip(&sp) {
+        assert!(max_diff(mf, mp) < 1e-12 && max_diff(vf, vp) < 1e-12, "batch statistics differ");
+    }
+    let (gf, gp) = (weighted(&yf, 80).backward().unwrap(), weighted(&yp, 80).backward().unwrap());
+    for v in &params {
+        let d = max_diff(gf.get(v.as_tensor()).unwrap(), gp.get(v.as_tensor()).unwrap());
+        assert!(d < 1e-10, "gradient differs from the chained ops' by {d}");
+    }
+    let err = worst_error(&ts, &|t| weighted(&run(t, true).0, 80));
+    eprintln!("point trunk: {err:.2e}");
+    assert!(err < 1e-6, "{err}");
+    // Inference with running statistics: the same as the chained inference ops.
+    let running: Vec<(Tensor, Tensor)> = sp.iter().map(|(m, v)| ((m + 0.05).unwrap(), (v * 1.3).unwrap())).collect();
+    let ls = layers(&ts);
+    let tl: Vec<TrunkLayer> = ls.iter().map(|(k, g, b)| TrunkLayer { kernel: k, gamma: g, beta: b }).collect();
+    let ef = trunk(&x, &tl, 1e-3, 3, Some(&running)).unwrap().0;
+    let ep = plain(&x, &tl, 1e-3, 3, Some(&running)).unwrap().0;
+    assert!(max_diff(&ef, &ep) < 1e-12);
 }
 
 #[test]

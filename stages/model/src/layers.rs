@@ -5,7 +5,7 @@
 use candle_core::{Tensor, Var};
 
 use crate::init::Init;
-use crate::ops::{feature_max, linear_bn};
+use crate::ops::linear_bn;
 use crate::store::Vb;
 use crate::ModelError;
 
@@ -71,32 +71,25 @@ impl BatchNorm {
         })
     }
 
-    /// (K, G·P) → (C, G): `linear` (without bias) to C channels, then this batch norm, ReLU and
-    /// the max over each group of `group` columns, fused without forming the (C, G·P) activation.
-    pub fn forward_linear_relu_max(&self, linear: &Linear, x: &Tensor, group: usize, mode: Mode) -> Result<Tensor, ModelError> {
-        if linear.b.is_some() {
-            return Err(ModelError::Input("a linear layer before batch norm has no bias".into()));
-        }
-        match mode {
-            Mode::Train { bn_decay } => {
-                let (y, mean, var) = feature_max::train(x, &linear.w, &self.gamma, &self.beta, self.eps, group)?;
-                self.update_running(&mean, &var, bn_decay)?;
-                Ok(y)
-            }
-            Mode::Eval => Ok(feature_max::eval(
-                x,
-                &linear.w,
-                &self.gamma,
-                &self.beta,
-                self.moving_mean.as_tensor(),
-                self.moving_var.as_tensor(),
-                self.eps,
-                group,
-            )?),
-        }
+    pub fn gamma(&self) -> &Tensor {
+        &self.gamma
     }
 
-    fn update_running(&self, mean: &Tensor, var: &Tensor, bn_decay: f64) -> Result<(), ModelError> {
+    pub fn beta(&self) -> &Tensor {
+        &self.beta
+    }
+
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+
+    /// The running (mean, variance), for inference.
+    pub fn running(&self) -> (Tensor, Tensor) {
+        (self.moving_mean.as_tensor().clone(), self.moving_var.as_tensor().clone())
+    }
+
+    /// Moves the running statistics towards a batch's `mean` and `var` with EMA decay `bn_decay`.
+    pub fn update_running(&self, mean: &Tensor, var: &Tensor, bn_decay: f64) -> Result<(), ModelError> {
         let upd = |run: &Var, batch: &Tensor| -> Result<(), ModelError> {
             let next = ((run.as_tensor() * bn_decay)? + (batch * (1.0 - bn_decay))?)?;
             run.set(&next.detach())?;

@@ -183,7 +183,7 @@ impl Params for TrainParams {
             check_range("bn_decay_samples", n, 1, usize::MAX)?;
         }
         check_range("windows_per_cloud", self.windows_per_cloud, 1, self.batch)?;
-        if self.batch % self.windows_per_cloud() != 0 {
+        if !self.batch.is_multiple_of(self.windows_per_cloud()) {
             return Err(ParamError::Invalid {
                 key: "windows_per_cloud".into(),
                 reason: format!("must divide batch = {}", self.batch),

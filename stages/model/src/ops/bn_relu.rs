@@ -1,16 +1,14 @@
-//! Training-mode batch norm over the last (contiguous) dimension of a channels-first (C, N)
-//! tensor, optionally fused with the ReLU that follows it. candle's own batch norm transposes and
-//! copies its input, and the plain backward of normalise + ReLU is several full passes; this kernel
-//! does two passes forward and two backward, parallel over channels.
+//! Batch norm over the last (contiguous) dimension of a channels-first (C, N) buffer, optionally
+//! fused with the ReLU that follows it: the slice kernels the fused layer ops run between their
+//! products (two passes forward, two backward, parallel over channels), and the plain-op versions
+//! they are checked against. candle's own batch norm transposes and copies its input, and the
+//! plain backward of normalise + ReLU is several full passes.
 
-use std::sync::{Arc, Mutex};
-
-use candle_core::{CpuStorage, CustomOp3, DType, Layout, Result, Shape, Tensor, WithDType};
+use candle_core::{Result, Tensor, WithDType};
 use rayon::prelude::*;
 
 use super::gemm::sum_f64;
 use super::simd;
-use super::{slice, tensor, use_custom, with_data};
 
 /// Per-channel batch statistics of one forward pass.
 #[derive(Default, Clone)]
@@ -52,15 +50,6 @@ fn masked_sums<T: WithDType>(dy: &[T], x: &[T], y: &[T], relu: bool, mu: f64) ->
         sx0 += dj * (xv.to_f64() - mu);
     }
     (s0, sx0)
-}
-
-struct BnRelu {
-    eps: f64,
-    relu: bool,
-    /// `Some` = inference with these (mean, variance); `None` = batch statistics.
-    fixed: Option<Stats>,
-    /// Filled by the forward pass; read by the caller (running statistics) and the backward.
-    stats: Arc<Mutex<Stats>>,
 }
 
 pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool, fixed: Option<&Stats>) -> (Vec<T>, Stats) {
@@ -138,99 +127,17 @@ pub(crate) fn backward<T: WithDType>(
     (dx, dg, db)
 }
 
-impl CustomOp3 for BnRelu {
-    fn name(&self) -> &'static str {
-        "batch-norm-relu"
-    }
-
-    fn cpu_fwd(
-        &self,
-        sx: &CpuStorage,
-        lx: &Layout,
-        sg: &CpuStorage,
-        lg: &Layout,
-        sb: &CpuStorage,
-        lb: &Layout,
-    ) -> Result<(CpuStorage, Shape)> {
-        let (c, n) = lx.shape().dims2()?;
-        if lg.shape().elem_count() != c || lb.shape().elem_count() != c {
-            candle_core::bail!("batch-norm-relu: gamma/beta must have {c} elements");
-        }
-        macro_rules! run {
-            ($t:ty, $wrap:path) => {{
-                let (y, st) = forward::<$t>(slice(sx, lx)?, slice(sg, lg)?, slice(sb, lb)?, n, self.eps, self.relu, self.fixed.as_ref());
-                *self.stats.lock().expect("stats lock") = st;
-                Ok(($wrap(y), Shape::from((c, n))))
-            }};
-        }
-        match sx {
-            CpuStorage::F32(_) => run!(f32, CpuStorage::F32),
-            CpuStorage::F64(_) => run!(f64, CpuStorage::F64),
-            _ => candle_core::bail!("batch-norm-relu: only f32 and f64"),
-        }
-    }
-
-    fn bwd(
-        &self,
-        x: &Tensor,
-        g: &Tensor,
-        _b: &Tensor,
-        y: &Tensor,
-        dy: &Tensor,
-    ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
-        if self.fixed.is_some() {
-            candle_core::bail!("batch-norm-relu: no backward with fixed statistics");
-        }
-        let (c, n) = x.dims2()?;
-        let st = self.stats.lock().expect("stats lock").clone();
-        macro_rules! run {
-            ($t:ty) => {{
-                let (dx, dg, db) = with_data::<$t, _>(x, |x| {
-                    with_data::<$t, _>(g, |g| {
-                        with_data::<$t, _>(y, |y| {
-                            with_data::<$t, _>(dy, |dy| backward(x, g, y, dy, n, &st, self.eps, self.relu))
-                        })
-                    })
-                })????;
-                (tensor(dx, &[c, n], x)?, tensor(dg, &[c], x)?, tensor(db, &[c], x)?)
-            }};
-        }
-        let (dx, dg, db) = match x.dtype() {
-            DType::F32 => run!(f32),
-            DType::F64 => run!(f64),
-            _ => candle_core::bail!("batch-norm-relu: only f32 and f64"),
-        };
-        Ok((Some(dx), Some(dg), Some(db)))
-    }
-}
-
-/// Normalised (and ReLU'd if `relu`) output, with the batch mean and (biased) variance per channel
-/// (detached, for the running statistics). `x` is (C, N); `gamma`, `beta` are (C).
-pub fn batch_norm_train(x: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
-    if !use_custom(x) {
-        return plain(x, gamma, beta, eps, relu);
-    }
-    let stats = Arc::new(Mutex::new(Stats::default()));
-    let x = x.contiguous()?;
-    let y = x.apply_op3(gamma, beta, BnRelu { eps, relu, fixed: None, stats: stats.clone() })?;
-    let st = stats.lock().expect("stats lock").clone();
-    let c = st.mean.len();
-    let mean = Tensor::from_vec(st.mean, c, x.device())?.to_dtype(x.dtype())?;
-    let var = Tensor::from_vec(st.var, c, x.device())?.to_dtype(x.dtype())?;
-    Ok((y, mean, var))
-}
-
-/// Inference with the running statistics `mean`, `var` (C): one pass, no backward.
+/// Inference with the running statistics `mean`, `var` (C), with plain ops (the reference for
+/// the fused inference kernels and the non-CPU path).
 pub fn batch_norm_eval(x: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor, var: &Tensor, eps: f64, relu: bool) -> Result<Tensor> {
-    if !use_custom(x) {
-        let scale = (gamma / (var + eps)?.sqrt()?)?;
-        let shift = (beta - (mean * &scale)?)?;
-        let y = x.broadcast_mul(&scale.unsqueeze(1)?)?.broadcast_add(&shift.unsqueeze(1)?)?;
-        return if relu { y.relu() } else { Ok(y) };
+    let scale = (gamma / (var + eps)?.sqrt()?)?;
+    let shift = (beta - (mean * &scale)?)?;
+    let y = x.broadcast_mul(&scale.unsqueeze(1)?)?.broadcast_add(&shift.unsqueeze(1)?)?;
+    if relu {
+        y.relu()
+    } else {
+        Ok(y)
     }
-    let fixed = Stats { mean: mean.to_dtype(DType::F64)?.to_vec1()?, var: var.to_dtype(DType::F64)?.to_vec1()? };
-    let op = BnRelu { eps, relu, fixed: Some(fixed), stats: Arc::default() };
-    x.contiguous()?.apply_op3_no_bwd(&gamma.detach(), &beta.detach(), &op)
 }
 
 /// The same with plain candle ops (reference and non-CPU path).

@@ -29,14 +29,14 @@ fn tile_channels(p: usize) -> usize {
 
 /// What the backward needs from a training forward pass.
 #[derive(Default, Clone)]
-struct Saved {
+pub(crate) struct Saved {
     /// The centred input h − h̄, (K, N).
-    hc: Option<Tensor>,
+    pub hc: Option<Tensor>,
     /// (h − h̄)(h − h̄)ᵀ W, (K, C).
-    gram_w: Option<Tensor>,
+    pub gram_w: Option<Tensor>,
     /// Batch mean and biased variance per channel.
-    mean: Vec<f64>,
-    var: Vec<f64>,
+    pub mean: Vec<f64>,
+    pub var: Vec<f64>,
     /// Per (channel, cloud): the picked point within the cloud and z − μ there.
     pick: Vec<u32>,
     centred: Vec<f64>,
@@ -52,11 +52,11 @@ struct FeatureMax {
 
 /// Sizes of one call: K inputs, N = G·P points, C channels.
 #[derive(Clone, Copy)]
-struct Dims {
-    k: usize,
-    n: usize,
-    c: usize,
-    p: usize,
+pub(crate) struct Dims {
+    pub k: usize,
+    pub n: usize,
+    pub c: usize,
+    pub p: usize,
 }
 
 impl Dims {
@@ -148,47 +148,43 @@ fn moments<T: WithDType>(h: &[T], w: &[T], d: Dims) -> (Vec<T>, Vec<T>, Vec<f64>
     (hc, gram_w, mean, var)
 }
 
-impl FeatureMax {
-    fn forward<T: WithDType>(&self, h: &[T], w: &[T], gb: &[T], d: Dims) -> Result<(Vec<T>, Saved)> {
-        let (gamma, beta) = gb.split_at(d.c);
-        let (hc, gram_w, mean, var) = match &self.fixed {
-            None => {
-                let t0 = std::time::Instant::now();
-                let (hc, gw, m, v) = moments(h, w, d);
-                if std::env::var_os("FM_TIME").is_some() { eprintln!("moments {:.2} ms", t0.elapsed().as_secs_f64()*1e3); }
-                (Some(hc), Some(gw), m, v)
-            }
-            Some((m, v)) => (None, None, m.clone(), v.clone()),
-        };
-        let scale: Vec<f64> = (0..d.c).map(|ch| gamma[ch].to_f64() / (var[ch] + self.eps).sqrt()).collect();
-        // Training reduces the centred input, so its values are z − μ; inference the raw one.
-        let t0 = std::time::Instant::now();
-        let (pick, value) = extremes(hc.as_deref().unwrap_or(h), w, &scale, d);
-        if std::env::var_os("FM_TIME").is_some() { eprintln!("extremes {:.2} ms", t0.elapsed().as_secs_f64()*1e3); }
-        let groups = d.groups();
-        let y = (0..d.c * groups)
-            .map(|i| {
-                let ch = i / groups;
-                let centred = if hc.is_some() { value[i] } else { value[i] - mean[ch] };
-                T::from_f64((centred * scale[ch] + beta[ch].to_f64()).max(0.0))
-            })
-            .collect();
-        let dev = Device::Cpu;
-        let saved = Saved {
-            hc: hc.map(|v| Tensor::from_vec(v, (d.k, d.n), &dev)).transpose()?,
-            gram_w: gram_w.map(|v| Tensor::from_vec(v, (d.k, d.c), &dev)).transpose()?,
-            mean,
-            var,
-            pick,
-            centred: value,
-        };
-        Ok((y, saved))
-    }
+/// The forward on slices: `h` (K, N), `w` (K, C), `gb` [γ; β] (2C) → pooled (C, G) and what the
+/// backward needs; with `fixed` statistics (inference) nothing is saved for a backward.
+pub(crate) fn forward<T: WithDType>(h: &[T], w: &[T], gb: &[T], d: Dims, eps: f64, fixed: Option<&(Vec<f64>, Vec<f64>)>) -> Result<(Vec<T>, Saved)> {
+    let (gamma, beta) = gb.split_at(d.c);
+    let (hc, gram_w, mean, var) = match fixed {
+        None => {
+            let (hc, gw, m, v) = moments(h, w, d);
+            (Some(hc), Some(gw), m, v)
+        }
+        Some((m, v)) => (None, None, m.clone(), v.clone()),
+    };
+    let scale: Vec<f64> = (0..d.c).map(|ch| gamma[ch].to_f64() / (var[ch] + eps).sqrt()).collect();
+    // Training reduces the centred input, so its values are z − μ; inference the raw one.
+    let (pick, value) = extremes(hc.as_deref().unwrap_or(h), w, &scale, d);
+    let groups = d.groups();
+    let y = (0..d.c * groups)
+        .map(|i| {
+            let ch = i / groups;
+            let centred = if hc.is_some() { value[i] } else { value[i] - mean[ch] };
+            T::from_f64((centred * scale[ch] + beta[ch].to_f64()).max(0.0))
+        })
+        .collect();
+    let dev = Device::Cpu;
+    let saved = Saved {
+        hc: hc.map(|v| Tensor::from_vec(v, (d.k, d.n), &dev)).transpose()?,
+        gram_w: gram_w.map(|v| Tensor::from_vec(v, (d.k, d.c), &dev)).transpose()?,
+        mean,
+        var,
+        pick,
+        centred: value,
+    };
+    Ok((y, saved))
 }
 
 /// Gradients (dh, dW, [dγ; dβ]) from the output's gradient `dy` (C, G).
 #[allow(clippy::too_many_arguments)]
-fn backward<T: WithDType>(
+pub(crate) fn backward<T: WithDType>(
     hc: &[T],
     gram_w: &[T],
     w: &[T],
@@ -201,8 +197,6 @@ fn backward<T: WithDType>(
 ) -> (Vec<T>, Vec<T>, Vec<T>) {
     let groups = d.groups();
     let nf = d.n as f64;
-    let t0 = std::time::Instant::now();
-    let lap = |what: &str| if std::env::var_os("FM_TIME").is_some() { eprintln!("  bwd {what} {:.2} ms", t0.elapsed().as_secs_f64()*1e3); };
     // D: the gradient at each picked point's normalised value where the ReLU passed it.
     let dd: Vec<f64> = (0..d.c * groups).map(|i| if y[i] > T::zero() { dy[i].to_f64() } else { 0.0 }).collect();
     let (mut kc, mut ac, mut c0) = (vec![0f64; d.c], vec![0f64; d.c], vec![0f64; d.c]);
@@ -222,9 +216,7 @@ fn backward<T: WithDType>(
 
     // dW = k·(h − h̄ at the picks, weighted by D) + a·(h − h̄)(h − h̄)ᵀW. The gather reads whole
     // points, so it runs on the transpose, (N, K).
-    lap("coef");
     let hct = transpose(hc, d.k, d.n);
-    lap("hct");
     let mut gathered = vec![T::zero(); d.c * d.k];
     gathered.par_chunks_mut(d.k).enumerate().for_each(|(ch, out)| simd::dispatch(#[inline(always)] || {
         for g in 0..groups {
@@ -239,14 +231,12 @@ fn backward<T: WithDType>(
     for (i, v) in dw.iter_mut().enumerate() {
         *v += T::from_f64(ac[i % d.c] * gram_w[i].to_f64());
     }
-    lap("dw");
     // dh = (W diag(a) Wᵀ)(h − h̄) + W c₀ + k·D-weighted columns of W at the picks.
     let wa: Vec<T> = w.iter().enumerate().map(|(i, &v)| v * T::from_f64(ac[i % d.c])).collect();
     let mut a = vec![T::zero(); d.k * d.k];
     matmul(&mut a, d.k, Mat::rows(&wa, d.k, d.c, d.c), Mat::rows(w, d.k, d.c, d.c).t(), false, true);
     let mut dh = vec![T::zero(); d.k * d.n];
     matmul(&mut dh, d.n, Mat::rows(&a, d.k, d.k, d.k), Mat::rows(hc, d.k, d.n, d.n), false, true);
-    lap("a h");
     // The scatter, cloud by cloud into points' rows (N, K), then added transposed with W c₀.
     let wk = transpose(w, d.k, d.c);
     let mut scattered = vec![T::zero(); d.n * d.k];
@@ -259,10 +249,8 @@ fn backward<T: WithDType>(
             }
         }
     }));
-    lap("scatter rows");
     let shift: Vec<T> = (0..d.k).map(|r| T::from_f64((0..d.c).map(|ch| w[r * d.c + ch].to_f64() * c0[ch]).sum())).collect();
     add_transposed(&mut dh, &scattered, &shift, d.k, d.n);
-    lap("scatter");
     (dh, dw, dgb)
 }
 
@@ -294,7 +282,7 @@ impl CustomOp3 for FeatureMax {
         let d = Dims { k, n, c, p };
         macro_rules! run {
             ($t:ty, $wrap:path) => {{
-                let (y, s) = self.forward::<$t>(slice(sh, lh)?, slice(sw, lw)?, slice(sgb, lgb)?, d)?;
+                let (y, s) = forward::<$t>(slice(sh, lh)?, slice(sw, lw)?, slice(sgb, lgb)?, d, self.eps, self.fixed.as_ref())?;
                 *self.saved.lock().expect("saved lock") = s;
                 Ok(($wrap(y), Shape::from((c, n / p))))
             }};

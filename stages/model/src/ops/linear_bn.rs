@@ -28,7 +28,7 @@ struct LinearBn {
 }
 
 /// z = Wᵀh for h (K, N) and W (K, C).
-fn linear<T: WithDType>(h: &[T], w: &[T], k: usize, n: usize, c: usize) -> Vec<T> {
+pub(crate) fn linear<T: WithDType>(h: &[T], w: &[T], k: usize, n: usize, c: usize) -> Vec<T> {
     let mut z = vec![T::zero(); c * n];
     matmul(&mut z, n, Mat::rows(w, k, c, c).t(), Mat::rows(h, k, n, n), false, true);
     z

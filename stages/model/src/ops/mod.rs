@@ -10,6 +10,7 @@ pub mod linear_bn;
 pub mod lstm_cell;
 pub mod lstm_layer;
 pub mod max_pool;
+pub mod point_trunk;
 pub mod simd;
 
 use candle_core::{CpuStorage, DType, Layout, Result, Storage, Tensor, WithDType};
