@@ -106,6 +106,8 @@ defaults:
     val_windows: 512          # validation windows
     checkpoint_every: 200     # steps between checkpoints (a killed training resumes from the last)
     xavier_output_bias: false # start the output bias Xavier-random as the original did (else zero)
+    warmup: 0                 # recurrent: steps run on the first input before predicting (0 = the report's zero state)
+    nll_beta: 0.0             # β-NLL: each term weighted by σ^2β (0 = the report's plain NLL; 0.5 evens out the steps)
 
   evaluate:
     horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured

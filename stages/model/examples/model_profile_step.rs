@@ -32,7 +32,7 @@ fn main() {
         let t0 = Instant::now();
         let shape = net.shape(&b.clouds, Mode::Train { bn_decay: 0.9 }).unwrap();
         let t1 = Instant::now();
-        let loss = sequence_loss(&net, &b, Mode::Train { bn_decay: 0.9 }).unwrap();
+        let loss = sequence_loss(&net, &b, Mode::Train { bn_decay: 0.9 }, 0.0).unwrap();
         let t2 = Instant::now();
         let g = loss.backward().unwrap();
         let t3 = Instant::now();

@@ -92,7 +92,7 @@ fn time_step(variant: Variant, layers: usize, points: usize, share: usize) -> Re
     for i in 0..=TIMED_STEPS {
         let t = Instant::now();
         let loss = match &b {
-            Batch::Seq(s) => sequence_loss(&net, s, mode)?,
+            Batch::Seq(s) => sequence_loss(&net, s, mode, 0.0)?,
             Batch::Final(f) => final_loss(&net, f, mode)?,
         };
         let grads = loss.backward()?;

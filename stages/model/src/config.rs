@@ -26,6 +26,10 @@ pub struct ModelConfig {
     /// Initialise the output layer's bias Xavier-random (the original) instead of at zero.
     #[serde(default)]
     pub xavier_output_bias: bool,
+    /// Recurrent models: steps run on the first input before the first prediction, their outputs
+    /// discarded (`TrainParams::warmup`); 0 = the report's zero initial state.
+    #[serde(default)]
+    pub warmup: usize,
 }
 
 impl ModelConfig {
@@ -39,6 +43,7 @@ impl ModelConfig {
             head: p.head.clone(),
             bn_eps: 1e-3,
             xavier_output_bias: p.xavier_output_bias,
+            warmup: if p.model.is_recurrent() { p.warmup } else { 0 },
         }
     }
     /// Size of the shape feature.

@@ -10,11 +10,18 @@ pub const HALF_LOG_2PI: f64 = 0.918_938_533_204_672_8;
 
 /// Summed NLL of `target` (…, 6) under `params` (…, 12), over every element.
 pub fn nll_sum(params: &Tensor, target: &Tensor) -> Result<Tensor, ModelError> {
+    beta_nll_sum(params, target, 0.0)
+}
+
+/// Summed β-NLL: every element's NLL weighted by σ^2β, the weight held constant in the gradient
+/// (β = 0: the plain NLL).
+pub fn beta_nll_sum(params: &Tensor, target: &Tensor, beta: f64) -> Result<Tensor, ModelError> {
     let last = params.rank() - 1;
     let mu = params.narrow(last, 0, STATE_DIMS)?;
     let log_sigma = params.narrow(last, STATE_DIMS, STATE_DIMS)?;
     let z = ((target - mu)? * log_sigma.neg()?.exp()?)?;
-    let per = (((z.sqr()? * 0.5)? + log_sigma)? + HALF_LOG_2PI)?;
+    let per = (((z.sqr()? * 0.5)? + &log_sigma)? + HALF_LOG_2PI)?;
+    let per = if beta == 0.0 { per } else { (per * (log_sigma.detach() * (2.0 * beta))?.exp()?)? };
     Ok(per.flatten_all()?.sum(D::Minus1)?)
 }
 
@@ -71,5 +78,30 @@ mod tests {
             worst = worst.max((fd - g[i]).abs());
         }
         assert!(worst < 1e-7, "worst gradient error {worst}");
+    }
+
+    #[test]
+    fn beta_nll_weights_each_term_by_sigma_and_keeps_the_weight_out_of_the_gradient() {
+        let dev = Device::Cpu;
+        // One dimension per row of interest: mean 0.3, log σ = ln 0.5, target 0.1 in dim 0.
+        let mut v = vec![0f64; 12];
+        v[0] = 0.3;
+        v[6] = 0.5f64.ln();
+        let p = Var::from_tensor(&Tensor::from_slice(&v, (1, 12), &dev).unwrap()).unwrap();
+        let t = Tensor::new(&[[0.1f64, 0.0, 0.0, 0.0, 0.0, 0.0]], &dev).unwrap();
+        let beta = 0.5;
+        let loss = beta_nll_sum(p.as_tensor(), &t, beta).unwrap();
+        // Dims 1..6 have σ = 1 (weight 1) and zero error; dim 0 has weight σ^2β = 0.5.
+        let term0 = 0.5 * (0.2f64 / 0.5).powi(2) + 0.5f64.ln() + HALF_LOG_2PI;
+        let want = 0.5 * term0 + 5.0 * HALF_LOG_2PI;
+        assert!((loss.to_scalar::<f64>().unwrap() - want).abs() < 1e-12);
+        // d/dμ = weight · (μ − y)/σ², the weight not differentiated.
+        let g = loss.backward().unwrap();
+        let g = g.get(p.as_tensor()).unwrap().flatten_all().unwrap().to_vec1::<f64>().unwrap();
+        assert!((g[0] - 0.5 * 0.2 / 0.25).abs() < 1e-12, "{}", g[0]);
+        assert!((g[6] - 0.5 * (1.0 - (0.2f64 / 0.5).powi(2))).abs() < 1e-12, "{}", g[6]);
+        // β = 0 is the plain NLL.
+        let plain = nll_sum(p.as_tensor(), &t).unwrap().to_scalar::<f64>().unwrap();
+        assert_eq!(beta_nll_sum(p.as_tensor(), &t, 0.0).unwrap().to_scalar::<f64>().unwrap(), plain);
     }
 }

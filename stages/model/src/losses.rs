@@ -5,17 +5,18 @@
 use candle_core::Tensor;
 
 use crate::data::batch::{FinalBatch, SeqBatch};
-use crate::gaussian::nll_sum;
+use crate::gaussian::beta_nll_sum;
 use crate::layers::Mode;
 use crate::network::Network;
 use crate::ModelError;
 
-pub fn sequence_loss(net: &Network, batch: &SeqBatch, mode: Mode) -> Result<Tensor, ModelError> {
+/// `beta` > 0 weights each term by σ^2β (`TrainParams::nll_beta`); 0 is the plain NLL.
+pub fn sequence_loss(net: &Network, batch: &SeqBatch, mode: Mode, beta: f64) -> Result<Tensor, ModelError> {
     let shape = net.shape(&batch.clouds, mode)?;
     // Windows cut from the same simulation share its encoder pass.
     let rows = shape.index_select(&batch.owner, 0)?;
     let params = net.sequence(&rows, &batch.vel, mode)?;
-    Ok((nll_sum(&params, &batch.delta)? / batch.sim_ids.len() as f64)?)
+    Ok((beta_nll_sum(&params, &batch.delta, beta)? / batch.sim_ids.len() as f64)?)
 }
 
 pub fn final_loss(net: &Network, batch: &FinalBatch, mode: Mode) -> Result<Tensor, ModelError> {

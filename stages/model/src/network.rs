@@ -73,7 +73,14 @@ impl Network {
         let x = Self::step_inputs(shape, vel)?;
         let rows = match &self.body {
             Body::Recurrent(rnn) => {
-                let h = rnn.forward_seq(&x)?;
+                let w = self.cfg.warmup;
+                let h = if w == 0 {
+                    rnn.forward_seq(&x)?
+                } else {
+                    // Warm-up steps on the first input, their outputs dropped.
+                    let first = x.narrow(0, 0, 1)?.broadcast_as((w, b, x.dim(2)?))?;
+                    rnn.forward_seq(&Tensor::cat(&[&first, &x], 0)?)?.narrow(0, w, t)?
+                };
                 self.out.forward_rows(&h.reshape((t * b, h.dim(2)?))?)?
             }
             Body::Mlp(mlp) => {
@@ -90,6 +97,19 @@ impl Network {
             Body::Recurrent(rnn) => rnn.zero_states(batch, like),
             Body::Mlp(_) => Ok(Vec::new()),
         }
+    }
+
+    /// The states the first prediction starts from, for rows with shape features (B, S) and
+    /// normalised first velocities (B, 3): zero, advanced by the configured warm-up steps.
+    pub fn initial_states(&self, shape: &Tensor, vel: &Tensor) -> Result<Vec<CellState>, ModelError> {
+        let mut states = self.zero_states(shape.dim(0)?, shape)?;
+        if let Body::Recurrent(rnn) = &self.body {
+            let x = Tensor::cat(&[vel, shape], 1)?;
+            for _ in 0..self.cfg.warmup {
+                rnn.step(&x, &mut states)?;
+            }
+        }
+        Ok(states)
     }
 
     /// One inference step: Gaussian parameters (B, 12) from shape features (B, S) and normalised

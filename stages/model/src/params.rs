@@ -98,6 +98,18 @@ pub struct TrainParams {
     /// does not recover — on a cylinders dataset, 400 steps left a 1.96 m error after one step of
     /// a mean rollout, against 0.22 m with a zero bias.
     pub xavier_output_bias: bool,
+    /// Recurrent models only: steps the cells run on the first step's input before the first
+    /// prediction, outputs discarded, in training and at inference alike. 0 (default) = the
+    /// report's zero initial state. From the zero state the stack's first step is a transient
+    /// (its cell states are a fraction of their size a few steps in) that a short training run
+    /// does not learn to predict: in the default profile, a third of the rollout error of the
+    /// cylinders' LSTM-3 is made in its first step.
+    pub warmup: usize,
+    /// β of the β-NLL loss: each step's and dimension's NLL term weighted by σ^2β (not
+    /// differentiated). 0 (default) = the report's plain NLL. With the plain NLL, a term whose σ is
+    /// large gets a gradient on its mean 1/σ² times smaller than the rest; 0.5 evens that out.
+    /// Validation losses are always the plain NLL.
+    pub nll_beta: f64,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
@@ -127,6 +139,8 @@ impl Default for TrainParams {
             windows_per_cloud: 4,
             train_points: None,
             xavier_output_bias: false,
+            warmup: 0,
+            nll_beta: 0.0,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
@@ -178,6 +192,8 @@ impl Params for TrainParams {
         check_range("lr_start", self.lr_start, 1e-12, 1e6)?;
         check_range("lr_end", self.lr_end, 1e-12, 1e6)?;
         check_range("decay_rate", self.decay_rate, 1e-6, 1.0)?;
+        check_range("nll_beta", self.nll_beta, 0.0, 1.0)?;
+        check_range("warmup", self.warmup, 0, 100)?;
         check_range("decay_samples", self.decay_samples, 1, usize::MAX)?;
         if let Some(n) = self.bn_decay_samples {
             check_range("bn_decay_samples", n, 1, usize::MAX)?;

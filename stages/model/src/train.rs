@@ -78,7 +78,7 @@ impl<'a> Validation<'a> {
                 final_loss(net, &maker.finals(chunk, none)?, Mode::Eval)?
             } else {
                 let st: Vec<Vec<usize>> = starts.iter().map(|&s| vec![s]).collect();
-                sequence_loss(net, &maker.sequences(chunk, &st, none)?, Mode::Eval)?
+                sequence_loss(net, &maker.sequences(chunk, &st, none)?, Mode::Eval, 0.0)?
             };
             total += scalar(&l)? * chunk.len() as f64;
         }
@@ -147,7 +147,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
                 .map(|s| (0..k).map(|_| random_start(s.frames.len(), p.window + 1, &mut wrng)).collect())
                 .collect();
             let b = maker.sequences(&sims, &starts, sub)?;
-            (sequence_loss(&net, &b, mode)?, b.sim_ids)
+            (sequence_loss(&net, &b, mode, p.nll_beta)?, b.sim_ids)
         };
         let value = scalar(&loss)?;
         if !value.is_finite() {

@@ -153,8 +153,10 @@ impl TrainedModel {
         for (c, rows) in initial.chunks(ROW_CHUNK).enumerate() {
             let first = c * ROW_CHUNK;
             let shape = shape.narrow(0, first, rows.len())?;
-            let mut states = self.net.zero_states(rows.len(), &shape)?;
             let mut cur: Vec<State> = rows.to_vec();
+            let vel0: Vec<f32> = cur.iter().flat_map(|s| s[..VEL_DIMS].iter().map(|&v| v as f32)).collect();
+            let vel0 = Tensor::from_vec(vel0, (rows.len(), VEL_DIMS), &self.device)?;
+            let mut states = self.net.initial_states(&shape, &vel0)?;
             let mut traj: Vec<Vec<State>> = cur.iter().map(|s| vec![*s]).collect();
             for _ in 0..steps {
                 let vel: Vec<f32> = cur.iter().flat_map(|s| s[..VEL_DIMS].iter().map(|&v| v as f32)).collect();

@@ -150,3 +150,31 @@ fn the_no_rnn_baseline_regresses_the_rest_pose() {
     assert!(err < 0.5, "rest position error {err} m");
     assert!(m.rollout_mean(&[cloud], &[s.frames[0]], 3).is_err());
 }
+
+#[test]
+fn warm_up_steps_run_alike_in_teacher_forcing_and_rollouts() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 8);
+    let run = |warmup: usize, out: &str| {
+        let params = common::tiny_params(serde_json::json!({"steps": 40, "warmup": warmup}));
+        let ctx = common::context(&tmp.path().join("data"), tmp.path().join(out), params);
+        TrainStage.run(&ctx).unwrap();
+        TrainedModel::load(&ctx.out_dir, "cpu").unwrap()
+    };
+    let (warm, cold) = (run(2, "warm"), run(0, "cold"));
+    assert_eq!(warm.config().warmup, 2);
+    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let sims = &data.train[..3];
+    let clouds: Vec<_> = sims.iter().map(|s| warm.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
+    let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
+    let trajs: Vec<Vec<_>> = sims.iter().map(|s| s.frames[..4].to_vec()).collect();
+    for m in [&warm, &cold] {
+        let roll = m.rollout_mean(&clouds, &init, 3).unwrap();
+        let tf = m.teacher_forced(&clouds, &trajs).unwrap();
+        for (i, r) in roll.iter().enumerate() {
+            for d in 0..6 {
+                assert!((tf.means[i][0][d] - r[1][d]).abs() < 1e-5, "warm-up {}: {} vs {}", m.config().warmup, tf.means[i][0][d], r[1][d]);
+            }
+        }
+    }
+}
