@@ -103,9 +103,6 @@ fn time_step(variant: Variant, layers: usize, points: usize, share: usize) -> Re
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }
-    if std::env::var_os("BENCH_STEPS").is_some() {
-        eprintln!("{times:.0?}");
-    }
     Ok(median(times))
 }
 
