@@ -4,9 +4,48 @@
 use std::collections::{BTreeMap, HashMap};
 
 use candle_core::backprop::GradStore;
-use candle_core::{Tensor, Var};
+use candle_core::{DType, Tensor, Var};
+use rayon::prelude::*;
+
+use crate::ops::activation::Activation;
+use crate::ops::{simd, use_custom, with_data};
 
 use crate::ModelError;
+
+/// One Adam update of a CPU parameter in a single parallel pass over its elements (candle ops
+/// take ten passes, each on one thread): the new parameter, first and second moments.
+#[allow(clippy::too_many_arguments)]
+fn fused<T: Activation>(p: &Tensor, g: &Tensor, m: &Tensor, v: &Tensor, b1: f64, b2: f64, eps: f64, lr_t: f64) -> Result<(Tensor, Tensor, Tensor), ModelError> {
+    let (b1, b2, eps, lr_t) = (T::from_f64(b1), T::from_f64(b2), T::from_f64(eps), T::from_f64(lr_t));
+    let (one, n) = (T::one(), p.elem_count());
+    let (mut np, mut nm, mut nv) = (vec![T::zero(); n], vec![T::zero(); n], vec![T::zero(); n]);
+    with_data::<T, _>(p, |p| {
+        with_data::<T, _>(g, |g| {
+            with_data::<T, _>(m, |m| {
+                with_data::<T, _>(v, |v| {
+                    const CHUNK: usize = 1 << 14;
+                    np.par_chunks_mut(CHUNK).zip(nm.par_chunks_mut(CHUNK)).zip(nv.par_chunks_mut(CHUNK)).enumerate().for_each(
+                        |(c, ((op, om), ov))| {
+                            let r = c * CHUNK..c * CHUNK + op.len();
+                            let (p, g, m, v) = (&p[r.clone()], &g[r.clone()], &m[r.clone()], &v[r]);
+                            simd::dispatch(#[inline(always)] || {
+                                for k in 0..op.len() {
+                                    let mk = b1 * m[k] + (one - b1) * g[k];
+                                    let vk = b2 * v[k] + (one - b2) * g[k] * g[k];
+                                    om[k] = mk;
+                                    ov[k] = vk;
+                                    op[k] = p[k] - lr_t * mk / (vk.sqrt_() + eps);
+                                }
+                            })
+                        },
+                    )
+                })
+            })
+        })
+    })????;
+    let t = |d: Vec<T>| Tensor::from_vec(d, p.shape(), p.device());
+    Ok((t(np)?, t(nm)?, t(nv)?))
+}
 
 pub struct Adam {
     vars: Vec<(String, Var)>,
@@ -38,6 +77,16 @@ impl Adam {
             // Gradients carry the backward graph, which holds the whole step's activations:
             // moments built from them would keep every step's graph alive.
             let g = g.detach();
+            if use_custom(&g) {
+                let p = var.as_tensor();
+                let (np, nm, nv) = match p.dtype() {
+                    DType::F32 => fused::<f32>(p, &g, &self.m[i], &self.v[i], self.beta1, self.beta2, self.eps, lr_t)?,
+                    _ => fused::<f64>(p, &g, &self.m[i], &self.v[i], self.beta1, self.beta2, self.eps, lr_t)?,
+                };
+                var.set(&np)?;
+                (self.m[i], self.v[i]) = (nm, nv);
+                continue;
+            }
             let m = ((&self.m[i] * self.beta1)? + (&g * (1.0 - self.beta1))?)?;
             let v = ((&self.v[i] * self.beta2)? + (g.sqr()? * (1.0 - self.beta2))?)?;
             let upd = ((&m * lr_t)? / (v.sqrt()? + self.eps)?)?;
@@ -87,5 +136,32 @@ mod tests {
         adam.step(&loss.backward().unwrap(), 0.1).unwrap();
         let v = x.as_tensor().to_vec1::<f64>().unwrap();
         assert!((v[0] - 0.9).abs() < 1e-6 && (v[1] + 1.9).abs() < 1e-6, "{v:?}");
+    }
+
+    #[test]
+    fn the_fused_update_follows_the_formula_over_several_steps() {
+        let x0 = [0.5f64, -1.5, 2.0];
+        let x = Var::new(&x0, &Device::Cpu).unwrap();
+        let mut adam = Adam::new(vec![("x".into(), x.clone())]).unwrap();
+        let c = Tensor::new(&[3.0f64, -0.5, 0.25], &Device::Cpu).unwrap();
+        let (mut want, mut m, mut v) = (x0, [0.0; 3], [0.0; 3]);
+        for t in 1..=3 {
+            // loss = Σ c·x²: gradient 2·c·x.
+            let loss = (x.as_tensor().sqr().unwrap() * &c).unwrap().sum_all().unwrap();
+            adam.step(&loss.backward().unwrap(), 0.01).unwrap();
+            let lr_t = 0.01 * (1.0 - 0.999f64.powi(t)).sqrt() / (1.0 - 0.9f64.powi(t));
+            for k in 0..3 {
+                let g = 2.0 * [3.0, -0.5, 0.25][k] * want[k];
+                m[k] = 0.9 * m[k] + 0.1 * g;
+                v[k] = 0.999 * v[k] + 0.001 * g * g;
+                want[k] -= lr_t * m[k] / (v[k].sqrt() + 1e-8);
+            }
+        }
+        let got = x.as_tensor().to_vec1::<f64>().unwrap();
+        for k in 0..3 {
+            assert!((got[k] - want[k]).abs() < 1e-14, "{got:?} vs {want:?}");
+        }
+        let st = adam.state();
+        assert!((st["adam.m.x"].to_vec1::<f64>().unwrap()[0] - m[0]).abs() < 1e-14);
     }
 }

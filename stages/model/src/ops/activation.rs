@@ -1,6 +1,7 @@
-//! The recurrent kernels' sigmoid and tanh, applied to a slice at a time. In f32 they use a
-//! branch-free exponential the compiler vectorises (the libm calls were most of an LSTM layer's
-//! forward); in f64 — the gradient checks — the standard library's.
+//! The recurrent kernels' sigmoid and tanh, applied to a slice at a time, and the square root the
+//! optimiser needs. In f32 they use a branch-free exponential the compiler vectorises (the libm
+//! calls were most of an LSTM layer's forward); in f64 — the gradient checks — the standard
+//! library's.
 
 use candle_core::WithDType;
 
@@ -11,6 +12,8 @@ pub trait Activation: WithDType {
     fn sigmoid_in_place(xs: &mut [Self], shift: Self);
     /// x ← tanh(x) for every element.
     fn tanh_in_place(xs: &mut [Self]);
+    /// √x (the square root `WithDType` does not offer).
+    fn sqrt_(self) -> Self;
 }
 
 impl Activation for f64 {
@@ -20,6 +23,10 @@ impl Activation for f64 {
     fn tanh_in_place(xs: &mut [f64]) {
         xs.iter_mut().for_each(|x| *x = x.tanh());
     }
+    #[inline(always)]
+    fn sqrt_(self) -> f64 {
+        self.sqrt()
+    }
 }
 
 impl Activation for f32 {
@@ -28,6 +35,10 @@ impl Activation for f32 {
     }
     fn tanh_in_place(xs: &mut [f32]) {
         simd::dispatch(#[inline(always)] || xs.iter_mut().for_each(|x| *x = 1.0 - 2.0 / (exp_f32(2.0 * *x) + 1.0)));
+    }
+    #[inline(always)]
+    fn sqrt_(self) -> f32 {
+        self.sqrt()
     }
 }
 

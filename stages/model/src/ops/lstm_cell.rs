@@ -5,6 +5,7 @@
 
 use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor, WithDType};
 
+use super::activation::Activation;
 use super::{slice, tensor, use_custom, with_data};
 
 struct LstmCell {
@@ -15,18 +16,28 @@ fn sigmoid(x: f64) -> f64 {
     1.0 / (1.0 + (-x).exp())
 }
 
-fn forward<T: WithDType>(gates: &[T], c: &[T], b: usize, h: usize, fb: f64) -> Vec<T> {
+/// In the tensor's precision with the same activations as the training kernel (`lstm_layer`), so
+/// a rollout's steps compute what training computed; the f64 backward is for the gradient checks.
+fn forward<T: Activation>(gates: &[T], c: &[T], b: usize, h: usize, fb: f64) -> Vec<T> {
     let mut out = vec![T::zero(); b * 2 * h];
+    let mut act = vec![T::zero(); 4 * h];
     for r in 0..b {
-        let gr = &gates[r * 4 * h..(r + 1) * 4 * h];
+        act.copy_from_slice(&gates[r * 4 * h..(r + 1) * 4 * h]);
+        let (i, rest) = act.split_at_mut(h);
+        let (j, rest) = rest.split_at_mut(h);
+        let (f, o) = rest.split_at_mut(h);
+        T::sigmoid_in_place(i, T::zero());
+        T::tanh_in_place(j);
+        T::sigmoid_in_place(f, T::from_f64(fb));
+        T::sigmoid_in_place(o, T::zero());
+        let (hr, cr) = out[r * 2 * h..(r + 1) * 2 * h].split_at_mut(h);
         for k in 0..h {
-            let i = sigmoid(gr[k].to_f64());
-            let j = gr[h + k].to_f64().tanh();
-            let f = sigmoid(gr[2 * h + k].to_f64() + fb);
-            let o = sigmoid(gr[3 * h + k].to_f64());
-            let cn = f * c[r * h + k].to_f64() + i * j;
-            out[r * 2 * h + k] = T::from_f64(o * cn.tanh());
-            out[r * 2 * h + h + k] = T::from_f64(cn);
+            cr[k] = f[k] * c[r * h + k] + i[k] * j[k];
+        }
+        hr.copy_from_slice(cr);
+        T::tanh_in_place(hr);
+        for k in 0..h {
+            hr[k] = o[k] * hr[k];
         }
     }
     out
