@@ -93,7 +93,7 @@ defaults:
     head: [1024, 512, 128, 32, 9]      # shape head widths; the last is the shape feature size
     window: 15                # transitions per training window (16 frames)
     batch: 64                 # windows per step
-    steps: 2500               # optimiser steps (the default profile: ~3.5 min per LSTM-3 model on two cores)
+    steps: 2500               # optimiser steps (the default profile: about 3 min per LSTM-3 model on two cores)
     lr_start: 1.0e-3          # learning rate at step 0
     lr_end: 1.0e-4            # learning rate at the last step (the report: 1e-5 over ~3 M steps; see `paper`)
     lr_schedule: exponential  # exponential (the report) | staircase (the original code)
