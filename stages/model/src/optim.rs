@@ -8,7 +8,7 @@ use candle_core::{DType, Tensor, Var};
 use rayon::prelude::*;
 
 use crate::ops::activation::Activation;
-use crate::ops::{simd, use_custom, with_data};
+use crate::ops::{simd, use_custom, with_all};
 
 use crate::ModelError;
 
@@ -19,30 +19,25 @@ fn fused<T: Activation>(p: &Tensor, g: &Tensor, m: &Tensor, v: &Tensor, b1: f64,
     let (b1, b2, eps, lr_t) = (T::from_f64(b1), T::from_f64(b2), T::from_f64(eps), T::from_f64(lr_t));
     let (one, n) = (T::one(), p.elem_count());
     let (mut np, mut nm, mut nv) = (vec![T::zero(); n], vec![T::zero(); n], vec![T::zero(); n]);
-    with_data::<T, _>(p, |p| {
-        with_data::<T, _>(g, |g| {
-            with_data::<T, _>(m, |m| {
-                with_data::<T, _>(v, |v| {
-                    const CHUNK: usize = 1 << 14;
-                    np.par_chunks_mut(CHUNK).zip(nm.par_chunks_mut(CHUNK)).zip(nv.par_chunks_mut(CHUNK)).enumerate().for_each(
-                        |(c, ((op, om), ov))| {
-                            let r = c * CHUNK..c * CHUNK + op.len();
-                            let (p, g, m, v) = (&p[r.clone()], &g[r.clone()], &m[r.clone()], &v[r]);
-                            simd::dispatch(#[inline(always)] || {
-                                for k in 0..op.len() {
-                                    let mk = b1 * m[k] + (one - b1) * g[k];
-                                    let vk = b2 * v[k] + (one - b2) * g[k] * g[k];
-                                    om[k] = mk;
-                                    ov[k] = vk;
-                                    op[k] = p[k] - lr_t * mk / (vk.sqrt_() + eps);
-                                }
-                            })
-                        },
-                    )
+    with_all::<T, _>(&[p, g, m, v], |t| {
+        let &[p, g, m, v] = t else { unreachable!("four tensors") };
+        const CHUNK: usize = 1 << 14;
+        np.par_chunks_mut(CHUNK).zip(nm.par_chunks_mut(CHUNK)).zip(nv.par_chunks_mut(CHUNK)).enumerate().for_each(
+            |(c, ((op, om), ov))| {
+                let r = c * CHUNK..c * CHUNK + op.len();
+                let (p, g, m, v) = (&p[r.clone()], &g[r.clone()], &m[r.clone()], &v[r]);
+                simd::dispatch(#[inline(always)] || {
+                    for k in 0..op.len() {
+                        let mk = b1 * m[k] + (one - b1) * g[k];
+                        let vk = b2 * v[k] + (one - b2) * g[k] * g[k];
+                        om[k] = mk;
+                        ov[k] = vk;
+                        op[k] = p[k] - lr_t * mk / (vk.sqrt_() + eps);
+                    }
                 })
-            })
-        })
-    })????;
+            },
+        )
+    })?;
     let t = |d: Vec<T>| Tensor::from_vec(d, p.shape(), p.device());
     Ok((t(np)?, t(nm)?, t(nv)?))
 }

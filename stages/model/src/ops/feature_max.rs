@@ -19,7 +19,7 @@ use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, T
 use rayon::prelude::*;
 
 use super::gemm::{add_transposed, axpy, matmul, sum_f64, transpose, Mat};
-use super::{bn_relu, max_pool, simd, slice, tensor, use_custom, with_data};
+use super::{bn_relu, max_pool, simd, slice, stat_tensor, tensor, use_custom, with_all};
 
 /// Output channels per forward tile: about 2¹⁷ values (channels × P points), at least 512 channels
 /// so that the matrix kernel runs on large blocks — measured fastest for P from 64 to 1024.
@@ -304,15 +304,10 @@ impl CustomOp3 for FeatureMax {
         let d = Dims { k, n, c, p: self.group };
         macro_rules! run {
             ($t:ty) => {{
-                let (dh, dw, dgb) = with_data::<$t, _>(hc, |hc| {
-                    with_data::<$t, _>(gram_w, |gw| {
-                        with_data::<$t, _>(w, |w| {
-                            with_data::<$t, _>(gb, |gb| {
-                                with_data::<$t, _>(y, |y| with_data::<$t, _>(dy, |dy| backward(hc, gw, w, gb, y, dy, &s, self.eps, d)))
-                            })
-                        })
-                    })
-                })??????;
+                let (dh, dw, dgb) = with_all::<$t, _>(&[hc, gram_w, w, gb, y, dy], |t| {
+                    let &[hc, gw, w, gb, y, dy] = t else { unreachable!("six tensors") };
+                    backward(hc, gw, w, gb, y, dy, &s, self.eps, d)
+                })?;
                 (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
             }};
         }
@@ -336,9 +331,7 @@ pub fn train(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, gr
     let gb = Tensor::stack(&[gamma, beta], 0)?;
     let y = h.contiguous()?.apply_op3(&w.contiguous()?, &gb, FeatureMax { eps, group, fixed: None, saved: saved.clone() })?;
     let s = saved.lock().expect("saved lock").clone();
-    let c = s.mean.len();
-    let mean = Tensor::from_vec(s.mean, c, h.device())?.to_dtype(h.dtype())?;
-    let var = Tensor::from_vec(s.var, c, h.device())?.to_dtype(h.dtype())?;
+    let (mean, var) = (stat_tensor(&s.mean, h)?, stat_tensor(&s.var, h)?);
     Ok((y, mean, var))
 }
 

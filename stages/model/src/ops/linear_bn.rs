@@ -10,7 +10,7 @@ use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, T
 
 use super::bn_relu::{self, Stats};
 use super::gemm::{matmul, Mat};
-use super::{slice, tensor, use_custom, with_data};
+use super::{slice, stat_tensor, tensor, use_custom, with_all};
 
 #[derive(Default, Clone)]
 struct Saved {
@@ -79,25 +79,16 @@ impl CustomOp3 for LinearBn {
         let c = w.dim(1)?;
         macro_rules! run {
             ($t:ty) => {{
-                let (dh, dw, dgb) = with_data::<$t, _>(z, |z| {
-                    with_data::<$t, _>(gb, |gb| {
-                        with_data::<$t, _>(y, |y| {
-                            with_data::<$t, _>(dy, |dy| {
-                                with_data::<$t, _>(h, |h| {
-                                    with_data::<$t, _>(w, |w| {
-                                        let (dz, dg, db) = bn_relu::backward(z, &gb[..c], y, dy, n, &s.stats, self.eps, self.relu);
-                                        let mut dw = vec![<$t>::default(); k * c];
-                                        let dzm = Mat::rows(&dz, c, n, n);
-                                        matmul(&mut dw, c, Mat::rows(h, k, n, n), dzm.t(), false, true);
-                                        let mut dh = vec![<$t>::default(); k * n];
-                                        matmul(&mut dh, n, Mat::rows(w, k, c, c), dzm, false, true);
-                                        (dh, dw, [dg, db].concat())
-                                    })
-                                })
-                            })
-                        })
-                    })
-                })??????;
+                let (dh, dw, dgb) = with_all::<$t, _>(&[z, gb, y, dy, h, w], |t| {
+                    let &[z, gb, y, dy, h, w] = t else { unreachable!("six tensors") };
+                    let (dz, dg, db) = bn_relu::backward(z, &gb[..c], y, dy, n, &s.stats, self.eps, self.relu);
+                    let mut dw = vec![<$t>::default(); k * c];
+                    let dzm = Mat::rows(&dz, c, n, n);
+                    matmul(&mut dw, c, Mat::rows(h, k, n, n), dzm.t(), false, true);
+                    let mut dh = vec![<$t>::default(); k * n];
+                    matmul(&mut dh, n, Mat::rows(w, k, c, c), dzm, false, true);
+                    (dh, dw, [dg, db].concat())
+                })?;
                 (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
             }};
         }
@@ -121,9 +112,7 @@ pub fn train(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, re
     let op = LinearBn { eps, relu, fixed: None, saved: saved.clone() };
     let y = h.contiguous()?.apply_op3(&w.contiguous()?, &gb, op)?;
     let st = saved.lock().expect("saved lock").stats.clone();
-    let c = st.mean.len();
-    let mean = Tensor::from_vec(st.mean, c, h.device())?.to_dtype(h.dtype())?;
-    let var = Tensor::from_vec(st.var, c, h.device())?.to_dtype(h.dtype())?;
+    let (mean, var) = (stat_tensor(&st.mean, h)?, stat_tensor(&st.var, h)?);
     Ok((y, mean, var))
 }
 

@@ -6,7 +6,7 @@
 use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor, WithDType};
 
 use super::activation::Activation;
-use super::{slice, tensor, use_custom, with_data};
+use super::{slice, tensor, use_custom, with_all};
 
 struct LstmCell {
     forget_bias: f64,
@@ -93,11 +93,10 @@ impl CustomOp2 for LstmCell {
         let h = g4 / 4;
         macro_rules! run {
             ($t:ty) => {{
-                let (dg, dc) = with_data::<$t, _>(gates, |g| {
-                    with_data::<$t, _>(c, |c| {
-                        with_data::<$t, _>(out, |o| with_data::<$t, _>(dout, |d| backward(g, c, o, d, b, h, self.forget_bias)))
-                    })
-                })????;
+                let (dg, dc) = with_all::<$t, _>(&[gates, c, out, dout], |t| {
+                    let &[g, c, o, d] = t else { unreachable!("four tensors") };
+                    backward(g, c, o, d, b, h, self.forget_bias)
+                })?;
                 (tensor(dg, &[b, g4], gates)?, tensor(dc, &[b, h], gates)?)
             }};
         }

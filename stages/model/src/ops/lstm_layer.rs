@@ -11,7 +11,7 @@ use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor};
 use super::activation::Activation;
 use super::gemm::{matmul, Mat};
 use super::simd;
-use super::{slice, tensor, use_custom, with_data};
+use super::{slice, tensor, use_custom, with_all};
 
 #[derive(Default, Clone)]
 struct Saved<T> {
@@ -154,9 +154,10 @@ impl CustomOp2 for LstmLayer {
         macro_rules! run {
             ($t:ty, $saved:expr) => {{
                 let s = $saved.lock().expect("saved lock");
-                let (dx, dw) = with_data::<$t, _>(w, |w| {
-                    with_data::<$t, _>(hs, |hs| with_data::<$t, _>(dhs, |d| backward(w, hs, d, &s, t, b, h)))
-                })???;
+                let (dx, dw) = with_all::<$t, _>(&[w, hs, dhs], |d| {
+                    let &[w, hs, dhs] = d else { unreachable!("three tensors") };
+                    backward(w, hs, dhs, &s, t, b, h)
+                })?;
                 (tensor(dx, &[t, b, g4], xp)?, tensor(dw, &[h, g4], xp)?)
             }};
         }

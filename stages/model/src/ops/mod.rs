@@ -30,12 +30,26 @@ pub(crate) fn slice<'a, T: WithDType>(s: &'a CpuStorage, l: &Layout) -> Result<&
 
 /// Runs `f` on the contiguous CPU data of `t` (copying it first only if it is strided).
 pub(crate) fn with_data<T: WithDType, R>(t: &Tensor, f: impl FnOnce(&[T]) -> R) -> Result<R> {
-    let t = t.contiguous()?;
-    let (s, l) = t.storage_and_layout();
-    match &*s {
-        Storage::Cpu(cpu) => Ok(f(slice::<T>(cpu, l)?)),
-        _ => Err(candle_core::Error::Msg("custom op: expected a CPU tensor".into())),
+    with_all(&[t], |d| f(d[0]))
+}
+
+/// Runs `f` on the contiguous CPU data of each of `ts`, in order (copying only strided ones).
+pub(crate) fn with_all<T: WithDType, R>(ts: &[&Tensor], f: impl FnOnce(&[&[T]]) -> R) -> Result<R> {
+    let contiguous = ts.iter().map(|t| t.contiguous()).collect::<Result<Vec<_>>>()?;
+    let held: Vec<_> = contiguous.iter().map(|t| t.storage_and_layout()).collect();
+    let mut data = Vec::with_capacity(held.len());
+    for (s, l) in &held {
+        match &**s {
+            Storage::Cpu(cpu) => data.push(slice::<T>(cpu, l)?),
+            _ => return Err(candle_core::Error::Msg("custom op: expected a CPU tensor".into())),
+        }
     }
+    Ok(f(&data))
+}
+
+/// Per-channel statistics computed on the host, as a (C) tensor on `like`'s device and dtype.
+pub(crate) fn stat_tensor(v: &[f64], like: &Tensor) -> Result<Tensor> {
+    Tensor::from_vec(v.to_vec(), v.len(), like.device())?.to_dtype(like.dtype())
 }
 
 /// A CPU tensor of `shape` holding `data`.

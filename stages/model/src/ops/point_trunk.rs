@@ -12,7 +12,7 @@ use super::bn_relu::{self, Stats};
 use super::feature_max::{self, Dims};
 use super::gemm::{matmul, Mat};
 use super::linear_bn::linear;
-use super::{slice, tensor, use_custom, with_data};
+use super::{slice, stat_tensor, tensor, use_custom, with_all, with_data};
 
 /// One shared per-point layer's saved pre-activation z, output a and batch statistics.
 #[derive(Clone)]
@@ -86,11 +86,9 @@ impl PointTrunk {
             candle_core::bail!("point trunk: no backward with fixed statistics");
         };
         let d = Dims { k: self.widths[last], n, c: self.widths[last + 1], p: self.group };
-        let (mut da, dwf, dgbf) = with_data::<T, _>(hc, |hc| {
-            with_data::<T, _>(gram_w, |gw| {
-                feature_max::backward(hc, gw, &w[wo[last]..], &gb[go[last]..], y, dy, &s.feature, self.eps, d)
-            })
-        })??;
+        let (mut da, dwf, dgbf) = with_all::<T, _>(&[hc, gram_w], |t| {
+            feature_max::backward(t[0], t[1], &w[wo[last]..], &gb[go[last]..], y, dy, &s.feature, self.eps, d)
+        })?;
         dw[wo[last]..].copy_from_slice(&dwf);
         dgb[go[last]..].copy_from_slice(&dgbf);
         for l in (0..last).rev() {
@@ -98,9 +96,7 @@ impl PointTrunk {
             let layer = &s.layers[l];
             let z = layer.z.as_ref().expect("training forward saves z");
             let (g, _) = gb[go[l]..go[l + 1]].split_at(c);
-            let (dz, dg, db) = with_data::<T, _>(z, |z| {
-                with_data::<T, _>(&layer.a, |a| bn_relu::backward(z, g, a, &da, n, &layer.stats, self.eps, true))
-            })??;
+            let (dz, dg, db) = with_all::<T, _>(&[z, &layer.a], |t| bn_relu::backward(t[0], g, t[1], &da, n, &layer.stats, self.eps, true))?;
             dgb[go[l]..go[l] + c].copy_from_slice(&dg);
             dgb[go[l] + c..go[l + 1]].copy_from_slice(&db);
             let dzm = Mat::rows(&dz, c, n, n);
@@ -170,13 +166,10 @@ impl CustomOp3 for PointTrunk {
         let n = x.dim(1)?;
         macro_rules! run {
             ($t:ty) => {{
-                let (dw, dgb) = with_data::<$t, _>(x, |x| {
-                    with_data::<$t, _>(w, |w| {
-                        with_data::<$t, _>(gb, |gb| {
-                            with_data::<$t, _>(y, |y| with_data::<$t, _>(dy, |dy| self.backward(x, w, gb, y, dy, &s, n)))
-                        })
-                    })
-                })??????;
+                let (dw, dgb) = with_all::<$t, _>(&[x, w, gb, y, dy], |t| {
+                    let &[x, w, gb, y, dy] = t else { unreachable!("five tensors") };
+                    self.backward(x, w, gb, y, dy, &s, n)
+                })??;
                 (tensor(dw, w.dims(), w)?, tensor(dgb, gb.dims(), gb)?)
             }};
         }
@@ -227,9 +220,9 @@ pub fn trunk(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, runn
     }
     let y = x.apply_op3(&w, &gb, op)?;
     let s = saved.lock().expect("saved lock").clone();
-    let to = |v: &[f64]| Tensor::from_vec(v.to_vec(), v.len(), x.device())?.to_dtype(x.dtype());
-    let mut stats = s.layers.iter().map(|l| Ok((to(&l.stats.mean)?, to(&l.stats.var)?))).collect::<Result<Vec<_>>>()?;
-    stats.push((to(&s.feature.mean)?, to(&s.feature.var)?));
+    let to = |mean: &[f64], var: &[f64]| Ok((stat_tensor(mean, &x)?, stat_tensor(var, &x)?));
+    let mut stats = s.layers.iter().map(|l| to(&l.stats.mean, &l.stats.var)).collect::<Result<Vec<_>>>()?;
+    stats.push(to(&s.feature.mean, &s.feature.var)?);
     Ok((y, stats))
 }
 
