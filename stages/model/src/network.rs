@@ -92,7 +92,7 @@ impl Network {
     }
 
     /// Initial states of the temporal module for `batch` rows (empty for the MLP).
-    pub fn zero_states(&self, batch: usize, like: &Tensor) -> Result<Vec<CellState>, ModelError> {
+    fn zero_states(&self, batch: usize, like: &Tensor) -> Result<Vec<CellState>, ModelError> {
         match &self.body {
             Body::Recurrent(rnn) => rnn.zero_states(batch, like),
             Body::Mlp(_) => Ok(Vec::new()),

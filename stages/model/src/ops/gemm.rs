@@ -1,5 +1,6 @@
-//! A bounds-checked front to the `gemm` crate (the kernel behind candle's CPU matmul), for the
-//! custom ops' products on strided sub-blocks of their own buffers.
+//! The custom ops' dense linear algebra on their own buffers: a bounds-checked front to the
+//! `gemm` crate (the kernel behind candle's CPU matmul) for products on strided sub-blocks, and
+//! the small pieces around it — an f64 sum, axpy, and cache-blocked transposes.
 
 use candle_core::WithDType;
 use rayon::prelude::*;

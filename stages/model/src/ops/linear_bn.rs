@@ -27,11 +27,47 @@ struct LinearBn {
     saved: Arc<Mutex<Saved>>,
 }
 
-/// z = Wᵀh for h (K, N) and W (K, C).
-pub(crate) fn linear<T: WithDType>(h: &[T], w: &[T], k: usize, n: usize, c: usize) -> Vec<T> {
+/// The layer's forward on slices, h (K, N) and W (K, C) → (z = Wᵀh, the normalised output, the
+/// batch statistics, or `fixed` ones).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn forward_slices<T: WithDType>(
+    h: &[T],
+    w: &[T],
+    gb: &[T],
+    (k, n, c): (usize, usize, usize),
+    eps: f64,
+    relu: bool,
+    fixed: Option<&Stats>,
+) -> (Vec<T>, Vec<T>, Stats) {
     let mut z = vec![T::zero(); c * n];
     matmul(&mut z, n, Mat::rows(w, k, c, c).t(), Mat::rows(h, k, n, n), false, true);
-    z
+    let (g, b) = gb.split_at(c);
+    let (y, stats) = bn_relu::forward(&z, g, b, n, eps, relu, fixed);
+    (z, y, stats)
+}
+
+/// The layer's backward on slices, from its input h, kernel W, [γ; β], saved z and output y and
+/// the output's gradient: (dh, dW, [dγ; dβ]), dh skipped when `with_dh` is false.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn backward_slices<T: WithDType>(
+    (h, w, gb): (&[T], &[T], &[T]),
+    (z, y, dy): (&[T], &[T], &[T]),
+    (k, n, c): (usize, usize, usize),
+    stats: &Stats,
+    eps: f64,
+    relu: bool,
+    with_dh: bool,
+) -> (Option<Vec<T>>, Vec<T>, Vec<T>) {
+    let (dz, dg, db) = bn_relu::backward(z, &gb[..c], y, dy, n, stats, eps, relu);
+    let dzm = Mat::rows(&dz, c, n, n);
+    let mut dw = vec![T::zero(); k * c];
+    matmul(&mut dw, c, Mat::rows(h, k, n, n), dzm.t(), false, true);
+    let dh = with_dh.then(|| {
+        let mut dh = vec![T::zero(); k * n];
+        matmul(&mut dh, n, Mat::rows(w, k, c, c), dzm, false, true);
+        dh
+    });
+    (dh, dw, [dg, db].concat())
 }
 
 impl CustomOp3 for LinearBn {
@@ -55,9 +91,8 @@ impl CustomOp3 for LinearBn {
         }
         macro_rules! run {
             ($t:ty, $wrap:path) => {{
-                let z = linear::<$t>(slice(sh, lh)?, slice(sw, lw)?, k, n, c);
-                let (g, b) = slice::<$t>(sgb, lgb)?.split_at(c);
-                let (y, stats) = bn_relu::forward(&z, g, b, n, self.eps, self.relu, self.fixed.as_ref());
+                let (h, w, gb) = (slice::<$t>(sh, lh)?, slice::<$t>(sw, lw)?, slice::<$t>(sgb, lgb)?);
+                let (z, y, stats) = forward_slices(h, w, gb, (k, n, c), self.eps, self.relu, self.fixed.as_ref());
                 let z = if self.fixed.is_none() { Some(Tensor::from_vec(z, (c, n), &Device::Cpu)?) } else { None };
                 *self.saved.lock().expect("saved lock") = Saved { z, stats };
                 Ok(($wrap(y), Shape::from((c, n))))
@@ -81,14 +116,9 @@ impl CustomOp3 for LinearBn {
             ($t:ty) => {{
                 let (dh, dw, dgb) = with_all::<$t, _>(&[z, gb, y, dy, h, w], |t| {
                     let &[z, gb, y, dy, h, w] = t else { unreachable!("six tensors") };
-                    let (dz, dg, db) = bn_relu::backward(z, &gb[..c], y, dy, n, &s.stats, self.eps, self.relu);
-                    let mut dw = vec![<$t>::default(); k * c];
-                    let dzm = Mat::rows(&dz, c, n, n);
-                    matmul(&mut dw, c, Mat::rows(h, k, n, n), dzm.t(), false, true);
-                    let mut dh = vec![<$t>::default(); k * n];
-                    matmul(&mut dh, n, Mat::rows(w, k, c, c), dzm, false, true);
-                    (dh, dw, [dg, db].concat())
+                    backward_slices((h, w, gb), (z, y, dy), (k, n, c), &s.stats, self.eps, self.relu, true)
                 })?;
+                let dh = dh.expect("asked for");
                 (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
             }};
         }

@@ -8,10 +8,9 @@ use std::sync::{Arc, Mutex};
 
 use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, Tensor, WithDType};
 
-use super::bn_relu::{self, Stats};
+use super::bn_relu::Stats;
 use super::feature_max::{self, Dims};
-use super::gemm::{matmul, Mat};
-use super::linear_bn::linear;
+use super::linear_bn;
 use super::{slice, stat_tensor, tensor, use_custom, with_all, with_data};
 
 /// One shared per-point layer's saved pre-activation z, output a and batch statistics.
@@ -56,14 +55,13 @@ impl PointTrunk {
         let dev = Device::Cpu;
         for l in 0..last {
             let (k, c) = (self.widths[l], self.widths[l + 1]);
-            let wl = &w[wo[l]..wo[l + 1]];
-            let z = match layers.last() {
-                None => linear(x, wl, k, n, c),
-                Some(below) => with_data::<T, _>(&below.a, |a| linear(a, wl, k, n, c))?,
-            };
-            let (g, b) = gb[go[l]..go[l + 1]].split_at(c);
+            let (wl, gbl) = (&w[wo[l]..wo[l + 1]], &gb[go[l]..go[l + 1]]);
             let fixed = self.fixed.as_ref().map(|f| &f[l]);
-            let (a, stats) = bn_relu::forward(&z, g, b, n, self.eps, true, fixed);
+            let layer = |h: &[T]| linear_bn::forward_slices(h, wl, gbl, (k, n, c), self.eps, true, fixed);
+            let (z, a, stats) = match layers.last() {
+                None => layer(x),
+                Some(below) => with_data::<T, _>(&below.a, layer)?,
+            };
             let z = if fixed.is_none() { Some(Tensor::from_vec(z, (c, n), &dev)?) } else { None };
             layers.push(Layer { z, a: Tensor::from_vec(a, (c, n), &dev)?, stats });
         }
@@ -95,19 +93,17 @@ impl PointTrunk {
             let (k, c) = (self.widths[l], self.widths[l + 1]);
             let layer = &s.layers[l];
             let z = layer.z.as_ref().expect("training forward saves z");
-            let (g, _) = gb[go[l]..go[l + 1]].split_at(c);
-            let (dz, dg, db) = with_all::<T, _>(&[z, &layer.a], |t| bn_relu::backward(t[0], g, t[1], &da, n, &layer.stats, self.eps, true))?;
-            dgb[go[l]..go[l] + c].copy_from_slice(&dg);
-            dgb[go[l] + c..go[l + 1]].copy_from_slice(&db);
-            let dzm = Mat::rows(&dz, c, n, n);
-            // dW = (input) dzᵀ; the input is the layer below's output, or the clouds.
-            let dwl = &mut dw[wo[l]..wo[l + 1]];
-            if l == 0 {
-                matmul(dwl, c, Mat::rows(x, k, n, n), dzm.t(), false, true);
-            } else {
-                with_data::<T, _>(&s.layers[l - 1].a, |a| matmul(dwl, c, Mat::rows(a, k, n, n), dzm.t(), false, true))?;
-                let mut below = vec![T::zero(); k * n];
-                matmul(&mut below, n, Mat::rows(&w[wo[l]..wo[l + 1]], k, c, c), dzm, false, true);
+            let (wl, gbl) = (&w[wo[l]..wo[l + 1]], &gb[go[l]..go[l + 1]]);
+            // The layer's input is the layer below's output, or the clouds (which need no gradient).
+            let back = |h: &[T]| {
+                with_all::<T, _>(&[z, &layer.a], |t| {
+                    linear_bn::backward_slices((h, wl, gbl), (t[0], t[1], &da), (k, n, c), &layer.stats, self.eps, true, l > 0)
+                })
+            };
+            let (below, dwl, dgbl) = if l == 0 { back(x)? } else { with_data::<T, _>(&s.layers[l - 1].a, back)?? };
+            dw[wo[l]..wo[l + 1]].copy_from_slice(&dwl);
+            dgb[go[l]..go[l + 1]].copy_from_slice(&dgbl);
+            if let Some(below) = below {
                 da = below;
             }
         }
