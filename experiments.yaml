@@ -85,6 +85,7 @@ defaults:
     plot_trajectories: 12     # trajectories drawn in the combined dataset's figure
 
   train:
+    seeds: 1                  # replicates, each trained with its own seed (NAME, NAME@1, …); tables show mean ± sd
     model: lstm               # rnn | gru | lstm | mlp | no_rnn
     layers: null              # stacked cells (mlp/no_rnn: FC layers); null = 3 (recurrent) or 4
     hidden: 128               # units per cell or layer
@@ -162,7 +163,7 @@ stages:
         - {name: lstm1, model: lstm, layers: 1}
         - {name: lstm3, model: lstm, layers: 3}
     inputs: {data: simulate/cylinders}
-    params: {model: "{cell.model}", layers: "{cell.layers}"}
+    params: {model: "{cell.model}", layers: "{cell.layers}", seeds: 3}   # Table 1's ordering is checked over seeds
   - name: "train/{dataset}-lstm3"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
@@ -173,7 +174,7 @@ stages:
         - {name: mlp, kind: mlp, steps: 2500}
         - {name: no_rnn, kind: no_rnn, steps: 1250}   # one encoder pass per simulation, no work to share
     inputs: {data: combine/combined}
-    params: {model: "{model.kind}", steps: "{model.steps}"}
+    params: {model: "{model.kind}", steps: "{model.steps}", seeds: 3}    # Table 3's ordering is checked over seeds
 
   # Evaluations on the test objects.
   - name: "evaluate/cylinders-{cell}"
@@ -219,7 +220,7 @@ profiles:
     shapes/mugs: {count: 6}
     shapes/trashcans: {count: 6}
     simulate: {simulations: 40, plot_trajectories: 4}
-    train: {points: 32, encoder: [16, 16, 32], head: [16, 9], hidden: 16, batch: 8, windows_per_cloud: 2, steps: 6, val_every: 3, val_windows: 8, checkpoint_every: 3}
+    train: {seeds: 1, points: 32, encoder: [16, 16, 32], head: [16, 9], hidden: 16, batch: 8, windows_per_cloud: 2, steps: 6, val_every: 3, val_windows: 8, checkpoint_every: 3}
     evaluate: {max_trajectories: 8, qualitative: 2, final_max_steps: 30, batch: 8}
     anomaly: {max_per_class: 8, batch: 8}
   # Minutes: CI (under 15 minutes on two cores).

@@ -86,10 +86,18 @@ pub enum Command {
         #[arg(long)]
         dry_run: bool,
     },
-    /// Compare the regenerated tables with the manifest's expectations (exit 1 on any failure).
+    /// Compare the regenerated tables with the manifest's expectations (exit 1 on any failure),
+    /// then every stage of the store with the record in `reports/provenance.json`: "identical", or
+    /// "same fingerprint, different bytes" (a warning, an error with `--strict`).
     Check {
         #[command(flatten)]
         profile: ProfileArg,
+        /// Where the provenance record is [default: `reports/` beside the manifest].
+        #[arg(long, value_name = "DIR")]
+        reports: Option<PathBuf>,
+        /// Fail unless every recorded stage is identical to the record.
+        #[arg(long)]
+        strict: bool,
     },
     /// Roll a trained model out from a simulation's initial state: the mean and sampled
     /// trajectories, beside the simulated truth, as CSV.

@@ -7,10 +7,12 @@ mod display;
 mod fingerprint;
 mod manifest;
 mod probe;
+mod provenance;
 mod publish_reports;
 mod registry;
 mod resolve;
 mod scheduler;
+mod stats;
 mod store;
 
 use std::process::ExitCode;

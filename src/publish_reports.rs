@@ -6,6 +6,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 use crate::manifest::Plan;
+use crate::provenance::RunRecord;
 use crate::store::{record::git_commit, record::rfc3339, ArtifactManifest, Store, MANIFEST_FILE};
 
 pub fn publish(
@@ -16,21 +17,14 @@ pub fn publish(
     dest: &Path,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dest)?;
+    let (generated, commit) = (rfc3339(std::time::SystemTime::now()), git_commit(&plan.dir));
     let mut index = String::new();
     writeln!(index, "# Reproduced results\n").unwrap();
-    writeln!(
-        index,
-        "Profile `{}`, generated {} from commit `{}`. Each table gives our value beside the paper's.\n",
-        plan.profile,
-        rfc3339(std::time::SystemTime::now()),
-        git_commit(&plan.dir)
-    )
-    .unwrap();
-    let mut provenance = String::from("\n## Provenance\n\n| stage | fingerprint |\n|---|---|\n");
+    writeln!(index, "Profile `{}`, generated {generated} from commit `{commit}`. Each table gives our value beside the paper's.\n", plan.profile)
+        .unwrap();
     for &i in reports {
         let m = &built[&i];
         let src = store.artifact_dir(plan.stages[i].kind.kind(), &m.fingerprint);
-        writeln!(provenance, "| `{}` | `{}` |", plan.stages[i].name, m.fingerprint).unwrap();
         let mut files: Vec<&String> = m.files.keys().filter(|f| *f != MANIFEST_FILE && !f.ends_with(".log")).collect();
         files.sort();
         for f in &files {
@@ -55,11 +49,17 @@ pub fn publish(
             }
         }
     }
-    for i in 0..plan.stages.len() {
-        if let (Some(m), false) = (built.get(&i), reports.contains(&i)) {
-            writeln!(provenance, "| `{}` | `{}` |", plan.stages[i].name, m.fingerprint).unwrap();
-        }
+    let record = RunRecord::of_run(plan, built, commit, generated);
+    writeln!(
+        index,
+        "## Provenance\n\nEvery stage of this run: its fingerprint (code, parameters, inputs) and the digest of its \
+         outputs' bytes, also in [provenance.json](provenance.json). `pipeline check` compares a store with it.\n\n\
+         | stage | fingerprint | content digest | built on |\n|---|---|---|---|"
+    )
+    .unwrap();
+    for s in &record.stages {
+        writeln!(index, "| `{}` | `{}` | `{}` | {} |", s.stage, s.fingerprint, s.content_digest, s.cpu).unwrap();
     }
-    index.push_str(&provenance);
+    record.write(dest)?;
     std::fs::write(dest.join("README.md"), index)
 }

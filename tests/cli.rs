@@ -31,7 +31,10 @@ impl Project {
         self.cmd(args).output().unwrap()
     }
     fn artifact(&self, stage: &str) -> PathBuf {
-        let out = self.run(&["path", stage]);
+        self.artifact_in(stage, "default")
+    }
+    fn artifact_in(&self, stage: &str, profile: &str) -> PathBuf {
+        let out = self.run(&["path", stage, "--profile", profile]);
         assert!(out.status.success(), "path {stage}: {}", text(&out));
         PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
     }
@@ -222,7 +225,7 @@ fn check_passes_and_fails_with_a_clear_row() {
     let out = p.run(&["check"]);
     assert_eq!(code(&out), 1);
     let t = text(&out);
-    assert!(t.lines().any(|l| l.starts_with("probe/c probe value") && l.contains("≥ 100") && l.ends_with("FAIL")), "{t}");
+    assert!(t.lines().any(|l| l.starts_with("probe/c probe value") && l.contains("≥ 100") && l.ends_with("FAIL: outside")), "{t}");
     assert!(t.contains("1 passed, 1 failed"), "{t}");
 }
 
@@ -286,8 +289,8 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
         }
     }
     let csv = std::fs::read_to_string(p.path().join("reports/table1.csv")).unwrap();
-    assert!(csv.starts_with("row,column,ours,paper"), "{csv}");
-    assert!(csv.contains("lstm3,multi_25_pos_cm,") && csv.contains(",4.497"), "{csv}");
+    assert!(csv.starts_with("row,column,replicate,ours,sd,n,paper"), "{csv}");
+    assert!(csv.contains("lstm3,multi_25_pos_cm,mean,") && csv.contains(",4.497"), "{csv}");
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
     assert!(index.contains("Profile `smoke`") && index.contains("figure5.png"), "{index}");
     let sampled = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--samples", "2", "--profile", "smoke"]);
@@ -304,4 +307,54 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert_eq!(code(&second), 0);
     assert!(text(&second).contains("nothing to run: all 39 stage(s) are fresh"), "{}", text(&second));
     assert!(took < Duration::from_secs(2), "second run took {took:?}");
+
+    // The run's provenance record: every stage identical to the store that made it.
+    let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
+    assert_eq!(code(&checked), 0, "{}", text(&checked));
+    assert!(text(&checked).contains("39 of 39 stage(s) identical to the record"), "{}", text(&checked));
+    // A record from a machine whose training gave other bytes under the same fingerprint.
+    let record_path = p.path().join("reports/provenance.json");
+    let mut record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record_path).unwrap()).unwrap();
+    let stages = record["stages"].as_array_mut().unwrap();
+    let at = stages.iter().position(|s| s["stage"] == "train/cylinders-gru").unwrap();
+    stages[at]["content_digest"] = serde_json::json!("0".repeat(32));
+    std::fs::write(&record_path, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+    let warned = p.run(&["check", "--profile", "smoke"]);
+    assert_eq!(code(&warned), 0, "a difference is a warning by default: {}", text(&warned));
+    let t = text(&warned);
+    assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
+    assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
+    assert!(t.contains("38 of 39 stage(s) identical"), "{t}");
+    assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
+}
+
+/// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
+/// the tables show each cell's mean and spread.
+#[test]
+fn replicates_are_their_own_artifacts_and_tables_aggregate_them() {
+    let manifest = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments.yaml")).unwrap();
+    let two = manifest.replace("    train: {seeds: 1, points: 32,", "    train: {seeds: 2, points: 32,");
+    assert_ne!(two, manifest, "the smoke profile sets `seeds`");
+    let p = Project::new(&two);
+    let first = p.run(&["run", "report/table1", "--profile", "smoke"]);
+    assert_eq!(code(&first), 0, "{}", text(&first));
+    let (a, b) = (p.artifact_in("train/cylinders-lstm3", "smoke"), p.artifact_in("train/cylinders-lstm3@1", "smoke"));
+    assert_ne!(a, b);
+    let weights = |d: &Path| std::fs::read(d.join("weights.safetensors")).unwrap();
+    assert!(weights(&a) != weights(&b), "replicates must train from different seeds");
+    let table: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p.path().join("reports/table1.json")).unwrap()).unwrap();
+    let cell = table["cells"].as_array().unwrap().iter().find(|c| c["row"] == "gru" && c["column"] == "multi_25_pos_cm").unwrap().clone();
+    let reps: Vec<f64> = cell["replicates"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert_eq!(reps.len(), 2, "{cell}");
+    assert!((cell["ours"].as_f64().unwrap() - (reps[0] + reps[1]) / 2.0).abs() < 1e-9, "{cell}");
+    assert!(cell["sd"].as_f64().unwrap() > 0.0, "{cell}");
+    let md = std::fs::read_to_string(p.path().join("reports/table1.md")).unwrap();
+    assert!(md.contains("| gru (n = 2) |") && md.contains(" ± "), "{md}");
+
+    // Three seeds: only the third replicate of each model (and what reads it) would run.
+    p.write(&manifest.replace("    train: {seeds: 1, points: 32,", "    train: {seeds: 3, points: 32,"));
+    let dry = text(&p.run(&["run", "report/table1", "--profile", "smoke", "--dry-run"]));
+    let would: Vec<&str> = dry.lines().filter(|l| l.starts_with("would run")).collect();
+    assert_eq!(would.len(), 4 + 4 + 1, "{dry}");
+    assert!(would.iter().filter(|l| l.contains("train/")).all(|l| l.contains("@2")), "{dry}");
 }

@@ -1,35 +1,101 @@
 //! `pipeline check`: every expectation of the profile against the regenerated tables — expected,
-//! got, tolerance, pass or fail — and exit 1 on any failure.
+//! got, tolerance, pass or fail — and exit 1 on any failure; then every stage of the store against
+//! the committed `reports/provenance.json`.
 
 use std::collections::BTreeMap;
+use std::path::Path;
 
-use stage_api::ReportTable;
+use stage_api::{ReportCell, ReportTable};
 
 use crate::manifest::expectations::{CellRef, Expectation};
 use crate::manifest::Plan;
+use crate::provenance::{compare, Agreement, RunRecord};
 use crate::resolve::{resolve, Resolved};
+use crate::stats::{mean_sd, welch_less};
 use crate::store::Store;
 use crate::CliError;
 
-pub fn check(plan: &Plan, store: &Store) -> Result<(), CliError> {
+pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool) -> Result<(), CliError> {
+    // A profile without expectations can still be checked against its provenance record.
+    let recorded = matches!(RunRecord::read(reports), Ok(Some(r)) if r.profile == plan.profile);
+    let expectations = if plan.expectations.is_empty() && recorded {
+        println!("profile `{}` declares no expectations", plan.profile);
+        Ok(())
+    } else {
+        check_expectations(plan, store)
+    };
+    let provenance = check_provenance(plan, store, reports, strict);
+    expectations.and(provenance)
+}
+
+/// Every stage recorded in `reports/provenance.json` against the store: identical, or where the
+/// bytes part. Differences are warnings, errors with `strict`.
+fn check_provenance(plan: &Plan, store: &Store, reports: &Path, strict: bool) -> Result<(), CliError> {
+    let path = reports.join(crate::provenance::FILE);
+    let record = match RunRecord::read(reports).map_err(CliError::Failed)? {
+        Some(r) => r,
+        None if strict => return Err(CliError::Failed(format!("--strict: no {} to compare with", path.display()))),
+        None => {
+            println!("\nprovenance: no {}; nothing to compare", path.display());
+            return Ok(());
+        }
+    };
+    if record.profile != plan.profile {
+        println!("\nprovenance: {} records profile `{}`, not `{}`; not compared", path.display(), record.profile, plan.profile);
+        return if strict { Err(CliError::Failed(format!("--strict: {} is of another profile", path.display()))) } else { Ok(()) };
+    }
+    println!("\nprovenance against {} (commit {}, {}):", path.display(), record.commit, record.generated);
+    let agreements = compare(&record, plan, store);
+    let width = agreements.iter().map(|(_, a)| a.word().len()).max().unwrap_or(0);
+    for (stage, a) in &agreements {
+        let detail = match a {
+            Agreement::Identical => String::new(),
+            Agreement::DifferentBytes { recorded, actual } => format!(" (recorded {recorded}, here {actual})"),
+            Agreement::OtherFingerprint { recorded, actual } => format!(" (recorded {recorded}, here {actual}: code, parameters or inputs differ)"),
+            Agreement::NotBuilt(why) => format!(" ({why})"),
+        };
+        println!("{:<width$}  {stage}{detail}", a.word());
+    }
+    let identical = agreements.iter().filter(|(_, a)| *a == Agreement::Identical).count();
+    let parted = agreements.iter().find(|(_, a)| matches!(a, Agreement::DifferentBytes { .. }));
+    println!("{identical} of {} stage(s) identical to the record", agreements.len());
+    if let Some((stage, _)) = parted {
+        println!("warning: the first stage whose bytes part from the record with the same fingerprint is `{stage}`");
+    }
+    if strict && identical < agreements.len() {
+        return Err(CliError::Failed(format!("--strict: {} stage(s) are not identical to {}", agreements.len() - identical, path.display())));
+    }
+    Ok(())
+}
+
+fn check_expectations(plan: &Plan, store: &Store) -> Result<(), CliError> {
     if plan.expectations.is_empty() {
         return Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile)));
     }
     let tables = load_tables(plan, store);
+    let mut failed = 0;
     let rows: Vec<[String; 5]> = plan
         .expectations
         .iter()
         .map(|pe| {
-            let (expected, got, tol, pass) = evaluate(&pe.expectation, &tables);
+            let v = evaluate(&pe.expectation, &tables);
             let what = match &pe.expectation {
                 Expectation::Near { cell, .. } | Expectation::Bound { cell, .. } => cell.to_string(),
-                Expectation::Order { cells } => format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < ")),
+                Expectation::Order { cells, .. } => format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < ")),
             };
             let what = match &pe.note {
                 Some(n) => format!("{what} ({n})"),
                 None => what,
             };
-            [what, expected, got, tol, if pass { "pass".into() } else { "FAIL".into() }]
+            let result = match (v.pass, pe.required) {
+                (true, _) => v.verdict,
+                (false, true) => {
+                    failed += 1;
+                    format!("FAIL: {}", v.verdict)
+                }
+                (false, false) => format!("{} (not required)", v.verdict),
+            };
+            [what, v.expected, v.got, v.tolerance, result]
         })
         .collect();
     let header = ["expectation", "expected", "got", "tolerance", "result"].map(String::from);
@@ -42,7 +108,6 @@ pub fn check(plan: &Plan, store: &Store) -> Result<(), CliError> {
     for r in &rows {
         print(r);
     }
-    let failed = rows.iter().filter(|r| r[4] == "FAIL").count();
     println!("{} passed, {failed} failed", rows.len() - failed);
     if failed > 0 {
         Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile)))
@@ -70,10 +135,23 @@ fn load_tables(plan: &Plan, store: &Store) -> BTreeMap<String, Vec<ReportTable>>
     out
 }
 
-fn lookup(cell: &CellRef, tables: &BTreeMap<String, Vec<ReportTable>>) -> Result<f64, String> {
+/// The cell a reference names: its mean and its replicates.
+fn lookup<'a>(cell: &CellRef, tables: &'a BTreeMap<String, Vec<ReportTable>>) -> Result<&'a ReportCell, String> {
     let ts = tables.get(&cell.stage).ok_or_else(|| format!("`{}` is not built", cell.stage))?;
     let c = ts.iter().find_map(|t| t.cell(&cell.row, &cell.column)).ok_or_else(|| format!("no cell {} {}", cell.row, cell.column))?;
-    c.ours.ok_or_else(|| "no value".into())
+    if c.ours.is_none() {
+        return Err("no value".into());
+    }
+    Ok(c)
+}
+
+/// The replicates of a cell (a table written before replicates has its one value).
+fn values(c: &ReportCell) -> Vec<f64> {
+    if c.replicates.is_empty() {
+        c.ours.into_iter().collect()
+    } else {
+        c.replicates.clone()
+    }
 }
 
 fn fmt(v: f64) -> String {
@@ -84,8 +162,34 @@ fn fmt(v: f64) -> String {
     }
 }
 
-/// (expected, got, tolerance, pass) as printed.
-fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> (String, String, String, bool) {
+/// "38.8000 ± 2.1000 (n = 3)", or the value alone for one replicate.
+fn fmt_cell(c: &ReportCell) -> String {
+    let v = values(c);
+    let (m, sd) = mean_sd(&v);
+    match sd {
+        Some(sd) => format!("{} ± {} (n = {})", fmt(m), fmt(sd), v.len()),
+        None => fmt(m),
+    }
+}
+
+/// One expectation's row: what was expected, what we got, the tolerance, the verdict.
+struct Verdict {
+    expected: String,
+    got: String,
+    tolerance: String,
+    verdict: String,
+    pass: bool,
+}
+
+fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> Verdict {
+    let missing = |expected: String, tolerance: String, why: String| Verdict { expected, got: why, tolerance, verdict: "missing".into(), pass: false };
+    let plain = |expected: String, got: &ReportCell, tolerance: String, pass: bool| Verdict {
+        expected,
+        got: fmt_cell(got),
+        tolerance,
+        verdict: if pass { "pass".into() } else { "outside".into() },
+        pass,
+    };
     match e {
         Expectation::Near { cell, value, abs, rel } => {
             let tol = abs.unwrap_or(0.0).max(rel.unwrap_or(0.0) * value.abs());
@@ -96,8 +200,8 @@ fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> (St
                 (None, None) => "±0".into(),
             };
             match lookup(cell, tables) {
-                Ok(got) => (fmt(*value), fmt(got), tol_text, (got - value).abs() <= tol),
-                Err(m) => (fmt(*value), m, tol_text, false),
+                Ok(c) => plain(fmt(*value), c, tol_text, (c.ours.unwrap_or(f64::NAN) - value).abs() <= tol),
+                Err(m) => missing(fmt(*value), tol_text, m),
             }
         }
         Expectation::Bound { cell, min, max } => {
@@ -108,19 +212,58 @@ fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> (St
                 (None, None) => "anything".into(),
             };
             match lookup(cell, tables) {
-                Ok(got) => (expected, fmt(got), "-".into(), min.is_none_or(|m| got >= m) && max.is_none_or(|m| got <= m)),
-                Err(m) => (expected, m, "-".into(), false),
-            }
-        }
-        Expectation::Order { cells } => {
-            let got: Result<Vec<f64>, String> = cells.iter().map(|c| lookup(c, tables)).collect();
-            match got {
-                Ok(vs) => {
-                    let pass = vs.windows(2).all(|w| w[0] < w[1]);
-                    ("ascending".into(), vs.iter().map(|v| fmt(*v)).collect::<Vec<_>>().join(" < "), "-".into(), pass)
+                Ok(c) => {
+                    let got = c.ours.unwrap_or(f64::NAN);
+                    plain(expected, c, "-".into(), min.is_none_or(|m| got >= m) && max.is_none_or(|m| got <= m))
                 }
-                Err(m) => ("ascending".into(), m, "-".into(), false),
+                Err(m) => missing(expected, "-".into(), m),
             }
         }
+        Expectation::Order { cells, alpha } => {
+            let expected = "ascending".to_string();
+            let tolerance = format!("Welch, α = {alpha}");
+            let got: Result<Vec<&ReportCell>, String> = cells.iter().map(|c| lookup(c, tables)).collect();
+            let got = match got {
+                Ok(g) => g,
+                Err(m) => return missing(expected, tolerance, m),
+            };
+            // Each neighbouring pair must be resolved as ordered; the verdict is the worst pair's.
+            let mut verdicts = Vec::new();
+            let mut pass = true;
+            for w in got.windows(2) {
+                let (a, b) = (values(w[0]), values(w[1]));
+                let v = match welch_less(&a, &b) {
+                    Some(p) if p < *alpha => format!("holds (p = {})", fmt_p(p)),
+                    Some(p) if 1.0 - p < *alpha => {
+                        pass = false;
+                        format!("contradicted (p = {})", fmt_p(p))
+                    }
+                    Some(p) => {
+                        pass = false;
+                        format!("not resolved at n = {}/{} (p = {})", a.len(), b.len(), fmt_p(p))
+                    }
+                    None => {
+                        pass = false;
+                        format!("not resolved at n = {}/{}", a.len(), b.len())
+                    }
+                };
+                verdicts.push(v);
+            }
+            Verdict {
+                expected,
+                got: got.iter().map(|c| fmt_cell(c)).collect::<Vec<_>>().join(" < "),
+                tolerance,
+                verdict: verdicts.join("; "),
+                pass,
+            }
+        }
+    }
+}
+
+fn fmt_p(p: f64) -> String {
+    if p < 1e-4 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.4}")
     }
 }

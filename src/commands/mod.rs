@@ -46,9 +46,10 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plans = all_profiles(&cli.manifest)?;
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
-        Command::Check { profile } => {
+        Command::Check { profile, reports, strict } => {
             let plan = manifest::load(&cli.manifest, &profile.profile)?;
-            check::check(&plan, &store_for(&cli.manifest))
+            let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
+            check::check(&plan, &store_for(&cli.manifest), &reports, strict)
         }
         Command::Sample { model, data, sim, steps, samples, seed, profile } => {
             let plan = manifest::load(&cli.manifest, &profile.profile)?;

@@ -16,8 +16,13 @@ pub struct RawExpectation {
     pub rel: Option<f64>,
     pub min: Option<f64>,
     pub max: Option<f64>,
-    /// Cells that must be in strictly ascending order.
+    /// Cells that must be in strictly ascending order: each one's replicates below the next's,
+    /// by Welch's one-sided t-test at level `alpha`.
     pub order: Option<Vec<String>>,
+    /// Significance level of an `order` (default 0.05).
+    pub alpha: Option<f64>,
+    /// Whether a failure fails `check` (default true); `false` reports the claim only.
+    pub required: Option<bool>,
     /// Why this expectation holds (printed beside it).
     pub note: Option<String>,
 }
@@ -39,7 +44,7 @@ impl std::fmt::Display for CellRef {
 pub enum Expectation {
     Near { cell: CellRef, value: f64, abs: Option<f64>, rel: Option<f64> },
     Bound { cell: CellRef, min: Option<f64>, max: Option<f64> },
-    Order { cells: Vec<CellRef> },
+    Order { cells: Vec<CellRef>, alpha: f64 },
 }
 
 impl Expectation {
@@ -47,7 +52,7 @@ impl Expectation {
     pub fn cells(&self) -> Vec<&CellRef> {
         match self {
             Expectation::Near { cell, .. } | Expectation::Bound { cell, .. } => vec![cell],
-            Expectation::Order { cells } => cells.iter().collect(),
+            Expectation::Order { cells, .. } => cells.iter().collect(),
         }
     }
 }
@@ -60,8 +65,16 @@ pub fn parse_cell(s: &str) -> Result<CellRef, String> {
     }
 }
 
+/// The significance level of an `order` unless the manifest gives one.
+pub const DEFAULT_ALPHA: f64 = 0.05;
+
 /// Checks the shape of one expectation.
 pub fn validate(raw: &RawExpectation) -> Result<Expectation, String> {
+    for (name, v) in [("value", raw.value), ("abs", raw.abs), ("rel", raw.rel), ("min", raw.min), ("max", raw.max), ("alpha", raw.alpha)] {
+        if matches!(v, Some(x) if !x.is_finite()) {
+            return Err(format!("`{name}` must be a finite number"));
+        }
+    }
     if let Some(order) = &raw.order {
         if raw.cell.is_some() || raw.value.is_some() || raw.min.is_some() || raw.max.is_some() {
             return Err("`order` cannot be combined with `cell`, `value`, `min` or `max`".into());
@@ -69,7 +82,14 @@ pub fn validate(raw: &RawExpectation) -> Result<Expectation, String> {
         if order.len() < 2 {
             return Err("`order` needs at least two cells".into());
         }
-        return Ok(Expectation::Order { cells: order.iter().map(|c| parse_cell(c)).collect::<Result<_, _>>()? });
+        let alpha = raw.alpha.unwrap_or(DEFAULT_ALPHA);
+        if !(alpha > 0.0 && alpha < 0.5) {
+            return Err(format!("`alpha` must lie in (0, 0.5), got {alpha}"));
+        }
+        return Ok(Expectation::Order { cells: order.iter().map(|c| parse_cell(c)).collect::<Result<_, _>>()?, alpha });
+    }
+    if raw.alpha.is_some() {
+        return Err("`alpha` is the level of an `order`".into());
     }
     let cell = parse_cell(raw.cell.as_deref().ok_or("an expectation needs `cell` (or `order`)")?)?;
     for (name, v) in [("abs", raw.abs), ("rel", raw.rel)] {

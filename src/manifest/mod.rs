@@ -7,6 +7,7 @@ pub mod expectations;
 pub mod locate;
 pub mod plan;
 pub mod raw;
+pub mod replicate;
 
 pub use error::ManifestError;
 pub use plan::{load, Plan};

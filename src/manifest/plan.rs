@@ -14,6 +14,7 @@ use super::expand::{expand, ExpandedStage};
 use super::expectations::{self, Expectation};
 use super::locate;
 use super::raw::RawManifest;
+use super::replicate::{replicate, Unit};
 use crate::registry;
 
 /// The profile used when none is named.
@@ -32,6 +33,8 @@ pub struct PlannedStage {
 pub struct PlannedExpectation {
     pub expectation: Expectation,
     pub note: Option<String>,
+    /// Whether its failure fails `check` (else it is only reported).
+    pub required: bool,
 }
 
 pub struct Plan {
@@ -64,7 +67,7 @@ impl Plan {
                 self.stages
                     .iter()
                     .enumerate()
-                    .filter(|(_, s)| s.name == *t || s.name.starts_with(&t_kind) || (t.ends_with(['/', '-']) && s.name.starts_with(t.as_str())))
+                    .filter(|(_, s)| s.name == *t || s.name.strip_prefix(t.as_str()).is_some_and(|r| r.starts_with('@')) || s.name.starts_with(&t_kind) || (t.ends_with(['/', '-']) && s.name.starts_with(t.as_str())))
                     .map(|(i, _)| i)
                     .collect()
             };
@@ -137,6 +140,9 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
             if rest.is_empty() {
                 return Err(err(line, format!("stage name `{}` has an empty name after `{kind}/`", s.name)));
             }
+            if rest.contains('@') {
+                return Err(err(line, format!("stage name `{}`: `@` is reserved for replicates (`NAME@1` is made by `seeds`)", s.name)));
+            }
             registry::kind(kind).ok_or_else(|| {
                 let hint = nearest(kind, registry::kind_names().into_iter()).map(|k| format!("; did you mean `{k}`?")).unwrap_or_default();
                 err(line, format!("unknown stage kind `{kind}` in `{}` (kinds: {}){hint}", s.name, registry::kind_names().join(", ")))
@@ -165,37 +171,10 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
         }
     }
 
-    // Resolve inputs.
-    let index: BTreeMap<&str, usize> = expanded.iter().enumerate().map(|(i, s)| (s.name.as_str(), i)).collect();
-    let mut stages = Vec::new();
+    // Parameters: kind defaults < stage < profile kind overlay < profile stage overlay.
+    let mut units = Vec::new();
     for (i, s) in expanded.iter().enumerate() {
         let kind = kinds[i];
-        let mut inputs = BTreeMap::new();
-        for (slot, names) in &s.inputs {
-            let line = locate::key_line(text, &s.written_name, slot);
-            let spec = kind.inputs().iter().find(|x| x.name == slot).ok_or_else(|| {
-                let valid: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
-                let hint = nearest(slot, valid.iter().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
-                err(line, format!("stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}", s.name, kind.kind(), if valid.is_empty() { "none".into() } else { valid.join(", ") }))
-            })?;
-            if !spec.many && names.len() != 1 {
-                return Err(err(line, format!("stage `{}`: input `{slot}` takes exactly one stage, got {}", s.name, names.len())));
-            }
-            let mut idx = Vec::new();
-            for n in names {
-                let j = *index.get(n.as_str()).ok_or_else(|| {
-                    let hint = nearest(n, index.keys().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
-                    err(line, format!("stage `{}`: input `{slot}` refers to unknown stage `{n}`{hint}", s.name))
-                })?;
-                let up_kind = kinds[j].kind();
-                if !spec.kinds.is_empty() && !spec.kinds.contains(&up_kind) {
-                    return Err(err(line, format!("stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage", s.name, spec.kinds.join(" or "))));
-                }
-                idx.push(j);
-            }
-            inputs.insert(slot.clone(), idx);
-        }
-        // Parameters: kind defaults < stage < profile kind overlay < profile stage overlay.
         let mut merged = Map::new();
         let layers = [
             raw.defaults.get(kind.kind()).cloned(),
@@ -214,25 +193,59 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
             };
             merged.extend(m);
         }
-        let params = kind.params(&merged).map_err(|e| {
+        units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
+    }
+    let units = replicate(units).map_err(|(o, m)| err(locate::stage_line(text, &expanded[o].written_name), m))?;
+
+    // Resolve inputs.
+    let index: BTreeMap<&str, usize> = units.iter().enumerate().map(|(i, u)| (u.name.as_str(), i)).collect();
+    let mut stages = Vec::new();
+    for u in &units {
+        let (kind, s) = (u.kind, &expanded[u.origin]);
+        let mut inputs = BTreeMap::new();
+        for (slot, names) in &u.inputs {
+            let line = locate::key_line(text, &s.written_name, slot);
+            let spec = kind.inputs().iter().find(|x| x.name == slot).ok_or_else(|| {
+                let valid: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
+                let hint = nearest(slot, valid.iter().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
+                err(line, format!("stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}", u.name, kind.kind(), if valid.is_empty() { "none".into() } else { valid.join(", ") }))
+            })?;
+            if !spec.many && names.len() != 1 {
+                return Err(err(line, format!("stage `{}`: input `{slot}` takes exactly one stage, got {}", u.name, names.len())));
+            }
+            let mut idx = Vec::new();
+            for n in names {
+                let j = *index.get(n.as_str()).ok_or_else(|| {
+                    let hint = nearest(n, index.keys().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
+                    err(line, format!("stage `{}`: input `{slot}` refers to unknown stage `{n}`{hint}", u.name))
+                })?;
+                let up_kind = units[j].kind.kind();
+                if !spec.kinds.is_empty() && !spec.kinds.contains(&up_kind) {
+                    return Err(err(line, format!("stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage", u.name, spec.kinds.join(" or "))));
+                }
+                idx.push(j);
+            }
+            inputs.insert(slot.clone(), idx);
+        }
+        let params = kind.params(&u.params).map_err(|e| {
             let line = locate::key_line(text, &s.written_name, e.key())
                 .filter(|_| s.params.contains_key(e.key()))
                 .or_else(|| locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key()))))
                 .or_else(|| locate::section_key_line(text, "defaults", e.key()))
                 .or_else(|| locate::stage_line(text, &s.written_name));
-            err(line, format!("stage `{}`: {e}", s.name))
+            err(line, format!("stage `{}`: {e}", u.name))
         })?;
         stages.push(PlannedStage {
-            name: s.name.clone(),
+            name: u.name.clone(),
             kind,
             params,
             inputs,
-            seed: stage_api::rng::derive_seed(raw.seed, &s.name),
+            seed: stage_api::rng::derive_seed(raw.seed, &u.name),
         });
     }
 
     let order = topological_order(&stages).map_err(|cycle| {
-        let line = locate::stage_line(text, &expanded[cycle[0]].written_name);
+        let line = locate::stage_line(text, &expanded[units[cycle[0]].origin].written_name);
         let names: Vec<&str> = cycle.iter().map(|&i| stages[i].name.as_str()).collect();
         err(line, format!("the stages form a cycle: {} → {}", names.join(" → "), names[0]))
     })?;
@@ -250,7 +263,7 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
                 }
             }
             if p == profile {
-                planned_expectations.push(PlannedExpectation { expectation: ex, note: e.note.clone() });
+                planned_expectations.push(PlannedExpectation { expectation: ex, note: e.note.clone(), required: e.required.unwrap_or(true) });
             }
         }
     }

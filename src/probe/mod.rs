@@ -77,7 +77,7 @@ impl Stage for ProbeStage {
             let table = stage_api::ReportTable {
                 name: "probe".into(),
                 title: "probe value".into(),
-                cells: vec![stage_api::ReportCell { row: "probe".into(), column: "value".into(), ours: Some(p.value as f64), paper: None }],
+                cells: vec![stage_api::ReportCell::single("probe", "value", Some(p.value as f64), None)],
             };
             let path = ctx.out("probe.json");
             std::fs::write(&path, serde_json::to_vec_pretty(&table).unwrap()).map_err(|e| StageError::io(&path, e))?;

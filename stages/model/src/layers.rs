@@ -7,6 +7,7 @@ use candle_core::{Tensor, Var};
 use crate::init::Init;
 use crate::ops::linear_bn;
 use crate::store::Vb;
+use crate::ops::matmul::matmul;
 use crate::ModelError;
 
 /// Whether batch norm uses and updates batch statistics (training) or uses the running ones.
@@ -35,7 +36,7 @@ impl Linear {
 
     /// Rows layout: (N, in) → (N, out).
     pub fn forward_rows(&self, x: &Tensor) -> Result<Tensor, ModelError> {
-        let y = x.matmul(&self.w)?;
+        let y = matmul(x, &self.w)?;
         Ok(match &self.b {
             Some(b) => y.broadcast_add(b)?,
             None => y,
@@ -44,7 +45,7 @@ impl Linear {
 
     /// Channels-first layout: (in, N) → (out, N).
     pub fn forward_cols(&self, x: &Tensor) -> Result<Tensor, ModelError> {
-        let y = self.w.t()?.matmul(x)?;
+        let y = matmul(&self.w.t()?, x)?;
         Ok(match &self.b {
             Some(b) => y.broadcast_add(&b.unsqueeze(1)?)?,
             None => y,

@@ -89,6 +89,30 @@ fn two_trainings_give_identical_weight_bytes() {
 }
 
 #[test]
+fn one_and_two_threads_give_identical_weight_bytes() {
+    // Sizes where products have an inner dimension above one depth block (512): the per-point
+    // layers' weight gradients sum over 64 clouds × 32 points, the projections' over 128 × 5
+    // rows; those are the sums whose order the kernels fix.
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 24);
+    let extra = serde_json::json!({"batch": 128, "windows_per_cloud": 2, "steps": 4, "val_every": 2, "checkpoint_every": 100});
+    for model in ["lstm", "gru", "mlp"] {
+        let mut extra = extra.clone();
+        extra["model"] = serde_json::json!(model);
+        let run = |threads: usize| {
+            let mut ctx = common::context(&tmp.path().join("data"), tmp.path().join(format!("{model}-{threads}")), common::tiny_params(extra.clone()));
+            ctx.threads = threads;
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| TrainStage.run(&ctx)).unwrap();
+            (std::fs::read(ctx.out("weights.safetensors")).unwrap(), losses(&ctx.out_dir))
+        };
+        let (one, two) = (run(1), run(2));
+        assert!(one.0 == two.0, "{model}: weights differ between 1 and 2 threads");
+        assert_eq!(one.1, two.1, "{model}: losses differ between 1 and 2 threads");
+    }
+}
+
+#[test]
 fn a_stopped_training_resumes_to_the_uninterrupted_result() {
     let tmp = tempfile::tempdir().unwrap();
     common::write_dataset(&tmp.path().join("data"), 12);

@@ -17,12 +17,15 @@ const FRAME_DT_S: f64 = 1.0 / 6.0;
 /// The step at which the original plotting script's curve ends.
 const PAPER_LAST_STEP: i64 = 40;
 
-/// Mean error per step of one evaluation.
+/// Mean error per step of one model, over its replicates, with the replicates' spread.
 pub struct Series {
     pub label: String,
     pub t_s: Vec<f64>,
     pub pos_cm: Vec<f64>,
     pub rot_deg: Vec<f64>,
+    /// Sample standard deviation over replicates at each step (empty with one replicate).
+    pub pos_sd: Vec<f64>,
+    pub rot_sd: Vec<f64>,
 }
 
 pub struct Figure5 {
@@ -38,52 +41,57 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(0, 0, 0),
 ];
 
-pub fn build(inputs: &[(String, PathBuf)]) -> Result<(Figure5, ReportTable, String), ReportError> {
+/// Per step: (mean, sample sd) over the replicates' curves.
+fn mean_sd(curves: &[Vec<f64>], step: usize) -> (f64, f64) {
+    let v: Vec<f64> = curves.iter().filter_map(|c| c.get(step).copied()).filter(|x| x.is_finite()).collect();
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let sd = if v.len() > 1 { (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { f64::NAN };
+    (m, sd)
+}
+
+pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable, String), ReportError> {
     let mut series = Vec::new();
     let mut cells = Vec::new();
     let mut counts = Vec::new();
     let p = &paper().figure5;
-    for (label, dir) in inputs {
-        let steps = means_by(&evaluation_file(dir, PER_STEP)?, "step", &["pos_cm", "rot_deg"])?;
-        let last = steps
-            .last()
-            .ok_or_else(|| ReportError::Input(format!("{}: no per-step errors (a no-RNN model?)", dir.display())))?;
-        counts.push(format!("{label} {}", last.count));
-        let s = Series {
-            label: label.clone(),
-            t_s: steps.iter().map(|k| k.key as f64 * FRAME_DT_S).collect(),
-            pos_cm: steps.iter().map(|k| k.means[0].unwrap_or(f64::NAN)).collect(),
-            rot_deg: steps.iter().map(|k| k.means[1].unwrap_or(f64::NAN)).collect(),
+    for (label, dirs) in inputs {
+        let mut keys = Vec::new();
+        let (mut pos, mut rot) = (Vec::new(), Vec::new());
+        for dir in dirs {
+            let steps = means_by(&evaluation_file(dir, PER_STEP)?, "step", &["pos_cm", "rot_deg"])?;
+            let last = steps
+                .last()
+                .ok_or_else(|| ReportError::Input(format!("{}: no per-step errors (a no-RNN model?)", dir.display())))?;
+            if keys.is_empty() {
+                counts.push(format!("{label} {}", last.count));
+                keys = steps.iter().map(|k| k.key).collect();
+            }
+            pos.push(steps.iter().map(|k| k.means[0].unwrap_or(f64::NAN)).collect::<Vec<f64>>());
+            rot.push(steps.iter().map(|k| k.means[1].unwrap_or(f64::NAN)).collect::<Vec<f64>>());
+        }
+        let (pos_m, pos_sd): (Vec<f64>, Vec<f64>) = (0..keys.len()).map(|i| mean_sd(&pos, i)).unzip();
+        let (rot_m, rot_sd): (Vec<f64>, Vec<f64>) = (0..keys.len()).map(|i| mean_sd(&rot, i)).unzip();
+        let n = *keys.last().expect("non-empty");
+        let at_paper_step = n == PAPER_LAST_STEP;
+        let mean = |v: &[f64]| Some(v.iter().sum::<f64>() / v.len() as f64);
+        let over = |column: String, per: &[Vec<f64>], pick: &dyn Fn(&[f64]) -> Option<f64>, paper: Option<f64>| {
+            let values: Vec<Option<f64>> = per.iter().map(|c| pick(c)).collect();
+            ReportCell::over(label, &column, &values, paper)
         };
-        let at_paper_step = last.key == PAPER_LAST_STEP;
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        let ours = |v: f64| Some(v).filter(|v| v.is_finite());
-        let n = last.key;
-        cells.push(ReportCell {
-            row: label.clone(),
-            column: format!("step_{n}_pos_cm"),
-            ours: ours(*s.pos_cm.last().expect("non-empty")),
-            paper: at_paper_step.then_some(p.last_step_pos_cm_from_original_script),
+        cells.push(over(format!("step_{n}_pos_cm"), &pos, &|c| c.last().copied(), at_paper_step.then_some(p.last_step_pos_cm_from_original_script)));
+        cells.push(over(format!("step_{n}_rot_deg"), &rot, &|c| c.last().copied(), at_paper_step.then_some(p.last_step_rot_deg_from_original_script)));
+        cells.push(over("mean_pos_cm".into(), &pos, &mean, None));
+        cells.push(over("mean_rot_deg".into(), &rot, &mean, None));
+        let band = dirs.len() > 1;
+        series.push(Series {
+            label: if band { format!("{label} (mean ± sd, {} seeds)", dirs.len()) } else { label.clone() },
+            t_s: keys.iter().map(|&k| k as f64 * FRAME_DT_S).collect(),
+            pos_cm: pos_m,
+            rot_deg: rot_m,
+            pos_sd: if band { pos_sd } else { Vec::new() },
+            rot_sd: if band { rot_sd } else { Vec::new() },
         });
-        cells.push(ReportCell {
-            row: label.clone(),
-            column: format!("step_{n}_rot_deg"),
-            ours: ours(*s.rot_deg.last().expect("non-empty")),
-            paper: at_paper_step.then_some(p.last_step_rot_deg_from_original_script),
-        });
-        cells.push(ReportCell {
-            row: label.clone(),
-            column: "mean_pos_cm".into(),
-            ours: ours(mean(&s.pos_cm)),
-            paper: None,
-        });
-        cells.push(ReportCell {
-            row: label.clone(),
-            column: "mean_rot_deg".into(),
-            ours: ours(mean(&s.rot_deg)),
-            paper: None,
-        });
-        series.push(s);
     }
     let note = format!(
         "Mean error of the mean rollout from frame 0 at every step (time = step / 6 s) against the \
@@ -109,9 +117,14 @@ impl Figure5 {
             (p.last_step_pos_cm_from_original_script, "Position error (cm)")
         };
         let pick = |s: &Series| if rot { s.rot_deg.clone() } else { s.pos_cm.clone() };
+        let spread = |s: &Series| if rot { s.rot_sd.clone() } else { s.pos_sd.clone() };
+        let upper = |s: &Series| -> Vec<f64> {
+            let sd = spread(s);
+            pick(s).iter().enumerate().map(|(i, m)| m + sd.get(i).copied().filter(|x| x.is_finite()).unwrap_or(0.0)).collect()
+        };
         let t_max =
             self.series.iter().flat_map(|s| s.t_s.last().copied()).fold(PAPER_LAST_STEP as f64 * FRAME_DT_S, f64::max);
-        let y_max = top(self.series.iter().flat_map(pick), paper_value);
+        let y_max = top(self.series.iter().flat_map(upper), paper_value);
         let mut chart = ChartBuilder::on(area)
             .margin(10)
             .x_label_area_size(40)
@@ -128,6 +141,15 @@ impl Figure5 {
             .msg()?;
         for (k, s) in self.series.iter().enumerate() {
             let colour = COLOURS[k % COLOURS.len()];
+            let sd = spread(s);
+            if !sd.is_empty() {
+                // The band: mean ± sd over replicates, as one polygon (upper edge out, lower back).
+                let m = pick(s);
+                let ok = |i: &usize| m[*i].is_finite() && sd[*i].is_finite();
+                let mut band: Vec<(f64, f64)> = (0..m.len()).filter(ok).map(|i| (s.t_s[i], m[i] + sd[i])).collect();
+                band.extend((0..m.len()).rev().filter(ok).map(|i| (s.t_s[i], (m[i] - sd[i]).max(0.0))));
+                chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2).filled()))).msg()?;
+            }
             let points: Vec<(f64, f64)> = s.t_s.iter().copied().zip(pick(s)).filter(|p| p.1.is_finite()).collect();
             chart
                 .draw_series(LineSeries::new(points, colour.stroke_width(2)))

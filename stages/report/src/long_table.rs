@@ -1,5 +1,6 @@
 //! A regenerated table in its three written forms: Markdown for reading, long CSV
-//! (`row,column,ours,paper`) and the JSON `ReportTable` that `pipeline check` reads.
+//! (`row,column,replicate,ours,sd,n,paper`: the mean over replicates, then each replicate) and
+//! the JSON `ReportTable` that `pipeline check` reads.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -11,12 +12,7 @@ use crate::paper::paper;
 
 /// A cell of `table` with the paper's value looked up beside ours.
 pub fn cell(table: &str, row: &str, column: &str, ours: Option<f64>) -> ReportCell {
-    ReportCell {
-        row: row.into(),
-        column: column.into(),
-        ours: ours.filter(|v| v.is_finite()),
-        paper: paper().value(table, row, column),
-    }
+    ReportCell::single(row, column, ours, paper().value(table, row, column))
 }
 
 /// Rows and columns in the order they first appear among the cells.
@@ -44,7 +40,12 @@ pub fn short(v: f64) -> String {
 
 pub fn markdown(t: &ReportTable, note: &str) -> String {
     let (rows, cols) = axes(t);
-    let mut s = format!("# {}\n\n{}\n\nEach cell: ours (paper). — : not available.\n\n| row |", t.title, note.trim());
+    let mut s = format!(
+        "# {}\n\n{}\n\nEach cell: ours (paper); for a row trained with n > 1 seeds, ours is the mean ± the sample \
+         standard deviation over them. — : not available.\n\n| row |",
+        t.title,
+        note.trim()
+    );
     for c in &cols {
         let _ = write!(s, " {c} |");
     }
@@ -52,10 +53,16 @@ pub fn markdown(t: &ReportTable, note: &str) -> String {
     s.push_str(&"---:|".repeat(cols.len()));
     s.push('\n');
     for r in &rows {
-        let _ = write!(s, "| {r} |");
+        let n = t.cells.iter().filter(|c| c.row == *r).map(|c| c.n()).max().unwrap_or(0);
+        if n > 1 {
+            let _ = write!(s, "| {r} (n = {n}) |");
+        } else {
+            let _ = write!(s, "| {r} |");
+        }
         for c in &cols {
             let cell = t.cell(r, c);
-            let ours = cell.and_then(|c| c.ours).map(short).unwrap_or_else(|| "—".into());
+            let sd = cell.and_then(|c| c.sd).map(|d| format!(" ± {}", short(d))).unwrap_or_default();
+            let ours = cell.and_then(|c| c.ours).map(|v| format!("{}{sd}", short(v))).unwrap_or_else(|| "—".into());
             let paper = cell.and_then(|c| c.paper).map(|p| format!(" ({p})")).unwrap_or_default();
             let _ = write!(s, " {ours}{paper} |");
         }
@@ -64,12 +71,18 @@ pub fn markdown(t: &ReportTable, note: &str) -> String {
     s
 }
 
-/// Full precision, empty where a value is missing.
+/// Full precision, empty where a value is missing: per cell the aggregate (`replicate` = `mean`)
+/// and, for several replicates, one line for each.
 pub fn csv(t: &ReportTable) -> String {
-    let mut s = String::from("row,column,ours,paper\n");
+    let mut s = String::from("row,column,replicate,ours,sd,n,paper\n");
     let num = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
     for c in &t.cells {
-        let _ = writeln!(s, "{},{},{},{}", c.row, c.column, num(c.ours), num(c.paper));
+        let _ = writeln!(s, "{},{},mean,{},{},{},{}", c.row, c.column, num(c.ours), num(c.sd), c.n(), num(c.paper));
+        if c.n() > 1 {
+            for (r, v) in c.replicates.iter().enumerate() {
+                let _ = writeln!(s, "{},{},{r},{v},,1,{}", c.row, c.column, num(c.paper));
+            }
+        }
     }
     s
 }
@@ -106,7 +119,7 @@ mod tests {
     fn csv_is_long_with_paper_values_and_blanks() {
         assert_eq!(
             csv(&table()),
-            "row,column,ours,paper\nmlp,final_pos_cm,7.5,8.338\nmlp,final_rot_deg,,39.45\nmine,final_pos_cm,,\n"
+            "row,column,replicate,ours,sd,n,paper\nmlp,final_pos_cm,mean,7.5,,1,8.338\nmlp,final_rot_deg,mean,,,0,39.45\nmine,final_pos_cm,mean,,,0,\n"
         );
     }
 
@@ -116,6 +129,22 @@ mod tests {
         assert!(md.contains("| row | final_pos_cm | final_rot_deg |"), "{md}");
         assert!(md.contains("| mlp | 7.500 (8.338) | — (39.45) |"), "{md}");
         assert!(md.contains("| mine | — | — |"), "{md}");
+    }
+
+    #[test]
+    fn replicates_show_their_spread_and_each_value() {
+        let t = ReportTable {
+            name: "table3".into(),
+            title: "T".into(),
+            cells: vec![ReportCell::over("mlp", "final_pos_cm", &[Some(7.0), Some(9.0)], Some(8.338))],
+        };
+        let md = markdown(&t, "note");
+        assert!(md.contains("| mlp (n = 2) | 8.000 ± 1.414 (8.338) |"), "{md}");
+        assert_eq!(
+            csv(&t),
+            "row,column,replicate,ours,sd,n,paper\nmlp,final_pos_cm,mean,8,1.4142135623730951,2,8.338\n\
+             mlp,final_pos_cm,0,7,,1,8.338\nmlp,final_pos_cm,1,9,,1,8.338\n"
+        );
     }
 
     #[test]

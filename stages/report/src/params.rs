@@ -42,11 +42,38 @@ pub struct ReportParams {
     pub rows: Vec<String>,
     /// Figures 3 and 4: how many test trajectories to draw per evaluation.
     pub examples: usize,
+    /// How many of the `evaluations` inputs belong to each row (replicates of one model trained
+    /// with different seeds), in order; empty = one each. Set by the runner from `seeds`.
+    pub replicates: Vec<usize>,
+}
+
+impl ReportParams {
+    /// The evaluation inputs grouped into rows: (label, its replicates' folders).
+    pub fn rows_of<T: Clone>(&self, evaluations: &[T]) -> Result<Vec<(String, Vec<T>)>, String> {
+        let counts: Vec<usize> = if self.replicates.is_empty() { vec![1; self.rows.len()] } else { self.replicates.clone() };
+        if counts.len() != self.rows.len() {
+            return Err(format!("{} replicate counts for {} row labels", counts.len(), self.rows.len()));
+        }
+        let total: usize = counts.iter().sum();
+        if evaluations.len() != total {
+            return Err(format!("{} evaluations for {} row labels ({}) with {total} replicates in all", evaluations.len(), self.rows.len(), self.rows.join(", ")));
+        }
+        let mut at = 0;
+        Ok(self
+            .rows
+            .iter()
+            .zip(&counts)
+            .map(|(label, &n)| {
+                at += n;
+                (label.clone(), evaluations[at - n..at].to_vec())
+            })
+            .collect())
+    }
 }
 
 impl Default for ReportParams {
     fn default() -> Self {
-        ReportParams { table: Target::Table1, rows: Vec::new(), examples: 2 }
+        ReportParams { table: Target::Table1, rows: Vec::new(), examples: 2, replicates: Vec::new() }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+use stage_api::{normalize_params, InputSlot, ParamError, ReportTable, Stage, StageContext, StageError};
 
 use crate::draw::render;
 use crate::error::ReportError;
@@ -43,20 +43,9 @@ impl Stage for ReportStage {
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
         let p: ReportParams = ctx.typed_params()?;
         let evaluations = ctx.inputs_of("evaluations");
-        if evaluations.len() != p.rows.len() {
-            return Err(StageError::Input {
-                slot: "evaluations".into(),
-                reason: format!(
-                    "{} evaluations for {} row labels ({})",
-                    evaluations.len(),
-                    p.rows.len(),
-                    p.rows.join(", ")
-                ),
-            });
-        }
-        let inputs: Vec<(String, PathBuf)> = p.rows.iter().cloned().zip(evaluations.iter().cloned()).collect();
+        let inputs = p.rows_of(evaluations).map_err(|reason| StageError::Input { slot: "evaluations".into(), reason })?;
         write(&ctx.out_dir, &p, &inputs, ctx.inputs_of("data"))?;
-        ctx.log(format!("wrote {} from {} evaluations", p.table.name(), inputs.len()));
+        ctx.log(format!("wrote {} from {} evaluations", p.table.name(), evaluations.len()));
         Ok(())
     }
 }
@@ -65,8 +54,40 @@ fn write_text(path: &Path, text: &str) -> Result<(), ReportError> {
     std::fs::write(path, text).map_err(|e| ReportError::io(path, e))
 }
 
-/// Builds and writes the requested table or figure into `out`.
-pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, PathBuf)], data: &[PathBuf]) -> Result<(), ReportError> {
+/// Row inputs of replicate `r`: the rows that have one.
+fn replicate(inputs: &[(String, Vec<PathBuf>)], r: usize) -> Vec<(String, PathBuf)> {
+    inputs.iter().filter_map(|(label, dirs)| dirs.get(r).map(|d| (label.clone(), d.clone()))).collect()
+}
+
+/// A table built once per replicate and merged into means with their spread; the note is the
+/// first replicate's, with the replicate counts added.
+fn over_replicates(
+    inputs: &[(String, Vec<PathBuf>)],
+    build: impl Fn(&[(String, PathBuf)]) -> Result<(ReportTable, String), ReportError>,
+) -> Result<(ReportTable, String), ReportError> {
+    let most = inputs.iter().map(|(_, d)| d.len()).max().unwrap_or(0);
+    let mut tables = Vec::new();
+    let mut note = String::new();
+    for r in 0..most {
+        let (t, n) = build(&replicate(inputs, r))?;
+        if r == 0 {
+            note = n;
+        }
+        tables.push(t);
+    }
+    let table = ReportTable::over_replicates(&tables).ok_or_else(|| ReportError::Input("no evaluations".into()))?;
+    let counts: Vec<String> = inputs.iter().map(|(l, d)| format!("{l} {}", d.len())).collect();
+    let note = format!(
+        "{note} Each value is the mean over models trained with different seeds, ± the sample standard \
+         deviation where there are several (test trajectories counted for the first). Seeds per row: {}.",
+        counts.join(", ")
+    );
+    Ok((table, note))
+}
+
+/// Builds and writes the requested table or figure into `out`. Each row has one or more
+/// replicates; figures 3 and 4 draw the first.
+pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, Vec<PathBuf>)], data: &[PathBuf]) -> Result<(), ReportError> {
     let name = p.table.name();
     let need_data = || {
         if data.is_empty() {
@@ -78,22 +99,22 @@ pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, PathBuf)], data: &
     match p.table {
         Target::Table1 | Target::Table2 | Target::Table3 | Target::Table4 => {
             let (table, note) = match p.table {
-                Target::Table1 => table1::build(inputs)?,
-                Target::Table2 => table2::build(inputs)?,
-                Target::Table3 => table3::build(inputs)?,
-                _ => table4::build(&inputs[0].0, &inputs[0].1)?,
+                Target::Table1 => over_replicates(inputs, table1::build)?,
+                Target::Table2 => over_replicates(inputs, table2::build)?,
+                Target::Table3 => over_replicates(inputs, table3::build)?,
+                _ => over_replicates(&inputs[..1], |i| table4::build(&i[0].0, &i[0].1))?,
             };
             long_table::write(out, &table, &note)
         }
         Target::Figure3 => {
             need_data()?;
-            let (fig, caption) = figure3::build(inputs, data, p.examples)?;
+            let (fig, caption) = figure3::build(&replicate(inputs, 0), data, p.examples)?;
             render(&fig, out, name)?;
             write_text(&out.join(format!("{name}.md")), &caption)
         }
         Target::Figure4 => {
             need_data()?;
-            let (fig, caption) = figure4::build(inputs, data, p.examples)?;
+            let (fig, caption) = figure4::build(&replicate(inputs, 0), data, p.examples)?;
             render(&fig, out, name)?;
             write_text(&out.join(format!("{name}.md")), &caption)
         }

@@ -132,18 +132,18 @@ fn table1_means_sit_beside_the_paper_values() {
     let out = d.join("out");
     run(&out, serde_json::json!({"table": "table1", "rows": ["rnn", "gru", "lstm1", "lstm3"]}), evals, vec![]).unwrap();
     let lines = csv_lines(&out, "table1");
-    assert_eq!(lines[0], "row,column,ours,paper");
-    assert_eq!(lines[1], "rnn,single_15_pos_cm,1.40625,0.1376"); // 1.5 · 4 · 15 / 64
+    assert_eq!(lines[0], "row,column,replicate,ours,sd,n,paper");
+    assert_eq!(lines[1], "rnn,single_15_pos_cm,mean,1.40625,,1,0.1376"); // 1.5 · 4 · 15 / 64
     for want in [
-        "lstm3,single_15_pos_cm,0.17578125,0.0773",
-        "lstm3,single_25_rot_deg,2.34375,0.4478",
-        "lstm3,multi_25_pos_cm,18.75,4.497",
-        "lstm3,multi_25_rot_deg,37.5,43.64",
-        "lstm3,multi_avg_25_pos_cm,9.375,",
-        "lstm1,single_coord_15_pos_cm,0.17578125,",
-        "gru,multi_15_pos_cm,45,10.58",
+        "lstm3,single_15_pos_cm,mean,0.17578125,,1,0.0773",
+        "lstm3,single_25_rot_deg,mean,2.34375,,1,0.4478",
+        "lstm3,multi_25_pos_cm,mean,18.75,,1,4.497",
+        "lstm3,multi_25_rot_deg,mean,37.5,,1,43.64",
+        "lstm3,multi_avg_25_pos_cm,mean,9.375,,1,",
+        "lstm1,single_coord_15_pos_cm,mean,0.17578125,,1,",
+        "gru,multi_15_pos_cm,mean,45,,1,10.58",
         // No horizon 25 in the gru evaluation: ours is missing, the paper's is still shown.
-        "gru,multi_25_pos_cm,,15.87",
+        "gru,multi_25_pos_cm,mean,,,0,15.87",
     ] {
         assert!(lines.iter().any(|l| l == want), "no line `{want}` in\n{}", lines.join("\n"));
     }
@@ -155,6 +155,45 @@ fn table1_means_sit_beside_the_paper_values() {
     assert_eq!((c.ours, c.paper), (Some(180.0), Some(57.83)));
     let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
     assert!(md.contains("| lstm3 | 0.1758 (0.0773) |"), "{md}");
+}
+
+#[test]
+fn replicates_of_a_row_give_its_mean_and_spread() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // lstm3 trained twice (errors scaled 0.5 and 1.5), the others once.
+    let evals = vec![
+        evaluation(&d.join("rnn"), 4.0, &[15, 25, 40]),
+        evaluation(&d.join("gru"), 2.0, &[15, 25, 40]),
+        evaluation(&d.join("lstm1"), 1.0, &[15, 25, 40]),
+        evaluation(&d.join("lstm3"), 0.5, &[15, 25, 40]),
+        evaluation(&d.join("lstm3-1"), 1.5, &[15, 25, 40]),
+    ];
+    let out = d.join("out");
+    let params = serde_json::json!({"table": "table1", "rows": ["rnn", "gru", "lstm1", "lstm3"], "replicates": [1, 1, 1, 2]});
+    run(&out, params, evals.clone(), vec![]).unwrap();
+    let json: ReportTable = serde_json::from_str(&std::fs::read_to_string(out.join("table1.json")).unwrap()).unwrap();
+    let c = json.cell("lstm3", "multi_25_pos_cm").unwrap();
+    // 18.75 and 56.25 cm: mean 37.5, sample sd 26.52.
+    assert_eq!(c.replicates, vec![18.75, 56.25]);
+    assert_eq!(c.ours, Some(37.5));
+    assert!((c.sd.unwrap() - 18.75 * 2f64.sqrt()).abs() < 1e-9);
+    assert_eq!(json.cell("rnn", "multi_25_pos_cm").unwrap().n(), 1);
+    let lines = csv_lines(&out, "table1");
+    assert!(lines.contains(&"lstm3,multi_25_pos_cm,1,56.25,,1,4.497".to_string()), "{lines:?}");
+    let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
+    assert!(md.contains("| lstm3 (n = 2) |") && md.contains("Seeds per row: rnn 1, gru 1, lstm1 1, lstm3 2."), "{md}");
+    // Counts that do not add up to the inputs are refused.
+    let bad = serde_json::json!({"table": "table1", "rows": ["rnn", "gru", "lstm1", "lstm3"], "replicates": [1, 1, 1, 1]});
+    assert!(run(&d.join("bad"), bad, evals.clone(), vec![]).unwrap_err().contains("5 evaluations"));
+
+    let fig = d.join("fig");
+    run(&fig, serde_json::json!({"table": "figure5", "rows": ["lstm3"], "replicates": [2]}), evals[3..].to_vec(), vec![]).unwrap();
+    let lines = csv_lines(&fig, "figure5");
+    // Step 40: 30 and 90 cm.
+    assert!(lines.contains(&"lstm3,step_40_pos_cm,mean,60,42.42640687119285,2,20.9".to_string()), "{lines:?}");
+    let svg = std::fs::read_to_string(fig.join("figure5.svg")).unwrap();
+    assert!(svg.contains("mean ± sd, 2 seeds") && svg.contains("<polygon"), "the band is drawn");
 }
 
 #[test]
@@ -172,9 +211,9 @@ fn table2_and_table3_rows_follow_the_labels() {
     )
     .unwrap();
     let lines = csv_lines(&out2, "table2");
-    assert_eq!(lines[1], "mugs,multi_15_pos_cm,22.5,3.36");
-    assert!(lines.contains(&"trashcans,multi_15_rot_deg,90,11.18".to_string()), "{lines:?}");
-    assert!(lines.contains(&"combined,multi_avg_25_pos_cm,75,".to_string()), "{lines:?}");
+    assert_eq!(lines[1], "mugs,multi_15_pos_cm,mean,22.5,,1,3.36");
+    assert!(lines.contains(&"trashcans,multi_15_rot_deg,mean,90,,1,11.18".to_string()), "{lines:?}");
+    assert!(lines.contains(&"combined,multi_avg_25_pos_cm,mean,75,,1,".to_string()), "{lines:?}");
     assert!(!lines.iter().any(|l| l.contains("single")));
 
     let out3 = d.join("out3");
@@ -182,13 +221,13 @@ fn table2_and_table3_rows_follow_the_labels() {
     assert_eq!(
         csv_lines(&out3, "table3"),
         vec![
-            "row,column,ours,paper",
-            "no_rnn,final_pos_cm,4,12.95",
-            "no_rnn,final_rot_deg,1.5,38.76",
-            "mlp,final_pos_cm,8,8.338",
-            "mlp,final_rot_deg,3,39.45",
-            "lstm3,final_pos_cm,16,4.78",
-            "lstm3,final_rot_deg,6,30.25",
+            "row,column,replicate,ours,sd,n,paper",
+            "no_rnn,final_pos_cm,mean,4,,1,12.95",
+            "no_rnn,final_rot_deg,mean,1.5,,1,38.76",
+            "mlp,final_pos_cm,mean,8,,1,8.338",
+            "mlp,final_rot_deg,mean,3,,1,39.45",
+            "lstm3,final_pos_cm,mean,16,,1,4.78",
+            "lstm3,final_rot_deg,mean,6,,1,30.25",
         ]
     );
 }
@@ -214,13 +253,13 @@ fn table4_shows_the_confusion_matrix_and_auc() {
     assert_eq!(
         csv_lines(&out, "table4"),
         vec![
-            "row,column,ours,paper",
-            "real,classified_real_pct,91.5,90.84",
-            "real,classified_fake_pct,8.5,9.16",
-            "fake,classified_real_pct,16.5,13.63",
-            "fake,classified_fake_pct,83.5,86.37",
-            "all,balanced_accuracy_pct,87.5,",
-            "all,auc,0.93,",
+            "row,column,replicate,ours,sd,n,paper",
+            "real,classified_real_pct,mean,91.5,,1,90.84",
+            "real,classified_fake_pct,mean,8.5,,1,9.16",
+            "fake,classified_real_pct,mean,16.5,,1,13.63",
+            "fake,classified_fake_pct,mean,83.5,,1,86.37",
+            "all,balanced_accuracy_pct,mean,87.5,,1,",
+            "all,auc,mean,0.93,,1,",
         ]
     );
     let md = std::fs::read_to_string(out.join("table4.md")).unwrap();
@@ -248,10 +287,10 @@ fn figure5_draws_both_panels_and_compares_the_last_step() {
     assert_eq!(
         lines[1..],
         [
-            "lstm3,step_40_pos_cm,30,20.9",
-            "lstm3,step_40_rot_deg,60,55.2",
-            "lstm3,mean_pos_cm,15,",
-            "lstm3,mean_rot_deg,30,"
+            "lstm3,step_40_pos_cm,mean,30,,1,20.9",
+            "lstm3,step_40_rot_deg,mean,60,,1,55.2",
+            "lstm3,mean_pos_cm,mean,15,,1,",
+            "lstm3,mean_rot_deg,mean,30,,1,"
         ]
     );
 }

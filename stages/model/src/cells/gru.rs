@@ -7,6 +7,7 @@ use candle_nn::ops::sigmoid;
 use super::CellState;
 use crate::init::Init;
 use crate::store::Vb;
+use crate::ops::matmul::matmul;
 use crate::ModelError;
 
 pub struct GruCell {
@@ -37,17 +38,17 @@ impl GruCell {
 
     /// (N, in) → (N, 3H): the input parts of the gates and of the candidate.
     pub fn project(&self, x: &Tensor) -> Result<Tensor, ModelError> {
-        let g = x.matmul(&self.gate_kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.gate_bias)?;
-        let c = x.matmul(&self.cand_kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.cand_bias)?;
+        let g = matmul(x, &self.gate_kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.gate_bias)?;
+        let c = matmul(x, &self.cand_kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.cand_bias)?;
         Ok(Tensor::cat(&[g, c], 1)?)
     }
 
     pub fn step(&self, xp: &Tensor, state: &CellState) -> Result<CellState, ModelError> {
         let (hd, h) = (self.hidden, state.h());
-        let g = sigmoid(&(xp.narrow(1, 0, 2 * hd)? + h.matmul(&self.gate_kernel.narrow(0, self.input, hd)?)?)?)?;
+        let g = sigmoid(&(xp.narrow(1, 0, 2 * hd)? + matmul(&h, &self.gate_kernel.narrow(0, self.input, hd)?)?)?)?;
         let (r, u) = (g.narrow(1, 0, hd)?, g.narrow(1, hd, hd)?);
         let rh = (r * h)?;
-        let c = (xp.narrow(1, 2 * hd, hd)? + rh.matmul(&self.cand_kernel.narrow(0, self.input, hd)?)?)?.tanh()?;
+        let c = (xp.narrow(1, 2 * hd, hd)? + matmul(&rh, &self.cand_kernel.narrow(0, self.input, hd)?)?)?.tanh()?;
         // u∘h + (1 − u)∘c = c + u∘(h − c)
         let next = (&c + (u * (h - &c)?)?)?;
         Ok(CellState::H(next))

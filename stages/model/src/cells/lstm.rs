@@ -8,6 +8,7 @@ use crate::init::Init;
 use crate::ops::lstm_cell::lstm_cell;
 use crate::ops::lstm_layer::lstm_layer;
 use crate::store::Vb;
+use crate::ops::matmul::matmul;
 use crate::ModelError;
 
 pub const FORGET_BIAS: f64 = 1.0;
@@ -32,7 +33,7 @@ impl LstmCell {
     }
 
     pub fn project(&self, x: &Tensor) -> Result<Tensor, ModelError> {
-        Ok(x.matmul(&self.kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.bias)?)
+        Ok(matmul(x, &self.kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.bias)?)
     }
 
     /// The whole window from zero states with the fused layer kernel: projections (T, B, 4H) →
@@ -45,7 +46,7 @@ impl LstmCell {
         let CellState::Lstm { h, c } = state else {
             return Err(ModelError::Input("LSTM step given a state without a cell".into()));
         };
-        let gates = (xp + h.matmul(&self.kernel.narrow(0, self.input, self.hidden)?)?)?;
+        let gates = (xp + matmul(&h, &self.kernel.narrow(0, self.input, self.hidden)?)?)?;
         let (h, c) = lstm_cell(&gates, c, FORGET_BIAS)?;
         Ok(CellState::Lstm { h, c })
     }

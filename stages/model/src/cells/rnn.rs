@@ -5,6 +5,7 @@ use candle_core::Tensor;
 use super::CellState;
 use crate::init::Init;
 use crate::store::Vb;
+use crate::ops::matmul::matmul;
 use crate::ModelError;
 
 pub struct RnnCell {
@@ -23,11 +24,11 @@ impl RnnCell {
     }
 
     pub fn project(&self, x: &Tensor) -> Result<Tensor, ModelError> {
-        Ok(x.matmul(&self.kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.bias)?)
+        Ok(matmul(x, &self.kernel.narrow(0, 0, self.input)?)?.broadcast_add(&self.bias)?)
     }
 
     pub fn step(&self, xp: &Tensor, state: &CellState) -> Result<CellState, ModelError> {
-        let rec = state.h().matmul(&self.kernel.narrow(0, self.input, self.hidden)?)?;
+        let rec = matmul(state.h(), &self.kernel.narrow(0, self.input, self.hidden)?)?;
         Ok(CellState::H((xp + rec)?.tanh()?))
     }
 }

@@ -1,6 +1,16 @@
 //! The custom ops' dense linear algebra on their own buffers: a bounds-checked front to the
-//! `gemm` crate (the kernel behind candle's CPU matmul) for products on strided sub-blocks, and
-//! the small pieces around it — an f64 sum, axpy, and cache-blocked transposes.
+//! `gemm` crate (the kernel behind candle's CPU matmul) for products on strided sub-blocks, with
+//! an order of summation fixed by the shapes alone, and the small pieces around it — an f64 sum,
+//! axpy, and cache-blocked transposes.
+//!
+//! Why the depth is cut here: `gemm` splits the inner dimension k into blocks whose size it
+//! derives from the detected L1 cache (at least 512, and 1 024 on a 48 KiB 12-way L1), and each
+//! output element is the sum of its blocks' partial sums, so the same product rounds differently
+//! on different CPUs. Called with k ≤ 512 it always takes the whole depth as one block (and its
+//! micro-kernels add along k in order, one accumulator per element), so cutting k into fixed
+//! [`DEPTH_BLOCK`]-sized pieces, added into the destination in order, makes every element's
+//! rounding a function of the shapes alone. Threads split the output, never the depth, so the
+//! thread count does not matter either.
 
 use candle_core::WithDType;
 use rayon::prelude::*;
@@ -32,8 +42,13 @@ impl<'a, T> Mat<'a, T> {
     }
 }
 
+/// The inner-dimension block of every product: at most the smallest block `gemm` ever picks
+/// (512), so that it never splits a piece further.
+pub const DEPTH_BLOCK: usize = 512;
+
 /// `dst = a · b` (or `dst += a · b` if `accumulate`), `dst` row-major with row stride `dst_rs`;
-/// on the rayon pool if `parallel`, else on the calling thread. `T` is f32 or f64.
+/// on the rayon pool if `parallel`, else on the calling thread. `T` is f32 or f64. The depth is
+/// summed in [`DEPTH_BLOCK`] pieces, in order, whatever the machine (see the module doc).
 pub fn matmul<T: WithDType>(dst: &mut [T], dst_rs: usize, a: Mat<'_, T>, b: Mat<'_, T>, accumulate: bool, parallel: bool) {
     let (m, k, n) = (a.rows, a.cols, b.cols);
     assert_eq!(b.rows, k, "matmul: inner dimensions {k} and {}", b.rows);
@@ -51,30 +66,34 @@ pub fn matmul<T: WithDType>(dst: &mut [T], dst_rs: usize, a: Mat<'_, T>, b: Mat<
     }
     let threads = if parallel { rayon::current_num_threads() } else { 1 };
     let par = if threads > 1 { gemm::Parallelism::Rayon(threads) } else { gemm::Parallelism::None };
-    // SAFETY: every element the kernel reads or writes was checked to lie inside its slice above,
-    // the destination rows do not overlap, and `dst` is borrowed mutably for the whole call.
-    unsafe {
-        gemm::gemm::<T>(
-            m,
-            n,
-            k,
-            dst.as_mut_ptr(),
-            1,
-            dst_rs as isize,
-            accumulate,
-            a.data.as_ptr(),
-            a.cs as isize,
-            a.rs as isize,
-            b.data.as_ptr(),
-            b.cs as isize,
-            b.rs as isize,
-            T::one(),
-            T::one(),
-            false,
-            false,
-            false,
-            par,
-        );
+    for d0 in (0..k).step_by(DEPTH_BLOCK) {
+        let kb = DEPTH_BLOCK.min(k - d0);
+        // SAFETY: every element the kernel reads or writes was checked to lie inside its slice
+        // above (a piece's columns of `a` and rows of `b` lie inside the whole views), the
+        // destination rows do not overlap, and `dst` is borrowed mutably for the whole call.
+        unsafe {
+            gemm::gemm::<T>(
+                m,
+                n,
+                kb,
+                dst.as_mut_ptr(),
+                1,
+                dst_rs as isize,
+                accumulate || d0 > 0,
+                a.data.as_ptr().add(d0 * a.cs),
+                a.cs as isize,
+                a.rs as isize,
+                b.data.as_ptr().add(d0 * b.rs),
+                b.cs as isize,
+                b.rs as isize,
+                T::one(),
+                T::one(),
+                false,
+                false,
+                false,
+                par,
+            );
+        }
     }
 }
 
@@ -181,6 +200,45 @@ mod tests {
         add_transposed(&mut dst, &t, &[10.0, 20.0, 30.0], rows, cols);
         assert_eq!(dst[2 * cols + 5], 1.0 + src[2 * cols + 5] + 30.0);
         assert_eq!(dst[0], 1.0 + 0.0 + 10.0);
+    }
+
+    /// Each element as the module doc says it is summed: per depth block, fused multiply-adds
+    /// in order from zero, each block's sum then added into the destination.
+    fn reference(a: &[f32], b: &[f32], init: &[f32], m: usize, k: usize, n: usize, accumulate: bool) -> Vec<f32> {
+        let mut out = init.to_vec();
+        for r in 0..m {
+            for c in 0..n {
+                for d0 in (0..k).step_by(DEPTH_BLOCK) {
+                    let mut acc = 0f32;
+                    for d in d0..(d0 + DEPTH_BLOCK).min(k) {
+                        acc = a[r * k + d].mul_add(b[d * n + c], acc);
+                    }
+                    let o = &mut out[r * n + c];
+                    *o = if d0 == 0 && !accumulate { acc } else { *o + acc };
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_order_of_summation_depends_on_the_shapes_alone() {
+        // Large enough for the blocked kernel (not its small-matrix paths), deep enough for three
+        // depth blocks. If the cache sizes (or the thread count) entered the rounding, the
+        // product could not equal this machine-free reference bit for bit.
+        let (m, k, n) = (96usize, 1300usize, 72usize);
+        let a: Vec<f32> = (0..m * k).map(|i| ((i * 7919 % 1009) as f32 - 504.0) / 313.0).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| ((i * 104_729 % 997) as f32 - 498.0) / 211.0).collect();
+        let init: Vec<f32> = (0..m * n).map(|i| (i % 13) as f32 * 0.37).collect();
+        for accumulate in [false, true] {
+            let want = reference(&a, &b, &init, m, k, n, accumulate);
+            for parallel in [false, true] {
+                let mut dst = init.clone();
+                matmul(&mut dst, n, Mat::rows(&a, m, k, k), Mat::rows(&b, k, n, n), accumulate, parallel);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert!(bits(&dst) == bits(&want), "accumulate {accumulate}, parallel {parallel}: not the reference order");
+            }
+        }
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod gemm;
 pub mod linear_bn;
 pub mod lstm_cell;
 pub mod lstm_layer;
+pub mod matmul;
 pub mod max_pool;
 pub mod point_trunk;
 pub mod simd;

@@ -1,0 +1,119 @@
+//! Replicates: a stage whose parameters say `seeds: N` becomes N stages — the first keeps its
+//! name, the others are `NAME@1` … `NAME@(N-1)`, each with a seed of its own — and every stage
+//! that reads one of them through a single-stage input is replicated alongside it (replicate r
+//! reading replicate r). A many-stage input lists every replicate instead, and a report learns
+//! from its `replicates` parameter how many of its evaluations belong to each row.
+//!
+//! The first replicate keeps the stage's name, seed and parameters (`seeds` itself is not a
+//! parameter of any stage), so raising N trains only the new replicates.
+
+use std::collections::BTreeMap;
+
+use serde_json::{Map, Value};
+use stage_api::Stage;
+
+/// The parameter that asks for replicates.
+pub const SEEDS: &str = "seeds";
+/// The report parameter that groups its `evaluations` into rows.
+pub const REPLICATES: &str = "replicates";
+/// Kinds that take `seeds` (the ones with a random initialisation worth replicating).
+const SEEDED_KINDS: &[&str] = &["train"];
+
+/// One stage before its inputs are resolved: name, kind, input names, merged raw parameters.
+#[derive(Clone)]
+pub struct Unit {
+    pub name: String,
+    /// Index of the expanded stage it came from (for locating errors in the file).
+    pub origin: usize,
+    pub kind: &'static dyn Stage,
+    pub inputs: BTreeMap<String, Vec<String>>,
+    pub params: Map<String, Value>,
+}
+
+/// The name of replicate `r` of `base`.
+pub fn replicate_name(base: &str, r: usize) -> String {
+    if r == 0 {
+        base.to_string()
+    } else {
+        format!("{base}@{r}")
+    }
+}
+
+/// The replicate count a stage asks for with `seeds` (removed from its parameters).
+fn take_seeds(u: &mut Unit) -> Result<Option<usize>, String> {
+    let Some(v) = u.params.remove(SEEDS) else { return Ok(None) };
+    if !SEEDED_KINDS.contains(&u.kind.kind()) {
+        return Err(format!("stage `{}`: `{SEEDS}` is only for {} stages", u.name, SEEDED_KINDS.join(", ")));
+    }
+    match v.as_u64() {
+        Some(n @ 1..=100) => Ok(Some(n as usize)),
+        _ => Err(format!("stage `{}`: `{SEEDS}` must be a whole number from 1 to 100, got {v}", u.name)),
+    }
+}
+
+/// Expands `units` (in manifest order) into their replicates. An error names the unit it is about.
+pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, String)> {
+    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    let mut asked = Vec::with_capacity(units.len());
+    for u in units.iter_mut() {
+        asked.push(take_seeds(u).map_err(|m| (u.origin, m))?);
+    }
+    // Counts follow single-stage inputs; resolve them in dependency order by repeated passes
+    // (a cycle or unknown name is left for the plan to report).
+    let index: BTreeMap<String, usize> = units.iter().enumerate().map(|(i, u)| (u.name.clone(), i)).collect();
+    for _ in 0..=units.len() {
+        let mut changed = false;
+        for (i, u) in units.iter().enumerate() {
+            if count.contains_key(&u.name) {
+                continue;
+            }
+            let mut n = asked[i].unwrap_or(1);
+            let mut ready = true;
+            for slot in u.kind.inputs().iter().filter(|s| !s.many) {
+                for up in u.inputs.get(slot.name).into_iter().flatten() {
+                    match (index.contains_key(up), count.get(up)) {
+                        (true, None) => ready = false,
+                        (_, Some(&m)) if m > 1 && n > 1 && m != n => {
+                            return Err((u.origin, format!("stage `{}` reads stages with {n} and {m} replicates", u.name)));
+                        }
+                        (_, Some(&m)) => n = n.max(m),
+                        (false, None) => {}
+                    }
+                }
+            }
+            if ready {
+                count.insert(u.name.clone(), n);
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let n_of = |name: &str| count.get(name).copied().unwrap_or(1);
+    let mut out = Vec::new();
+    for u in &units {
+        let n = n_of(&u.name);
+        for r in 0..n {
+            let mut v = u.clone();
+            v.name = replicate_name(&u.name, r);
+            for spec in u.kind.inputs() {
+                let Some(names) = v.inputs.get_mut(spec.name) else { continue };
+                if spec.many {
+                    let counts: Vec<usize> = names.iter().map(|s| n_of(s)).collect();
+                    if counts.iter().any(|&c| c > 1) && !(u.kind.kind() == "report" && spec.name == "evaluations") {
+                        return Err((u.origin, format!("stage `{}`: input `{}` lists replicated stages, which only a report's `evaluations` can group", u.name, spec.name)));
+                    }
+                    if u.kind.kind() == "report" && spec.name == "evaluations" {
+                        v.params.insert(REPLICATES.into(), Value::from(counts.clone()));
+                    }
+                    *names = names.iter().flat_map(|s| (0..n_of(s)).map(move |k| replicate_name(s, k))).collect();
+                } else {
+                    *names = names.iter().map(|s| if n_of(s) > 1 { replicate_name(s, r) } else { s.clone() }).collect();
+                }
+            }
+            out.push(v);
+        }
+    }
+    Ok(out)
+}

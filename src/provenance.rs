@@ -1,0 +1,133 @@
+//! `reports/provenance.json`: every stage of the run that wrote `reports/`, with its fingerprint
+//! and the content digest of its outputs, and the comparison `check` makes between that record
+//! and a store (the proof that a rerun elsewhere produced the same bytes).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::manifest::Plan;
+use crate::resolve::{resolve, Resolved};
+use crate::store::digest::{combined, file_digest};
+use crate::store::publish::is_run_log;
+use crate::store::{ArtifactManifest, Store, MANIFEST_FILE};
+
+/// Its name inside the reports folder.
+pub const FILE: &str = "provenance.json";
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct RunRecord {
+    pub profile: String,
+    pub commit: String,
+    pub generated: String,
+    /// In the plan's order (inputs before the stages that read them).
+    pub stages: Vec<StageRecord>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StageRecord {
+    pub stage: String,
+    pub fingerprint: String,
+    /// The digest over every output but logs, as the store's `manifest.json` has it.
+    pub content_digest: String,
+    /// CPU model of the machine that built it (informative, never compared).
+    pub cpu: String,
+}
+
+impl RunRecord {
+    /// The record of the stages `built` in a run of `plan`.
+    pub fn of_run(plan: &Plan, built: &BTreeMap<usize, ArtifactManifest>, commit: String, generated: String) -> Self {
+        let stages = plan
+            .order
+            .iter()
+            .filter_map(|i| built.get(i).map(|m| (i, m)))
+            .map(|(&i, m)| StageRecord {
+                stage: plan.stages[i].name.clone(),
+                fingerprint: m.fingerprint.clone(),
+                content_digest: m.content_digest.clone(),
+                cpu: m.provenance.cpu.clone(),
+            })
+            .collect();
+        RunRecord { profile: plan.profile.clone(), commit, generated, stages }
+    }
+
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let mut text = serde_json::to_string_pretty(self).expect("records serialise");
+        text.push('\n');
+        std::fs::write(dir.join(FILE), text)
+    }
+
+    /// The record in `dir`, `None` if there is none; an unreadable one is an error naming it.
+    pub fn read(dir: &Path) -> Result<Option<Self>, String> {
+        let path = dir.join(FILE);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: {e}", path.display())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(format!("{}: {e}", path.display())),
+        }
+    }
+}
+
+/// How a store's artifact of a stage stands against the record.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Agreement {
+    /// Same fingerprint, and the outputs' bytes hash to the recorded digest.
+    Identical,
+    /// Same fingerprint (code, parameters, inputs), different output bytes.
+    DifferentBytes { recorded: String, actual: String },
+    /// The stage's fingerprint is not the recorded one: code, parameters or inputs differ.
+    OtherFingerprint { recorded: String, actual: String },
+    /// The stage is not built in the store, or no longer in the manifest: why.
+    NotBuilt(String),
+}
+
+impl Agreement {
+    pub fn word(&self) -> &'static str {
+        match self {
+            Agreement::Identical => "identical",
+            Agreement::DifferentBytes { .. } => "same fingerprint, different bytes",
+            Agreement::OtherFingerprint { .. } => "other fingerprint",
+            Agreement::NotBuilt(_) => "not built",
+        }
+    }
+}
+
+/// The digest of an artifact's outputs as they are on disk now (not as its manifest says).
+pub fn actual_content_digest(dir: &Path, manifest: &ArtifactManifest) -> std::io::Result<String> {
+    let mut content = BTreeMap::new();
+    for rel in manifest.files.keys().filter(|f| *f != MANIFEST_FILE && !is_run_log(f)) {
+        content.insert(rel.clone(), file_digest(&dir.join(rel))?);
+    }
+    Ok(combined(&content))
+}
+
+/// Each recorded stage, in the record's order, against `store` under `plan`.
+pub fn compare(record: &RunRecord, plan: &Plan, store: &Store) -> Vec<(String, Agreement)> {
+    let resolved = resolve(plan, store, &plan.order);
+    let by_name: BTreeMap<&str, usize> = plan.stages.iter().enumerate().map(|(i, s)| (s.name.as_str(), i)).collect();
+    record
+        .stages
+        .iter()
+        .map(|r| {
+            let agreement = match by_name.get(r.stage.as_str()).and_then(|i| resolved.get(i).map(|res| (i, res))) {
+                Some((&i, Resolved::Fresh { fingerprint, manifest })) => {
+                    if *fingerprint != r.fingerprint {
+                        Agreement::OtherFingerprint { recorded: r.fingerprint.clone(), actual: fingerprint.clone() }
+                    } else {
+                        let dir = store.artifact_dir(plan.stages[i].kind.kind(), fingerprint);
+                        let actual = actual_content_digest(&dir, manifest).unwrap_or_else(|e| format!("unreadable ({e})"));
+                        if actual == r.content_digest {
+                            Agreement::Identical
+                        } else {
+                            Agreement::DifferentBytes { recorded: r.content_digest.clone(), actual }
+                        }
+                    }
+                }
+                Some((_, other)) => Agreement::NotBuilt(other.sentence()),
+                None => Agreement::NotBuilt("no such stage in the manifest".into()),
+            };
+            (r.stage.clone(), agreement)
+        })
+        .collect()
+}
