@@ -245,9 +245,11 @@ expectations:
     - {cell: report/table1 lstm3 single_15_pos_cm, max: 40, note: "a trained one-step predictor (an untrained one is off by metres)"}
     - {cell: report/table1 lstm3 single_25_pos_cm, max: 30}
     - {cell: report/table1 lstm3 multi_25_pos_cm, max: 500}
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], note: "the report: LSTM-3 beats GRU"}
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], note: "the report: LSTM-3 beats the basic RNN"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps"}
+    # The report's claims, over 3 seeds. At 150 steps the first two are not resolved (p = 0.06 and
+    # 0.09 when measured), so they are printed without failing the check.
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "the report: LSTM-3 beats GRU"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "the report: LSTM-3 beats the basic RNN"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps (p = 0.003 when measured)"}
   default:
     # Values this profile reproduces (regression guards around our measured results).
     - {cell: report/table1 lstm3 single_15_pos_cm, value: 1.52, abs: 1.5}

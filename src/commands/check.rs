@@ -73,7 +73,7 @@ fn check_expectations(plan: &Plan, store: &Store) -> Result<(), CliError> {
         return Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile)));
     }
     let tables = load_tables(plan, store);
-    let mut failed = 0;
+    let (mut failed, mut reported) = (0, 0);
     let rows: Vec<[String; 5]> = plan
         .expectations
         .iter()
@@ -93,7 +93,10 @@ fn check_expectations(plan: &Plan, store: &Store) -> Result<(), CliError> {
                     failed += 1;
                     format!("FAIL: {}", v.verdict)
                 }
-                (false, false) => format!("{} (not required)", v.verdict),
+                (false, false) => {
+                    reported += 1;
+                    format!("{} (not required)", v.verdict)
+                }
             };
             [what, v.expected, v.got, v.tolerance, result]
         })
@@ -108,7 +111,11 @@ fn check_expectations(plan: &Plan, store: &Store) -> Result<(), CliError> {
     for r in &rows {
         print(r);
     }
-    println!("{} passed, {failed} failed", rows.len() - failed);
+    if reported > 0 {
+        println!("{} passed, {failed} failed, {reported} not required and not met", rows.len() - failed - reported);
+    } else {
+        println!("{} passed, {failed} failed", rows.len() - failed);
+    }
     if failed > 0 {
         Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile)))
     } else {

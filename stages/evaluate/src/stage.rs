@@ -36,9 +36,10 @@ impl Stage for EvaluateStage {
     fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
         normalize_params::<EvaluateParams>(raw)
     }
-    fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {
-        // The model's matrix products use the whole pool.
-        available.max(1)
+    fn threads(&self, _params: &serde_json::Value, _available: usize) -> usize {
+        // One thread each, two evaluations side by side: rollouts of LSTM-3 run at 600–620
+        // trajectories/s on one thread and 890–900 on two (`pipeline bench train`).
+        1
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
         let model = model_loader::load(ctx.input("model")?, &ctx.device)?;

@@ -27,8 +27,12 @@ impl Stage for TrainStage {
     fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
         normalize_params::<TrainParams>(raw)
     }
-    fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {
-        available.max(1)
+    fn threads(&self, _params: &serde_json::Value, _available: usize) -> usize {
+        // One thread each, so that two trainings run side by side: measured on the default
+        // widths at 256 points, a step takes 81 ms on two threads and 93–96 ms on one while
+        // another training runs beside it (1.7x the throughput; GRU 1.9x). The result is the
+        // same at any thread count.
+        1
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
         let p: TrainParams = ctx.typed_params()?;
