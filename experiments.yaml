@@ -231,7 +231,7 @@ profiles:
     train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
     evaluate: {max_trajectories: 200, qualitative: 4}
     anomaly: {max_per_class: 200}
-  # A laptop: everything in under 45 minutes on two cores (the values above).
+  # A laptop: everything in about 51 minutes on two cores from an empty store (the values above).
   default: {}
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
   paper:
@@ -251,14 +251,19 @@ expectations:
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "the report: LSTM-3 beats the basic RNN"}
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps (p = 0.003 when measured)"}
   default:
-    # Values this profile reproduces (regression guards around our measured results).
-    - {cell: report/table1 lstm3 single_15_pos_cm, value: 1.52, abs: 1.5}
-    - {cell: report/table1 lstm3 multi_25_pos_cm, value: 38.8, rel: 0.5}
-    - {cell: report/table2 combined multi_25_pos_cm, value: 32.6, rel: 0.5}
+    # Regression guards around the measured means over 3 seeds (2026-12-15), each tolerance about
+    # three times the seeds' standard deviation (Table 4's model has one seed).
+    - {cell: report/table1 lstm3 single_15_pos_cm, value: 1.47, abs: 0.25}
+    - {cell: report/table1 lstm3 multi_25_pos_cm, value: 37.9, abs: 8}
+    - {cell: report/table2 combined multi_25_pos_cm, value: 36.7, abs: 25}
     - {cell: report/table4 all auc, value: 0.84, abs: 0.1}
-    # The report's claims that hold at this scale.
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], note: "LSTM-3 beats LSTM-1"}
-    - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], note: "LSTM-1 beats GRU"}
-    - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], note: "GRU beats the basic RNN"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], note: "stepping beats regressing the rest pose (narrowly at this scale: 36 against 39 cm)"}
+    # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
+    # this scale does not resolve are printed without failing (p as measured).
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], note: "LSTM-3 beats LSTM-1 (p = 0.004)"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-3 beats GRU (p = 0.049: holds, too narrowly to guard)"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "LSTM-3 beats the basic RNN (p = 0.064)"}
+    - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-1 beats GRU (p = 0.36)"}
+    - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "GRU beats the basic RNN (p = 0.18)"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps (p = 0.0003)"}
+    - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose (contradicted: 146 against 36 cm)"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose (p = 0.75)"}

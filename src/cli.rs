@@ -45,9 +45,12 @@ pub enum Command {
         /// Threads in all, shared by stages running at once [default: the number of cores].
         #[arg(short = 'j', long = "jobs", value_name = "N")]
         jobs: Option<usize>,
-        /// Rerun the selected stages even if they are fresh.
+        /// Rerun the named stages even if they are fresh (not what they need: see --force-upstream).
         #[arg(long)]
         force: bool,
+        /// Rerun the named stages and everything they need, even if fresh.
+        #[arg(long)]
+        force_upstream: bool,
         /// Show what would run and why, without running anything.
         #[arg(long)]
         dry_run: bool,

@@ -63,10 +63,12 @@ impl StaleReason {
     }
 }
 
+/// A value as shown in a stale reason: at most 60 characters (cut on a character, never inside
+/// one).
 fn short(v: &Value) -> String {
     let s = v.to_string();
-    if s.len() > 60 {
-        format!("{}…", &s[..57])
+    if s.chars().count() > 60 {
+        format!("{}…", s.chars().take(57).collect::<String>())
     } else {
         s
     }
@@ -117,6 +119,15 @@ mod tests {
     fn one_changed_parameter_is_named_with_both_values() {
         let r = reason(Some(&record(json!({"steps": 2000, "lr": 1}))), &record(json!({"steps": 4000, "lr": 1})));
         assert_eq!(r.sentence(), "parameter `steps` changed from 2000 to 4000");
+    }
+
+    #[test]
+    fn long_non_ascii_values_are_cut_on_a_character() {
+        let long = "é".repeat(80);
+        let r = reason(Some(&record(json!({"label": "a"}))), &record(json!({"label": long})));
+        let sentence = r.sentence();
+        assert!(sentence.ends_with("…"), "{sentence}");
+        assert!(sentence.contains(&"é".repeat(56)), "{sentence}");
     }
 
     #[test]

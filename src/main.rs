@@ -33,6 +33,13 @@ pub enum CliError {
 }
 
 fn main() -> ExitCode {
+    // Output piped into `head` and the like: end quietly when the reader goes away, as other
+    // command-line tools do, instead of panicking on the failed write.
+    #[cfg(unix)]
+    // SAFETY: restores the default disposition of one signal before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Allocator and thread-pool settings for the model stages; first, before any thread exists.
     stage_model::tune_process();
     let cli = cli::Cli::parse();

@@ -16,7 +16,8 @@ use crate::store::{index, publish, record::Provenance, ArtifactManifest, Store};
 
 pub struct RunOptions {
     pub jobs: usize,
-    pub force: bool,
+    /// Stages rebuilt even if they are fresh.
+    pub force: BTreeSet<usize>,
     pub device: String,
 }
 
@@ -75,7 +76,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 }
             };
             let fp = record.fingerprint();
-            if !opts.force {
+            if !opts.force.contains(&i) {
                 if let Some(m) = store.complete(&record.kind, &fp) {
                     pending.remove(pos);
                     index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint: fp.clone(), record }).ok();
@@ -91,7 +92,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 break;
             }
             pending.remove(pos);
-            let why = if opts.force {
+            let why = if opts.force.contains(&i) {
                 StaleReason::Forced
             } else {
                 reason(index::last_built(store, &plan.profile, &s.name).as_ref().map(|e| &e.record), &record)
@@ -135,6 +136,11 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
         }
     });
     summary
+}
+
+/// The text a panic carried (`panic!("…")` gives a `&str` or a `String`).
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "(no message)".into())
 }
 
 pub fn seconds(s: f64) -> String {
@@ -200,17 +206,33 @@ impl Job<'_> {
             Ok(p) => p,
             Err(e) => return Outcome::Failed(format!("cannot start {} threads: {e}", self.threads)),
         };
-        let result = pool.install(|| s.kind.run(&ctx));
+        // A panic inside a stage is that stage's failure (with the panic's message), never the
+        // run's: the other branches go on and the scheduler still hears back.
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pool.install(|| s.kind.run(&ctx))));
         drop(ctx);
-        if let Err(e) = result {
-            let mut msg = e.to_string();
-            let mut src = std::error::Error::source(&e);
-            while let Some(s) = src {
-                msg.push_str(&format!(": {s}"));
-                src = s.source();
+        let failure = match result {
+            Ok(Ok(())) => None,
+            Ok(Err(e)) => {
+                let mut msg = e.to_string();
+                let mut src = std::error::Error::source(&e);
+                while let Some(s) = src {
+                    msg.push_str(&format!(": {s}"));
+                    src = s.source();
+                }
+                Some(msg)
             }
+            Err(panic) => Some(format!("the stage panicked: {}", panic_message(panic.as_ref()))),
+        };
+        if let Some(msg) = failure {
+            // The log outlives the unfinished outputs: it is what the user reads next.
+            let kept = self.store.failed_log(&s.name, &self.fingerprint);
+            let saved = std::fs::create_dir_all(kept.parent().expect("in the store"))
+                .and_then(|_| std::fs::copy(partial.join("stage.log"), &kept));
             std::fs::remove_dir_all(&partial).ok();
-            return Outcome::Failed(msg);
+            return Outcome::Failed(match saved {
+                Ok(_) => format!("{msg} (log: {})", kept.display()),
+                Err(_) => msg,
+            });
         }
         let secs = clock.elapsed().as_secs_f64();
         let provenance = Provenance::collect(&self.plan.dir, self.threads, started, secs);

@@ -163,6 +163,55 @@ fn failures_exit_1_and_skip_dependents_but_not_others() {
     assert!(t.contains("skipped  probe/c: input `probe/b` failed"), "{t}");
     assert!(t.contains("done     probe/side"), "{t}");
     assert_eq!(code(&p.run(&["path", "probe/b"])), 1);
+    // The failed stage's log is kept in the store, where the failure line says.
+    let log = t.split("(log: ").nth(1).and_then(|r| r.split(')').next()).unwrap_or_else(|| panic!("no log path in {t}"));
+    assert!(log.contains("artifacts/logs/probe_b-"), "{log}");
+    assert!(p.path().join(log).is_file(), "{log} is missing");
+}
+
+#[test]
+fn a_panicking_stage_fails_alone_and_the_run_ends() {
+    let p = Project::new(&CHAIN.replace("params: {value: 2}", "params: {value: 2, panic: true}"));
+    let mut child = p.cmd(&["run"]).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(30) {
+            child.kill().ok();
+            panic!("a panicking stage hung the run");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(code(&out), 1);
+    let t = text(&out);
+    assert!(t.contains("FAILED   probe/b: the stage panicked: panicking on purpose"), "{t}");
+    assert!(t.contains("skipped  probe/c: input `probe/b` failed"), "{t}");
+    assert!(t.contains("done     probe/side"), "{t}");
+}
+
+#[test]
+fn output_into_a_closed_pipe_ends_quietly() {
+    let p = Project::new(CHAIN);
+    let mut child = p.cmd(&["run", "--dry-run"]).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    drop(child.stdout.take()); // the reader is gone before the first line is written
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(101), "{err}");
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+}
+
+#[test]
+fn force_reruns_the_named_stage_and_force_upstream_what_it_needs() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let t = text(&p.run(&["run", "probe/c", "--force"]));
+    assert!(t.contains("run      probe/c: forced"), "{t}");
+    assert!(t.contains("cached   probe/a") && t.contains("cached   probe/b"), "{t}");
+    let t = text(&p.run(&["run", "probe/c", "--force-upstream"]));
+    for s in ["probe/a", "probe/b", "probe/c"] {
+        assert!(t.contains(&format!("run      {s}: forced")), "{t}");
+    }
+    assert!(!t.contains("probe/side"), "{t}");
 }
 
 #[test]
@@ -254,6 +303,23 @@ fn bad_manifests_are_named_with_file_line_and_expectation() {
     insta::assert_snapshot!("unknown_kind", bad("stages:\n  - name: prob/a\n", &["status"]));
     insta::assert_snapshot!("unknown_slot", bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {upp: probe/a}\n", &["status"]));
     insta::assert_snapshot!("bad_profile_overlay", bad("stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe/aa: {value: 1}\n", &["status"]));
+}
+
+#[test]
+fn names_that_would_leave_the_store_are_refused() {
+    for (manifest, says) in [
+        ("stages:\n  - name: probe/a\nprofiles:\n  ../../esc: {}\n", "profile name `../../esc`"),
+        ("stages:\n  - name: probe/a\nprofiles:\n  /tmp/abs: {}\n", "profile name `/tmp/abs`"),
+        ("stages:\n  - name: probe/../../x\n", "stage name `probe/../../x`"),
+        ("stages:\n  - name: probe/{cell}\n", "unexpanded"),
+        ("stages:\n  - name: probe/a@1\n", "reserved for replicates"),
+    ] {
+        let msg = bad(manifest, &["run"]);
+        assert!(msg.contains(says), "{manifest}: {msg}");
+    }
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run", "--profile", "../../esc"])), 2);
+    assert!(!p.path().parent().unwrap().join("esc").exists());
 }
 
 #[test]

@@ -19,15 +19,18 @@ use crate::CliError;
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     let store_for = |manifest: &Path| Store::new(store_root(&cli.artifacts, manifest));
     match cli.command {
-        Command::Run { targets, profile, jobs, force, dry_run, device, reports, no_wait } => {
+        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, device, reports, no_wait } => {
             let plan = manifest::load(&cli.manifest, &profile.profile)?;
             let store = store_for(&cli.manifest);
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
             if jobs == 0 {
                 return Err(CliError::Usage("-j must be at least 1".into()));
             }
-            let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
-            run::run(&plan, &store, &targets, run::Options { jobs, force, dry_run, device, reports, wait: !no_wait })
+            // `reports/` beside the manifest is the record of the default store; a run into a scratch
+            // store writes reports only where `--reports` says.
+            let default_store = cli.artifacts.is_none() || cli.artifacts.as_deref() == Some(store_root(&None, &cli.manifest).as_path());
+            let reports = reports.or_else(|| default_store.then(|| plan.dir.join("reports")));
+            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, device, reports, wait: !no_wait })
         }
         Command::Status { profile } => {
             let plan = manifest::load(&cli.manifest, &profile.profile)?;

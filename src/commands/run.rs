@@ -1,5 +1,6 @@
 //! `pipeline run`: lock the store, run the selected stages, refresh `reports/`, summarise.
 
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 use crate::display::{state, Display};
@@ -11,24 +12,35 @@ use crate::{publish_reports, CliError};
 
 pub struct Options {
     pub jobs: usize,
+    /// Rebuild the named targets even if fresh.
     pub force: bool,
+    /// Rebuild everything they need too.
+    pub force_upstream: bool,
     pub dry_run: bool,
     pub device: String,
-    pub reports: PathBuf,
+    /// Where the reports go; `None`: not written (a run into another store than the default).
+    pub reports: Option<PathBuf>,
     pub wait: bool,
 }
 
 pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Result<(), CliError> {
     let selection = plan.select(targets).map_err(CliError::Usage)?;
     check_device(&opts.device)?;
+    let forced: BTreeSet<usize> = if opts.force_upstream {
+        selection.iter().copied().collect()
+    } else if opts.force {
+        plan.matched(targets).map_err(CliError::Usage)?
+    } else {
+        BTreeSet::new()
+    };
     if opts.dry_run {
-        return dry_run(plan, store, &selection, opts.force);
+        return dry_run(plan, store, &selection, &forced);
     }
     let _lock = lock::acquire(&store.root, opts.wait).map_err(CliError::Failed)?;
     store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
     let started = std::time::Instant::now();
     let display = Display::new();
-    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: opts.force, device: opts.device.clone() }, &display);
+    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone() }, &display);
     let total = selection.len();
     if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {
         println!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile);
@@ -44,10 +56,14 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         );
     }
     let reports: Vec<usize> = selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && summary.built.contains_key(i)).collect();
-    if !reports.is_empty() {
-        publish_reports::publish(plan, store, &summary.built, &reports, &opts.reports)
-            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", opts.reports.display())))?;
-        println!("reports written to {}", opts.reports.display());
+    match (&opts.reports, reports.is_empty()) {
+        (_, true) => {}
+        (Some(dest), false) => {
+            publish_reports::publish(plan, store, &summary.built, &reports, dest)
+                .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", dest.display())))?;
+            println!("reports written to {}", dest.display());
+        }
+        (None, false) => println!("reports not written: the store is not the default one (give --reports DIR to write them)"),
     }
     if summary.failed.is_empty() {
         Ok(())
@@ -57,13 +73,13 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     }
 }
 
-fn dry_run(plan: &Plan, store: &Store, selection: &[usize], force: bool) -> Result<(), CliError> {
+fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<usize>) -> Result<(), CliError> {
     let resolved = resolve(plan, store, selection);
     let mut would = 0;
     for &i in selection {
         let name = &plan.stages[i].name;
         match &resolved[&i] {
-            Resolved::Fresh { .. } if !force => println!("{}", state("cached", name, "")),
+            Resolved::Fresh { .. } if !forced.contains(&i) => println!("{}", state("cached", name, "")),
             Resolved::Fresh { .. } => {
                 would += 1;
                 println!("{}", state("would run", name, "forced"));

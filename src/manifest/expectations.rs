@@ -108,3 +108,30 @@ pub fn validate(raw: &RawExpectation) -> Result<Expectation, String> {
         _ => Err("give either `value` (with `abs`/`rel`) or `min`/`max`".into()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(yaml: &str) -> RawExpectation {
+        serde_yaml::from_str(yaml).unwrap()
+    }
+
+    #[test]
+    fn non_finite_numbers_are_refused() {
+        for yaml in ["{cell: s r c, value: .nan, abs: 1}", "{cell: s r c, value: 1, abs: .inf}", "{cell: s r c, max: .nan}"] {
+            let e = validate(&raw(yaml)).unwrap_err();
+            assert!(e.contains("finite"), "{yaml}: {e}");
+        }
+    }
+
+    #[test]
+    fn orders_take_a_level_and_default_to_five_percent() {
+        let Expectation::Order { alpha, .. } = validate(&raw("{order: [s r a, s r b]}")).unwrap() else { panic!("an order") };
+        assert_eq!(alpha, DEFAULT_ALPHA);
+        let Expectation::Order { alpha, .. } = validate(&raw("{order: [s r a, s r b], alpha: 0.01}")).unwrap() else { panic!("an order") };
+        assert_eq!(alpha, 0.01);
+        assert!(validate(&raw("{order: [s r a, s r b], alpha: 0.7}")).unwrap_err().contains("alpha"));
+        assert!(validate(&raw("{cell: s r c, max: 1, alpha: 0.1}")).unwrap_err().contains("order"));
+    }
+}

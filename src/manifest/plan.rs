@@ -55,9 +55,9 @@ impl Plan {
         self.stages.iter().position(|s| s.name == name)
     }
 
-    /// The stages that `targets` name (`all`, a full name, a kind, or a name prefix such as
-    /// `train/` or `train/cylinders-`), with everything they need, in dependency order.
-    pub fn select(&self, targets: &[String]) -> Result<Vec<usize>, String> {
+    /// The stages that `targets` name themselves: `all`, a full name (with its replicates), a
+    /// kind, or a name prefix such as `train/` or `train/cylinders-`.
+    pub fn matched(&self, targets: &[String]) -> Result<BTreeSet<usize>, String> {
         let mut wanted = BTreeSet::new();
         for t in targets {
             let matched: Vec<usize> = if t == "all" {
@@ -67,7 +67,12 @@ impl Plan {
                 self.stages
                     .iter()
                     .enumerate()
-                    .filter(|(_, s)| s.name == *t || s.name.strip_prefix(t.as_str()).is_some_and(|r| r.starts_with('@')) || s.name.starts_with(&t_kind) || (t.ends_with(['/', '-']) && s.name.starts_with(t.as_str())))
+                    .filter(|(_, s)| {
+                        s.name == *t
+                            || s.name.strip_prefix(t.as_str()).is_some_and(|r| r.starts_with('@'))
+                            || s.name.starts_with(&t_kind)
+                            || (t.ends_with(['/', '-']) && s.name.starts_with(t.as_str()))
+                    })
                     .map(|(i, _)| i)
                     .collect()
             };
@@ -79,8 +84,13 @@ impl Plan {
             }
             wanted.extend(matched);
         }
+        Ok(wanted)
+    }
+
+    /// The stages that `targets` name, with everything they need, in dependency order.
+    pub fn select(&self, targets: &[String]) -> Result<Vec<usize>, String> {
         let mut closure = BTreeSet::new();
-        let mut todo: Vec<usize> = wanted.into_iter().collect();
+        let mut todo: Vec<usize> = self.matched(targets)?.into_iter().collect();
         while let Some(i) = todo.pop() {
             if closure.insert(i) {
                 todo.extend(self.stages[i].inputs.values().flatten().copied());
@@ -105,6 +115,11 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
         return Err(err(None, "the manifest declares no stages".into()));
     }
 
+    for p in raw.profiles.keys() {
+        if let Some(bad) = unsafe_name(p) {
+            return Err(err(locate::section_key_line(text, "profiles", p), format!("profile name `{p}`: {bad}")));
+        }
+    }
     let mut profiles: Vec<String> = raw.profiles.keys().cloned().collect();
     if !profiles.iter().any(|p| p == DEFAULT_PROFILE) {
         profiles.push(DEFAULT_PROFILE.into());
@@ -142,6 +157,9 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
             }
             if rest.contains('@') {
                 return Err(err(line, format!("stage name `{}`: `@` is reserved for replicates (`NAME@1` is made by `seeds`)", s.name)));
+            }
+            if let Some(bad) = unsafe_name(rest) {
+                return Err(err(line, format!("stage name `{}`: {bad}", s.name)));
             }
             registry::kind(kind).ok_or_else(|| {
                 let hint = nearest(kind, registry::kind_names().into_iter()).map(|k| format!("; did you mean `{k}`?")).unwrap_or_default();
@@ -276,6 +294,25 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
         order,
         expectations: planned_expectations,
     })
+}
+
+/// Why a name cannot become part of a path in the store (profiles and stage names do), if it
+/// cannot: letters, digits, `_`, `-`, `+` and `.` only, not starting with `.`, at most 120 long.
+fn unsafe_name(name: &str) -> Option<String> {
+    if name.is_empty() {
+        return Some("empty".into());
+    }
+    if name.chars().count() > 120 {
+        return Some(format!("{} characters; at most 120", name.chars().count()));
+    }
+    if name.starts_with('.') {
+        return Some("must not start with `.`".into());
+    }
+    if let Some(c) = name.chars().find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '+' | '.'))) {
+        let hint = if matches!(c, '{' | '}') { " (a matrix placeholder left unexpanded?)" } else { "" };
+        return Some(format!("character `{c}` is not allowed (letters, digits, `_`, `-`, `+`, `.`){hint}"));
+    }
+    None
 }
 
 fn to_json_map(m: &serde_yaml::Mapping) -> Result<Map<String, Value>, String> {

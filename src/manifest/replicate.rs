@@ -117,3 +117,50 @@ pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, String)> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit(name: &str, inputs: &[(&str, &[&str])], params: serde_json::Value) -> Unit {
+        let kind = crate::registry::kind(name.split('/').next().unwrap()).unwrap();
+        Unit {
+            name: name.into(),
+            origin: 0,
+            kind,
+            inputs: inputs.iter().map(|(s, n)| (s.to_string(), n.iter().map(|x| x.to_string()).collect())).collect(),
+            params: params.as_object().unwrap().clone(),
+        }
+    }
+
+    fn names(us: &[Unit]) -> Vec<&str> {
+        us.iter().map(|u| u.name.as_str()).collect()
+    }
+
+    #[test]
+    fn seeds_replicate_a_stage_and_what_reads_it() {
+        let units = vec![
+            unit("train/m", &[("data", &["simulate/d"])], serde_json::json!({"seeds": 3, "steps": 5})),
+            unit("evaluate/m", &[("model", &["train/m"]), ("data", &["simulate/d"])], serde_json::json!({})),
+            unit("report/t", &[("evaluations", &["evaluate/m", "evaluate/x"])], serde_json::json!({})),
+        ];
+        let out = replicate(units).unwrap();
+        assert_eq!(names(&out), ["train/m", "train/m@1", "train/m@2", "evaluate/m", "evaluate/m@1", "evaluate/m@2", "report/t"]);
+        assert!(out.iter().all(|u| !u.params.contains_key(SEEDS)), "`seeds` is no stage's parameter");
+        assert_eq!(out[1].params["steps"], 5);
+        assert_eq!(out[5].inputs["model"], ["train/m@2"]);
+        assert_eq!(out[5].inputs["data"], ["simulate/d"]);
+        assert_eq!(out[6].inputs["evaluations"], ["evaluate/m", "evaluate/m@1", "evaluate/m@2", "evaluate/x"]);
+        assert_eq!(out[6].params[REPLICATES], serde_json::json!([3, 1]));
+    }
+
+    #[test]
+    fn seeds_are_checked() {
+        for bad in [serde_json::json!({"seeds": 0}), serde_json::json!({"seeds": 2.5}), serde_json::json!({"seeds": "three"})] {
+            let e = replicate(vec![unit("train/m", &[], bad.clone())]).err().unwrap().1;
+            assert!(e.contains("whole number"), "{bad}: {e}");
+        }
+        let e = replicate(vec![unit("simulate/d", &[], serde_json::json!({"seeds": 2}))]).err().unwrap().1;
+        assert!(e.contains("only for train"), "{e}");
+    }
+}

@@ -16,6 +16,8 @@ pub struct ProbeParams {
     pub sleep_ms: u64,
     /// Fail instead of producing outputs. Default false.
     pub fail: bool,
+    /// Panic instead of producing outputs (a bug inside a stage). Default false.
+    pub panic: bool,
     /// Threads the stage declares it uses. Default 1.
     pub threads: usize,
     /// Also write `probe.json`, a one-cell report table (row `probe`, column `value`), for
@@ -25,7 +27,7 @@ pub struct ProbeParams {
 
 impl Default for ProbeParams {
     fn default() -> Self {
-        ProbeParams { value: 0, sleep_ms: 0, fail: false, threads: 1, table: false }
+        ProbeParams { value: 0, sleep_ms: 0, fail: false, panic: false, threads: 1, table: false }
     }
 }
 
@@ -65,6 +67,9 @@ impl Stage for ProbeStage {
         }
         if p.fail {
             return Err(StageError::failed("failing on purpose (parameter `fail`)"));
+        }
+        if p.panic {
+            panic!("panicking on purpose (parameter `panic`)");
         }
         let mut text = format!("{}", p.value);
         for dir in ctx.inputs_of("up") {

@@ -45,6 +45,11 @@ impl Store {
         self.root.join(".checkpoints").join(fingerprint)
     }
 
+    /// Where the log of a failed build of `stage` is kept.
+    pub fn failed_log(&self, stage: &str, fingerprint: &str) -> PathBuf {
+        self.root.join("logs").join(format!("{}-{fingerprint}.log", stage.replace('/', "_")))
+    }
+
     pub fn index_dir(&self) -> PathBuf {
         self.root.join("index")
     }
@@ -65,7 +70,7 @@ impl Store {
         let Ok(kinds) = std::fs::read_dir(&self.root) else { return out };
         for k in kinds.flatten() {
             let kind = k.file_name().to_string_lossy().to_string();
-            if kind.starts_with('.') || kind == "index" || !k.path().is_dir() {
+            if kind.starts_with('.') || kind == "index" || kind == "logs" || !k.path().is_dir() {
                 continue;
             }
             let Ok(fps) = std::fs::read_dir(k.path()) else { continue };
