@@ -50,15 +50,24 @@ pub fn publish(
         }
     }
     let record = RunRecord::of_run(plan, built, commit, generated);
+    // Each stage's own build time and thread count, from its artifact; their sum is the compute
+    // the reports cost (stages run side by side, so a run's wall time is shorter).
+    let took: BTreeMap<&str, (f64, usize)> =
+        built.iter().map(|(&i, m)| (plan.stages[i].name.as_str(), (m.provenance.duration_s, m.provenance.threads))).collect();
+    let thread_seconds: f64 = took.values().map(|(d, t)| d * *t as f64).sum();
     writeln!(
         index,
-        "## Provenance\n\nEvery stage of this run: its fingerprint (code, parameters, inputs) and the digest of its \
-         outputs' bytes, also in [provenance.json](provenance.json). `pipeline check` compares a store with it.\n\n\
-         | stage | fingerprint | content digest | built on |\n|---|---|---|---|"
+        "## Provenance\n\nEvery stage of this run: its fingerprint (code, parameters, inputs), the digest of its \
+         outputs' bytes (also in [provenance.json](provenance.json); `pipeline check` compares a store with it), and \
+         how long it took to build. Building them all took {} of thread time ({:.1} core-hours).\n\n\
+         | stage | fingerprint | content digest | built on | took | threads |\n|---|---|---|---|---:|---:|",
+        crate::scheduler::seconds(thread_seconds),
+        thread_seconds / 3600.0
     )
     .unwrap();
     for s in &record.stages {
-        writeln!(index, "| `{}` | `{}` | `{}` | {} |", s.stage, s.fingerprint, s.content_digest, s.cpu).unwrap();
+        let (d, t) = took.get(s.stage.as_str()).copied().unwrap_or((0.0, 0));
+        writeln!(index, "| `{}` | `{}` | `{}` | {} | {} | {t} |", s.stage, s.fingerprint, s.content_digest, s.cpu, crate::scheduler::seconds(d)).unwrap();
     }
     record.write(dest)?;
     std::fs::write(dest.join("README.md"), index)
