@@ -323,6 +323,18 @@ fn names_that_would_leave_the_store_are_refused() {
 }
 
 #[test]
+fn duplicate_keys_are_errors_with_their_line() {
+    for (manifest, line) in [
+        ("stages:\n  - name: probe/a\nprofiles:\n  smoke: {probe: {value: 2}}\n  smoke: {probe: {value: 3}}\n", "(lines 4 and 5)"),
+        ("stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe: {value: 2}\n    probe: {value: 3}\n", "(lines 5 and 6)"),
+        ("defaults:\n  probe: {value: 1}\n  probe: {value: 2}\nstages:\n  - name: probe/a\n", "(lines 2 and 3)"),
+    ] {
+        let msg = bad(manifest, &["status"]);
+        assert!(msg.contains("duplicate key `") && msg.contains(line), "{manifest}: {msg}");
+    }
+}
+
+#[test]
 fn bad_usage_exits_2() {
     let p = Project::new(CHAIN);
     assert_eq!(code(&p.run(&["run", "-j", "0"])), 2);

@@ -110,7 +110,7 @@ pub fn load(file: &Path, profile: &str) -> Result<Plan, ManifestError> {
 /// Validates manifest `text` (read from `file`) under `profile`.
 pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestError> {
     let err = |line: Option<usize>, msg: String| ManifestError::new(file, line, msg);
-    let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, &e))?;
+    let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     if raw.stages.is_empty() {
         return Err(err(None, "the manifest declares no stages".into()));
     }
@@ -358,9 +358,21 @@ fn topological_order(stages: &[PlannedStage]) -> Result<Vec<usize>, Vec<usize>> 
 }
 
 /// A serde_yaml error with its position, and for unknown keys the nearest valid key.
-fn yaml_error(file: &Path, e: &serde_yaml::Error) -> ManifestError {
+fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
     let msg = e.to_string();
     let mut message = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+    let (line, column) = e.location().map(|l| (Some(l.line()), Some(l.column()))).unwrap_or((None, None));
+    if let (Some(key), Some(l), Some(c)) = (message.split("duplicate key `").nth(1).and_then(|r| r.split('`').next()), line, column) {
+        // The parser points at the first of the two; name the second too.
+        let at = |i: usize, t: &str| t.len() - t.trim_start().len() == c - 1 && t.trim_start().starts_with(&format!("{key}:")) && i + 1 > l;
+        let again = text.lines().enumerate().find(|(i, t)| at(*i, t)).map(|(i, _)| i + 1);
+        let both = match again {
+            Some(second) => format!("lines {l} and {second}"),
+            None => format!("line {l}"),
+        };
+        let within = message.split(": duplicate key").next().unwrap_or("").to_string();
+        return ManifestError { file: file.into(), line, column, message: format!("duplicate key `{key}` in `{within}` ({both}): the second would silently replace the first") };
+    }
     if !message.contains("unknown field") && !message.contains("invalid type") && !message.contains("missing field") {
         message = format!("YAML syntax error: {message}");
     }
@@ -371,6 +383,5 @@ fn yaml_error(file: &Path, e: &serde_yaml::Error) -> ManifestError {
             message.push_str(&format!(" (did you mean `{s}`?)"));
         }
     }
-    let (line, column) = e.location().map(|l| (Some(l.line()), Some(l.column()))).unwrap_or((None, None));
     ManifestError { file: file.into(), line, column, message }
 }

@@ -13,14 +13,14 @@ pub struct RawManifest {
     #[serde(default)]
     pub seed: u64,
     /// Parameter values per stage kind, applied before each stage's own.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_map")]
     pub defaults: BTreeMap<String, Mapping>,
     pub stages: Vec<RawStage>,
     /// Profile → (stage kind, or full stage name) → parameter values laid over the stages.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_nested")]
     pub profiles: BTreeMap<String, BTreeMap<String, Mapping>>,
     /// Profile → expectations that `pipeline check` verifies.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_map")]
     pub expectations: BTreeMap<String, Vec<super::expectations::RawExpectation>>,
 }
 
@@ -53,4 +53,39 @@ impl OneOrMany {
             OneOrMany::Many(v) => v.clone(),
         }
     }
+}
+
+/// A mapping whose keys must be distinct (serde's maps would keep the last of two silently).
+struct Unique<V>(BTreeMap<String, V>);
+
+impl<'de, V: Deserialize<'de>> Deserialize<'de> for Unique<V> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit<V>(std::marker::PhantomData<V>);
+        impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Visit<V> {
+            type Value = Unique<V>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a mapping")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut out = BTreeMap::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    if out.contains_key(&key) {
+                        return Err(serde::de::Error::custom(format!("duplicate key `{key}`")));
+                    }
+                    let value = map.next_value()?;
+                    out.insert(key, value);
+                }
+                Ok(Unique(out))
+            }
+        }
+        d.deserialize_map(Visit(std::marker::PhantomData))
+    }
+}
+
+fn unique_map<'de, D: serde::Deserializer<'de>, V: Deserialize<'de>>(d: D) -> Result<BTreeMap<String, V>, D::Error> {
+    Ok(Unique::deserialize(d)?.0)
+}
+
+fn unique_nested<'de, D: serde::Deserializer<'de>, V: Deserialize<'de>>(d: D) -> Result<BTreeMap<String, BTreeMap<String, V>>, D::Error> {
+    Ok(Unique::<Unique<V>>::deserialize(d)?.0.into_iter().map(|(k, v)| (k, v.0)).collect())
 }
