@@ -42,6 +42,8 @@ pub enum StaleReason {
     ExternalChanged { path: String },
     /// The previous artifact is gone from the store (e.g. removed by `gc`).
     ArtifactMissing,
+    /// The artifact is there, but its files are not what its record says.
+    Damaged { reason: String },
     Forced,
 }
 
@@ -58,6 +60,7 @@ impl StaleReason {
             StaleReason::InputChanged { slot } => format!("the contents of input `{slot}` changed"),
             StaleReason::ExternalChanged { path } => format!("the contents of `{path}` changed"),
             StaleReason::ArtifactMissing => "its last artifact is no longer in the store".into(),
+            StaleReason::Damaged { reason } => format!("{reason}; rebuilding it"),
             StaleReason::Forced => "forced".into(),
         }
     }

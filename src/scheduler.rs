@@ -12,7 +12,7 @@ use crate::display::{state, Display};
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::resolve::record_for;
-use crate::store::{index, publish, record::Provenance, ArtifactManifest, Store};
+use crate::store::{index, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
 
 pub struct RunOptions {
     pub jobs: usize,
@@ -76,8 +76,15 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 }
             };
             let fp = record.fingerprint();
+            let mut damaged = None;
             if !opts.force.contains(&i) {
-                if let Some(m) = store.complete(&record.kind, &fp) {
+                if let Some(m) = store.complete(&record.kind, &fp).filter(|m| match verify(&store.artifact_dir(&record.kind, &fp), m) {
+                    Ok(()) => true,
+                    Err(why) => {
+                        damaged = Some(why);
+                        false
+                    }
+                }) {
                     pending.remove(pos);
                     index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint: fp.clone(), record }).ok();
                     digests.insert(i, m.content_digest.clone());
@@ -92,8 +99,11 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 break;
             }
             pending.remove(pos);
+            let replace = opts.force.contains(&i) || damaged.is_some();
             let why = if opts.force.contains(&i) {
                 StaleReason::Forced
+            } else if let Some(reason) = damaged {
+                StaleReason::Damaged { reason }
             } else {
                 reason(index::last_built(store, &plan.profile, &s.name).as_ref().map(|e| &e.record), &record)
             };
@@ -104,7 +114,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             let inputs = s.inputs.iter().map(|(slot, ups)| {
                 (slot.clone(), ups.iter().map(|u| store.artifact_dir(plan.stages[*u].kind.kind(), &summary.built[u].fingerprint)).collect())
             });
-            let job = Job { plan, store, i, record, fingerprint: fp, threads, bar, inputs: inputs.collect(), device: opts.device.clone() };
+            let job = Job { plan, store, i, record, fingerprint: fp, threads, bar, inputs: inputs.collect(), device: opts.device.clone(), replace };
             let display_ref = &*display;
             scope.spawn(move || {
                 let outcome = job.execute(display_ref);
@@ -161,6 +171,8 @@ struct Job<'a> {
     bar: indicatif::ProgressBar,
     inputs: BTreeMap<String, Vec<std::path::PathBuf>>,
     device: String,
+    /// Replace an artifact already published under this fingerprint (forced, or damaged).
+    replace: bool,
 }
 
 impl Job<'_> {
@@ -236,7 +248,7 @@ impl Job<'_> {
         }
         let secs = clock.elapsed().as_secs_f64();
         let provenance = Provenance::collect(&self.plan.dir, self.threads, started, secs);
-        match publish::publish(self.store, &s.name, &self.record, &self.fingerprint, &partial, provenance) {
+        match publish::publish(self.store, &s.name, &self.record, &self.fingerprint, &partial, provenance, self.replace) {
             Ok(m) => {
                 std::fs::remove_dir_all(&checkpoint).ok();
                 index::record(self.store, &self.plan.profile, &s.name, &index::IndexEntry { fingerprint: self.fingerprint.clone(), record: self.record }).ok();

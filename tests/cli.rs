@@ -215,6 +215,29 @@ fn force_reruns_the_named_stage_and_force_upstream_what_it_needs() {
 }
 
 #[test]
+fn a_damaged_artifact_is_rebuilt_before_it_is_used() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let a = p.artifact("probe/a");
+    let good = std::fs::read(a.join("value.txt")).unwrap();
+    std::fs::write(a.join("value.txt"), b"garbage").unwrap();
+    let t = text(&p.run(&["run"]));
+    assert!(t.contains("run      probe/a: output `value.txt` does not match its recorded digest; rebuilding it"), "{t}");
+    assert!(t.contains("cached   probe/b") && t.contains("cached   probe/c"), "the same bytes came back, so nothing downstream reruns: {t}");
+    assert_eq!(std::fs::read(a.join("value.txt")).unwrap(), good, "repaired in place");
+    // A completion record that cannot be read: rebuilt once, then fresh.
+    let b = p.artifact("probe/b");
+    std::fs::write(b.join("manifest.json"), b"{ trunc").unwrap();
+    let t = text(&p.run(&["run"]));
+    assert!(t.contains("run      probe/b"), "{t}");
+    assert!(text(&p.run(&["run"])).contains("nothing to run"));
+    // --force replaces what is there (a damaged file included).
+    std::fs::write(a.join("value.txt"), b"garbage").unwrap();
+    assert_eq!(code(&p.run(&["run", "probe/a", "--force"])), 0);
+    assert_eq!(std::fs::read(a.join("value.txt")).unwrap(), good);
+}
+
+#[test]
 fn selection_by_name_or_prefix_runs_what_is_needed() {
     let p = Project::new(CHAIN);
     let out = text(&p.run(&["run", "probe/b"]));

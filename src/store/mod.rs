@@ -6,6 +6,7 @@ pub mod index;
 pub mod lock;
 pub mod publish;
 pub mod record;
+pub mod verify;
 
 use std::path::{Path, PathBuf};
 

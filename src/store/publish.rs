@@ -20,6 +20,7 @@ pub fn publish(
     fingerprint: &str,
     partial: &Path,
     provenance: Provenance,
+    replace: bool,
 ) -> std::io::Result<ArtifactManifest> {
     let files = tree_digests(partial, &|rel| rel == MANIFEST_FILE)?;
     let content: std::collections::BTreeMap<String, String> =
@@ -37,12 +38,22 @@ pub fn publish(
     std::fs::rename(&tmp, partial.join(MANIFEST_FILE))?;
     let dest = store.artifact_dir(&record.kind, fingerprint);
     std::fs::create_dir_all(dest.parent().unwrap())?;
-    if dest.exists() {
+    let intact = store.complete(&record.kind, fingerprint).is_some();
+    if dest.exists() && intact && !replace {
         // A complete artifact with this fingerprint is already there (same inputs, same code):
         // keep it, drop ours.
         std::fs::remove_dir_all(partial)?;
     } else {
-        std::fs::rename(partial, &dest)?;
+        if dest.exists() {
+            // Forced, damaged or without a readable record: ours replaces it. The old folder is
+            // moved aside first so that the new one appears in one rename.
+            let aside = store.root.join(".partial").join(format!("replaced-{fingerprint}-{}", std::process::id()));
+            std::fs::rename(&dest, &aside)?;
+            std::fs::rename(partial, &dest)?;
+            std::fs::remove_dir_all(&aside).ok();
+        } else {
+            std::fs::rename(partial, &dest)?;
+        }
     }
     Ok(manifest)
 }
