@@ -274,6 +274,27 @@ fn gc_removes_only_unreferenced_artifacts() {
 }
 
 #[test]
+fn gc_touches_only_a_store_and_never_follows_links() {
+    // A folder that is not a store: refused, nothing deleted.
+    let p = Project::new(CHAIN);
+    let other = p.path().join("src");
+    std::fs::create_dir_all(other.join("probe/0123456789abcdef0123456789abcdef")).unwrap();
+    std::fs::write(other.join("main.rs"), "fn main() {}").unwrap();
+    let out = p.run(&["--artifacts", other.to_str().unwrap(), "gc"]);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(text(&out).contains("is not a pipeline store"), "{}", text(&out));
+    assert!(other.join("main.rs").exists() && other.join("probe/0123456789abcdef0123456789abcdef").exists());
+    // A kind folder that is a link into somewhere else: left alone, and so is its target.
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let outside = p.path().join("outside");
+    std::fs::create_dir_all(outside.join("fedcba9876543210fedcba9876543210")).unwrap();
+    std::os::unix::fs::symlink(&outside, p.path().join("artifacts/train")).unwrap();
+    let out = text(&p.run(&["gc"]));
+    assert!(out.contains("removed 0 artifact(s)"), "{out}");
+    assert!(outside.join("fedcba9876543210fedcba9876543210").exists());
+}
+
+#[test]
 fn artifacts_can_be_relocated() {
     let p = Project::new(CHAIN);
     let store = p.path().join("elsewhere");

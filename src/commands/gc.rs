@@ -1,25 +1,39 @@
-//! `pipeline gc`: removes artifacts that no stage of any profile points to.
+//! `pipeline gc`: removes artifacts that no stage of any profile points to — only inside a
+//! folder that is a store, only folders of known stage kinds, never through a symbolic link.
 
 use std::collections::BTreeSet;
 
 use crate::manifest::Plan;
+use crate::registry;
 use crate::resolve::{resolve, Resolved};
-use crate::store::{lock, tree_size, Store};
+use crate::store::{index, lock, tree_size, Store, MARKER_FILE};
 use crate::CliError;
 
 pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> {
+    if !store.is_store() {
+        return Err(CliError::Usage(format!(
+            "{} is not a pipeline store (no {MARKER_FILE}); gc removes nothing there",
+            store.root.display()
+        )));
+    }
     let _lock = lock::acquire(&store.root, true).map_err(CliError::Failed)?;
+    // Kept: what any stage of any profile points to now, and what each last built (so that an
+    // artifact whose inputs are briefly missing, e.g. a renamed mesh folder, survives).
     let mut keep = BTreeSet::new();
     for plan in plans {
-        for r in resolve(plan, store, &plan.order).into_values() {
+        for (i, r) in resolve(plan, store, &plan.order) {
             if let Resolved::Fresh { fingerprint, .. } = r {
                 keep.insert(fingerprint);
             }
+            if let Some(entry) = index::last_built(store, &plan.profile, &plan.stages[i].name) {
+                keep.insert(entry.fingerprint);
+            }
         }
     }
+    let kinds = registry::kind_names();
     let mut freed = 0u64;
     let mut removed = 0usize;
-    for (kind, fp, path) in store.artifacts() {
+    for (kind, fp, path) in store.artifacts(&kinds) {
         if keep.contains(&fp) {
             continue;
         }
@@ -31,13 +45,18 @@ pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> 
         freed += size;
         removed += 1;
     }
-    for dir in [store.root.join(".partial"), store.root.join(".checkpoints")] {
-        if dir.exists() {
-            freed += tree_size(&dir);
-            if !dry_run {
-                std::fs::remove_dir_all(&dir).ok();
-            }
+    let partial = store.root.join(".partial");
+    if std::fs::symlink_metadata(&partial).map(|m| m.is_dir()).unwrap_or(false) {
+        freed += tree_size(&partial);
+        if !dry_run {
+            std::fs::remove_dir_all(&partial).ok();
         }
+    }
+    // Checkpoints belong to trainings that have not finished (a finished one removes its own):
+    // kept, so that the training resumes.
+    let checkpoints = tree_size(&store.root.join(".checkpoints"));
+    if checkpoints > 0 {
+        println!("kept the checkpoints of unfinished trainings ({})", human(checkpoints));
     }
     println!(
         "{} {removed} artifact(s), {} {}; {} kept",

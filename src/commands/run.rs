@@ -37,6 +37,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         return dry_run(plan, store, &selection, &forced);
     }
     let _lock = lock::acquire(&store.root, opts.wait).map_err(CliError::Failed)?;
+    store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", store.root.display())))?;
     store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
     let started = std::time::Instant::now();
     let display = Display::new();

@@ -15,6 +15,10 @@ pub use record::ArtifactManifest;
 /// Name of the completion record, written last inside every artifact folder.
 pub const MANIFEST_FILE: &str = "manifest.json";
 
+/// The file that marks a folder as a store (written by every run), so that `gc` never deletes
+/// inside a folder that is not one.
+pub const MARKER_FILE: &str = ".pipeline-store";
+
 pub struct Store {
     pub root: PathBuf,
 }
@@ -22,6 +26,22 @@ pub struct Store {
 impl Store {
     pub fn new(root: impl Into<PathBuf>) -> Self {
         Store { root: root.into() }
+    }
+
+    /// Whether `root` is a store: it has the marker, or (made before the marker existed) both
+    /// a lock file and an index.
+    pub fn is_store(&self) -> bool {
+        let plain = |p: PathBuf| std::fs::symlink_metadata(p).is_ok();
+        plain(self.root.join(MARKER_FILE)) || (plain(self.root.join(".lock")) && self.root.join("index").is_dir())
+    }
+
+    /// Marks the root as a store.
+    pub fn mark(&self) -> std::io::Result<()> {
+        let path = self.root.join(MARKER_FILE);
+        if !path.exists() {
+            std::fs::write(path, "artifacts of `pipeline`; `pipeline gc` cleans it\n")?;
+        }
+        Ok(())
     }
 
     /// Folder of a complete artifact (which may not exist).
@@ -65,18 +85,23 @@ impl Store {
         Ok(())
     }
 
-    /// All complete artifact folders: (kind, fingerprint, path).
-    pub fn artifacts(&self) -> Vec<(String, String, PathBuf)> {
+    /// Every artifact folder of the kinds `kinds`: (kind, fingerprint, path). Only real folders
+    /// named like fingerprints are listed; symbolic links are never followed.
+    pub fn artifacts(&self, kinds: &[&str]) -> Vec<(String, String, PathBuf)> {
+        let real_dir = |e: &std::fs::DirEntry| e.file_type().map(|t| t.is_dir()).unwrap_or(false);
         let mut out = Vec::new();
-        let Ok(kinds) = std::fs::read_dir(&self.root) else { return out };
-        for k in kinds.flatten() {
+        let Ok(entries) = std::fs::read_dir(&self.root) else { return out };
+        for k in entries.flatten() {
             let kind = k.file_name().to_string_lossy().to_string();
-            if kind.starts_with('.') || kind == "index" || kind == "logs" || !k.path().is_dir() {
+            if !kinds.contains(&kind.as_str()) || !real_dir(&k) {
                 continue;
             }
             let Ok(fps) = std::fs::read_dir(k.path()) else { continue };
             for f in fps.flatten() {
-                out.push((kind.clone(), f.file_name().to_string_lossy().to_string(), f.path()));
+                let fp = f.file_name().to_string_lossy().to_string();
+                if real_dir(&f) && fp.len() == 32 && fp.bytes().all(|b| b.is_ascii_hexdigit()) {
+                    out.push((kind.clone(), fp, f.path()));
+                }
             }
         }
         out.sort();
