@@ -5,13 +5,14 @@
 use std::path::Path;
 
 /// Crates whose source is digested; the registry combines them per stage kind.
-const CRATES: [(&str, &str); 7] = [
+const CRATES: [(&str, &str); 8] = [
     ("API", "stages/api"),
     ("SHAPES", "stages/shapes"),
     ("SIMULATE", "stages/simulate"),
     ("MODEL", "stages/model"),
     ("EVALUATE", "stages/evaluate"),
     ("REPORT", "stages/report"),
+    ("BASELINE", "stages/baseline"),
     ("PROBE", "src/probe"),
 ];
 

@@ -125,6 +125,12 @@ defaults:
     max_per_class: 2000       # real and fake trajectories per class and split
     batch: 256                # trajectories per model call
 
+  baseline:
+    fit_simulations: 500      # training simulations the friction coefficients are fitted on
+    fit_horizon: 25           # frames of each fitted trajectory (the report's Multi-25 horizon)
+    support_points: 8         # points along the outline of the cloud's lowest points
+    fit_rounds: 3             # rounds of the coordinate search over μ, footprint and inertia factors
+
   report:
     table: table1             # table1 … table4, figure3 … figure5
     rows: []                  # row label of each evaluation input, in order
@@ -176,6 +182,14 @@ stages:
     inputs: {data: combine/combined}
     params: {model: "{model.kind}", steps: "{model.steps}", seeds: 3}    # Table 3's ordering is checked over seeds
 
+  # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
+  # each dataset's training split (ours, not the report's).
+  - name: "baseline/{dataset}"
+    matrix: {dataset: [cylinders, mugs, trashcans]}
+    inputs: {data: "simulate/{dataset}"}
+  - name: baseline/combined
+    inputs: {data: combine/combined}
+
   # Evaluations on the test objects.
   - name: "evaluate/cylinders-{cell}"
     matrix: {cell: [rnn, gru, lstm1, lstm3]}
@@ -223,6 +237,7 @@ profiles:
     train: {seeds: 1, points: 32, encoder: [16, 16, 32], head: [16, 9], hidden: 16, batch: 8, windows_per_cloud: 2, steps: 6, val_every: 3, val_windows: 8, checkpoint_every: 3}
     evaluate: {max_trajectories: 8, qualitative: 2, final_max_steps: 30, batch: 8}
     anomaly: {max_per_class: 8, batch: 8}
+    baseline: {fit_simulations: 20, fit_horizon: 10, fit_rounds: 1}
   # Minutes: CI (under 15 minutes on two cores).
   ci:
     shapes: {points_per_object: 256}

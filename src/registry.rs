@@ -12,6 +12,7 @@ pub fn kinds() -> Vec<&'static dyn Stage> {
         &stage_evaluate::EvaluateStage,
         &stage_evaluate::AnomalyStage,
         &stage_report::ReportStage,
+        &stage_baseline::BaselineStage,
         &crate::probe::ProbeStage,
     ]
 }
@@ -30,6 +31,7 @@ pub fn code_digest(kind: &str) -> String {
         "train" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL")],
         "evaluate" | "anomaly" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL"), env!("CODE_DIGEST_EVALUATE")],
         "report" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_REPORT")],
+        "baseline" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_BASELINE")],
         _ => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_PROBE")],
     };
     let mut h = blake3::Hasher::new();
