@@ -185,7 +185,7 @@ stages:
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
   - name: "baseline/{dataset}"
-    matrix: {dataset: [cylinders, mugs, trashcans]}
+    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
   - name: baseline/combined
     inputs: {data: combine/combined}
@@ -200,22 +200,29 @@ stages:
   - name: "evaluate/combined-{model}"
     matrix: {model: [lstm3, mlp, no_rnn]}
     inputs: {model: "train/combined-{model}", data: combine/combined}
+  - name: "evaluate/{dataset}-physics"
+    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
+    inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
+  - name: evaluate/combined-physics
+    inputs: {model: baseline/combined, data: combine/combined}
   - name: anomaly/trashcans
     inputs: {model: train/trashcans-lstm3, data: simulate/trashcans-perturbed}
+  - name: anomaly/trashcans-physics
+    inputs: {model: baseline/trashcans, data: simulate/trashcans-perturbed}
 
   # The report's tables and figures.
   - name: report/table1
-    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3]}
-    params: {table: table1, rows: [rnn, gru, lstm1, lstm3]}
+    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-physics]}
+    params: {table: table1, rows: [rnn, gru, lstm1, lstm3, physics]}
   - name: report/table2
-    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3]}
-    params: {table: table2, rows: [mugs, trashcans, combined]}
+    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3, evaluate/mugs-physics, evaluate/trashcans-physics, evaluate/combined-physics]}
+    params: {table: table2, rows: [mugs, trashcans, combined, mugs-physics, trashcans-physics, combined-physics]}
   - name: report/table3
-    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3]}
-    params: {table: table3, rows: [no_rnn, mlp, lstm3]}
+    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-physics]}
+    params: {table: table3, rows: [no_rnn, mlp, lstm3, physics]}
   - name: report/table4
-    inputs: {evaluations: [anomaly/trashcans]}
-    params: {table: table4, rows: [trashcans]}
+    inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-physics]}
+    params: {table: table4, rows: [trashcans, physics]}
   - name: report/figure3
     inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3], data: [simulate/cylinders]}
     params: {table: figure3, rows: [rnn, gru, lstm1, lstm3]}
@@ -223,8 +230,8 @@ stages:
     inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3], data: [simulate/mugs, simulate/trashcans]}
     params: {table: figure4, rows: [mugs, trashcans]}
   - name: report/figure5
-    inputs: {evaluations: [evaluate/trashcans-long-lstm3]}
-    params: {table: figure5, rows: [trashcans-long]}
+    inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-physics]}
+    params: {table: figure5, rows: [trashcans-long, physics]}
 
 profiles:
   # Seconds: tiny everything, for the tests.

@@ -29,7 +29,9 @@ pub fn code_digest(kind: &str) -> String {
         "shapes" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_SHAPES")],
         "simulate" | "combine" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_SIMULATE")],
         "train" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL")],
-        "evaluate" | "anomaly" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL"), env!("CODE_DIGEST_EVALUATE")],
+        "evaluate" | "anomaly" => {
+            &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL"), env!("CODE_DIGEST_BASELINE"), env!("CODE_DIGEST_EVALUATE")]
+        }
         "report" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_REPORT")],
         "baseline" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_BASELINE")],
         _ => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_PROBE")],

@@ -5,10 +5,12 @@
 pub mod data;
 pub mod fit;
 pub mod footprint;
+pub mod model;
 pub mod params;
 pub mod physics;
 pub mod stage;
 
 pub use footprint::Body;
+pub use model::Physics;
 pub use physics::{Coefficients, State};
 pub use stage::BaselineStage;

@@ -8,6 +8,7 @@ pub mod dynamics;
 pub mod evaluation;
 pub mod metrics;
 mod model_loader;
+mod physics;
 pub mod outputs;
 pub mod params;
 pub mod stage;

@@ -1,4 +1,5 @@
-//! Loads the model of a `train` artifact, when the crate is built with it.
+//! Loads the model of a `train` artifact (when the crate is built with it) or the physics
+//! baseline of a `baseline` artifact.
 
 use std::path::Path;
 
@@ -8,11 +9,17 @@ use crate::dynamics::Dynamics;
 
 #[cfg(feature = "model")]
 pub fn load(dir: &Path, device: &str) -> Result<Box<dyn Dynamics>, StageError> {
+    if crate::physics::is_baseline(dir) {
+        return crate::physics::load(dir);
+    }
     crate::trained::load(dir, device)
 }
 
 #[cfg(not(feature = "model"))]
 pub fn load(dir: &Path, _device: &str) -> Result<Box<dyn Dynamics>, StageError> {
+    if crate::physics::is_baseline(dir) {
+        return crate::physics::load(dir);
+    }
     Err(StageError::failed(format!(
         "cannot load the model in {}: stage-evaluate was built without its `model` feature",
         dir.display()

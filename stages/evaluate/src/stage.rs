@@ -14,7 +14,7 @@ use crate::params::EvaluateParams;
 pub struct EvaluateStage;
 
 const INPUTS: &[InputSlot] = &[
-    InputSlot { name: "model", many: false, kinds: &["train"], about: "the trained model" },
+    InputSlot { name: "model", many: false, kinds: &["train", "baseline"], about: "the trained model, or the physics baseline" },
     InputSlot {
         name: "data",
         many: false,

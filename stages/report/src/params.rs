@@ -98,12 +98,6 @@ impl Params for ReportParams {
             }
             seen.push(r);
         }
-        if self.table == Target::Table4 && self.rows.len() != 1 {
-            return Err(ParamError::Invalid {
-                key: "rows".into(),
-                reason: "table4 takes exactly one anomaly evaluation".into(),
-            });
-        }
         check_range("examples", self.examples, 1, 8)
     }
 }
@@ -126,6 +120,6 @@ mod tests {
         assert!(norm(serde_json::json!({"table": "table1"})).is_err());
         assert!(norm(serde_json::json!({"table": "table1", "rows": ["a", "a"]})).is_err());
         assert!(norm(serde_json::json!({"table": "table1", "rows": ["a,b"]})).is_err());
-        assert!(norm(serde_json::json!({"table": "table4", "rows": ["a", "b"]})).is_err());
+        assert!(norm(serde_json::json!({"table": "table4", "rows": ["a", "b"]})).is_ok(), "a model and a baseline");
     }
 }

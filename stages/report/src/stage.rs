@@ -85,6 +85,29 @@ fn over_replicates(
     Ok((table, note))
 }
 
+/// Table 4 for every row of `inputs`: the first row's cells as the report names them (`real`,
+/// `fake`, `all`), each further row's prefixed with its label (`physics_real`, …), without the
+/// paper's values, which are the first model's.
+fn table4_rows(inputs: &[(String, Vec<PathBuf>)]) -> Result<(ReportTable, String), ReportError> {
+    let mut merged: Option<(ReportTable, String)> = None;
+    for (k, row) in inputs.iter().enumerate() {
+        let (mut t, note) = over_replicates(std::slice::from_ref(row), |i| table4::build(&i[0].0, &i[0].1))?;
+        match &mut merged {
+            None => merged = Some((t, note)),
+            Some((m, n)) => {
+                for c in &mut t.cells {
+                    c.row = format!("{}_{}", row.0, c.row);
+                    c.paper = None;
+                }
+                m.cells.extend(t.cells);
+                n.push_str(&format!(" Rows {}_*: {note}", row.0));
+            }
+        }
+        debug_assert!(k < inputs.len());
+    }
+    merged.ok_or_else(|| ReportError::Input("table4 needs an evaluation".into()))
+}
+
 /// Builds and writes the requested table or figure into `out`. Each row has one or more
 /// replicates; figures 3 and 4 draw the first.
 pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, Vec<PathBuf>)], data: &[PathBuf]) -> Result<(), ReportError> {
@@ -102,7 +125,7 @@ pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, Vec<PathBuf>)], da
                 Target::Table1 => over_replicates(inputs, table1::build)?,
                 Target::Table2 => over_replicates(inputs, table2::build)?,
                 Target::Table3 => over_replicates(inputs, table3::build)?,
-                _ => over_replicates(&inputs[..1], |i| table4::build(&i[0].0, &i[0].1))?,
+                _ => table4_rows(inputs)?,
             };
             long_table::write(out, &table, &note)
         }

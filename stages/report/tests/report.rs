@@ -249,7 +249,7 @@ fn table4_shows_the_confusion_matrix_and_auc() {
     });
     std::fs::write(dir.join("anomaly.json"), json.to_string()).unwrap();
     let out = tmp.path().join("out");
-    run(&out, serde_json::json!({"table": "table4", "rows": ["trashcans"]}), vec![dir], vec![]).unwrap();
+    run(&out, serde_json::json!({"table": "table4", "rows": ["trashcans"]}), vec![dir.clone()], vec![]).unwrap();
     assert_eq!(
         csv_lines(&out, "table4"),
         vec![
@@ -264,6 +264,14 @@ fn table4_shows_the_confusion_matrix_and_auc() {
     );
     let md = std::fs::read_to_string(out.join("table4.md")).unwrap();
     assert!(md.contains("200 real and 200 perturbed"), "{md}");
+
+    // A second row (the physics baseline): its cells prefixed with its label, no paper values.
+    let two = tmp.path().join("two");
+    run(&two, serde_json::json!({"table": "table4", "rows": ["trashcans", "physics"]}), vec![dir.clone(), dir.clone()], vec![]).unwrap();
+    let lines = csv_lines(&two, "table4");
+    assert!(lines.contains(&"real,classified_real_pct,mean,91.5,,1,90.84".to_string()), "{lines:?}");
+    assert!(lines.contains(&"physics_all,auc,mean,0.93,,1,".to_string()), "{lines:?}");
+    assert_eq!(lines.len(), 1 + 12);
 }
 
 fn assert_images(out: &Path, name: &str) {

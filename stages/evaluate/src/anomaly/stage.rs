@@ -20,7 +20,7 @@ pub const ANOMALY: &str = "anomaly.json";
 pub struct AnomalyStage;
 
 const INPUTS: &[InputSlot] = &[
-    InputSlot { name: "model", many: false, kinds: &["train"], about: "the trained model" },
+    InputSlot { name: "model", many: false, kinds: &["train", "baseline"], about: "the trained model, or the physics baseline" },
     InputSlot {
         name: "data",
         many: false,
