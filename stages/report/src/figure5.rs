@@ -55,7 +55,7 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
     let mut cells = Vec::new();
     let mut counts = Vec::new();
     let p = &paper().figure5;
-    for (label, dirs) in inputs {
+    for (row, (label, dirs)) in inputs.iter().enumerate() {
         let mut keys = Vec::new();
         let (mut pos, mut rot) = (Vec::new(), Vec::new());
         for dir in dirs {
@@ -73,7 +73,9 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
         let (pos_m, pos_sd): (Vec<f64>, Vec<f64>) = (0..keys.len()).map(|i| mean_sd(&pos, i)).unzip();
         let (rot_m, rot_sd): (Vec<f64>, Vec<f64>) = (0..keys.len()).map(|i| mean_sd(&rot, i)).unzip();
         let n = *keys.last().expect("non-empty");
-        let at_paper_step = n == PAPER_LAST_STEP;
+        // The paper's values stand beside its model, the first row; other rows (our baseline)
+        // have none.
+        let at_paper_step = n == PAPER_LAST_STEP && row == 0;
         let mean = |v: &[f64]| Some(v.iter().sum::<f64>() / v.len() as f64);
         let over = |column: String, per: &[Vec<f64>], pick: &dyn Fn(&[f64]) -> Option<f64>, paper: Option<f64>| {
             let values: Vec<Option<f64>> = per.iter().map(|c| pick(c)).collect();
