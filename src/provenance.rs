@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::manifest::Plan;
-use crate::resolve::{resolve, Resolved};
+use crate::resolve::Resolved;
 use crate::store::digest::{combined, file_digest};
 use crate::store::publish::is_run_log;
 use crate::store::{ArtifactManifest, Store, MANIFEST_FILE};
@@ -102,9 +102,9 @@ pub fn actual_content_digest(dir: &Path, manifest: &ArtifactManifest) -> std::io
     Ok(combined(&content))
 }
 
-/// Each recorded stage, in the record's order, against `store` under `plan`.
-pub fn compare(record: &RunRecord, plan: &Plan, store: &Store) -> Vec<(String, Agreement)> {
-    let resolved = resolve(plan, store, &plan.order);
+/// Each recorded stage, in the record's order, against `store` under `plan` (its stages
+/// `resolved` there).
+pub fn compare(record: &RunRecord, plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>) -> Vec<(String, Agreement)> {
     let by_name: BTreeMap<&str, usize> = plan.stages.iter().enumerate().map(|(i, s)| (s.name.as_str(), i)).collect();
     record
         .stages

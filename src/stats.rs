@@ -2,7 +2,7 @@
 //! with the Student t distribution from the regularised incomplete beta function.
 
 /// Mean and sample standard deviation (`None` for fewer than two values).
-pub fn mean_sd(v: &[f64]) -> (f64, Option<f64>) {
+fn mean_sd(v: &[f64]) -> (f64, Option<f64>) {
     let n = v.len() as f64;
     let m = v.iter().sum::<f64>() / n;
     let sd = (v.len() > 1).then(|| (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());

@@ -11,28 +11,37 @@ use crate::manifest::expectations::{CellRef, Expectation};
 use crate::manifest::Plan;
 use crate::provenance::{compare, Agreement, RunRecord};
 use crate::resolve::{resolve, Resolved};
-use crate::stats::{mean_sd, welch_less};
+use crate::stats::welch_less;
 use crate::store::Store;
 use crate::CliError;
 
 pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool) -> Result<(), CliError> {
+    // The record is read and the stages resolved once, for both halves of the check.
+    let record = RunRecord::read(reports).map_err(CliError::Failed)?;
+    let resolved = resolve(plan, store, &plan.order);
     // A profile without expectations can still be checked against its provenance record.
-    let recorded = matches!(RunRecord::read(reports), Ok(Some(r)) if r.profile == plan.profile);
+    let recorded = record.as_ref().is_some_and(|r| r.profile == plan.profile);
     let expectations = if plan.expectations.is_empty() && recorded {
         println!("profile `{}` declares no expectations", plan.profile);
         Ok(())
     } else {
-        check_expectations(plan, store)
+        check_expectations(plan, store, &resolved)
     };
-    let provenance = check_provenance(plan, store, reports, strict);
+    let provenance = check_provenance(plan, store, &resolved, record, &reports.join(crate::provenance::FILE), strict);
     expectations.and(provenance)
 }
 
-/// Every stage recorded in `reports/provenance.json` against the store: identical, or where the
-/// bytes part. Differences are warnings, errors with `strict`.
-fn check_provenance(plan: &Plan, store: &Store, reports: &Path, strict: bool) -> Result<(), CliError> {
-    let path = reports.join(crate::provenance::FILE);
-    let record = match RunRecord::read(reports).map_err(CliError::Failed)? {
+/// Every stage recorded in `path` (read into `record`) against the store: identical, or where
+/// the bytes part. Differences are warnings, errors with `strict`.
+fn check_provenance(
+    plan: &Plan,
+    store: &Store,
+    resolved: &BTreeMap<usize, Resolved>,
+    record: Option<RunRecord>,
+    path: &Path,
+    strict: bool,
+) -> Result<(), CliError> {
+    let record = match record {
         Some(r) => r,
         None if strict => return Err(CliError::Failed(format!("--strict: no {} to compare with", path.display()))),
         None => {
@@ -45,7 +54,7 @@ fn check_provenance(plan: &Plan, store: &Store, reports: &Path, strict: bool) ->
         return if strict { Err(CliError::Failed(format!("--strict: {} is of another profile", path.display()))) } else { Ok(()) };
     }
     println!("\nprovenance against {} (commit {}, {}):", path.display(), record.commit, record.generated);
-    let agreements = compare(&record, plan, store);
+    let agreements = compare(&record, plan, store, resolved);
     let width = agreements.iter().map(|(_, a)| a.word().len()).max().unwrap_or(0);
     for (stage, a) in &agreements {
         let detail = match a {
@@ -68,11 +77,11 @@ fn check_provenance(plan: &Plan, store: &Store, reports: &Path, strict: bool) ->
     Ok(())
 }
 
-fn check_expectations(plan: &Plan, store: &Store) -> Result<(), CliError> {
+fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>) -> Result<(), CliError> {
     if plan.expectations.is_empty() {
         return Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile)));
     }
-    let tables = load_tables(plan, store);
+    let tables = load_tables(plan, store, resolved);
     let (mut failed, mut reported) = (0, 0);
     let rows: Vec<[String; 5]> = plan
         .expectations
@@ -124,11 +133,11 @@ fn check_expectations(plan: &Plan, store: &Store) -> Result<(), CliError> {
 }
 
 /// Stage name → the tables in its current artifact (none if the stage is not built).
-fn load_tables(plan: &Plan, store: &Store) -> BTreeMap<String, Vec<ReportTable>> {
+fn load_tables(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>) -> BTreeMap<String, Vec<ReportTable>> {
     let mut out = BTreeMap::new();
-    for (i, r) in resolve(plan, store, &plan.order) {
+    for (&i, r) in resolved {
         if let Resolved::Fresh { fingerprint, manifest } = r {
-            let dir = store.artifact_dir(plan.stages[i].kind.kind(), &fingerprint);
+            let dir = store.artifact_dir(plan.stages[i].kind.kind(), fingerprint);
             let tables = manifest
                 .files
                 .keys()
@@ -169,12 +178,12 @@ fn fmt(v: f64) -> String {
     }
 }
 
-/// "38.8000 ± 2.1000 (n = 3)", or the value alone for one replicate.
+/// "38.8000 ± 2.1000 (n = 3)", or the value alone for one replicate: the mean and spread the
+/// report stage stored in the cell.
 fn fmt_cell(c: &ReportCell) -> String {
-    let v = values(c);
-    let (m, sd) = mean_sd(&v);
-    match sd {
-        Some(sd) => format!("{} ± {} (n = {})", fmt(m), fmt(sd), v.len()),
+    let m = c.ours.unwrap_or(f64::NAN);
+    match c.sd {
+        Some(sd) => format!("{} ± {} (n = {})", fmt(m), fmt(sd), c.n()),
         None => fmt(m),
     }
 }

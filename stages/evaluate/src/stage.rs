@@ -37,8 +37,8 @@ impl Stage for EvaluateStage {
         normalize_params::<EvaluateParams>(raw)
     }
     fn threads(&self, _params: &serde_json::Value, _available: usize) -> usize {
-        // One thread each, two evaluations side by side: rollouts of LSTM-3 run at 600–620
-        // trajectories/s on one thread and 890–900 on two (`pipeline bench train`).
+        // One thread each, two evaluations side by side: rollouts of LSTM-3 ran at 622–624
+        // trajectories/s on one thread and 892–903 on two (`pipeline bench train`, P = 256).
         1
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {

@@ -92,7 +92,8 @@ fn two_trainings_give_identical_weight_bytes() {
 fn one_and_two_threads_give_identical_weight_bytes() {
     // Sizes where products have an inner dimension above one depth block (512): the per-point
     // layers' weight gradients sum over 64 clouds × 32 points, the projections' over 128 × 5
-    // rows; those are the sums whose order the kernels fix.
+    // rows. This guards the thread count only (threads split outputs, never a sum); the cache
+    // sizes are guarded by the product's reference-order test in `ops::gemm`.
     let tmp = tempfile::tempdir().unwrap();
     common::write_dataset(&tmp.path().join("data"), 24);
     let extra = serde_json::json!({"batch": 128, "windows_per_cloud": 2, "steps": 4, "val_every": 2, "checkpoint_every": 100});

@@ -41,13 +41,12 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(0, 0, 0),
 ];
 
-/// Per step: (mean, sample sd) over the replicates' curves.
+/// Per step: (mean, sample sd) over the replicates' curves, as a table cell aggregates them
+/// (NaN where there is none).
 fn mean_sd(curves: &[Vec<f64>], step: usize) -> (f64, f64) {
-    let v: Vec<f64> = curves.iter().filter_map(|c| c.get(step).copied()).filter(|x| x.is_finite()).collect();
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let sd = if v.len() > 1 { (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { f64::NAN };
-    (m, sd)
+    let values: Vec<Option<f64>> = curves.iter().map(|c| c.get(step).copied()).collect();
+    let c = ReportCell::over("", "", &values, None);
+    (c.ours.unwrap_or(f64::NAN), c.sd.unwrap_or(f64::NAN))
 }
 
 pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable, String), ReportError> {

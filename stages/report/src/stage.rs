@@ -90,7 +90,7 @@ fn over_replicates(
 /// paper's values, which are the first model's.
 fn table4_rows(inputs: &[(String, Vec<PathBuf>)]) -> Result<(ReportTable, String), ReportError> {
     let mut merged: Option<(ReportTable, String)> = None;
-    for (k, row) in inputs.iter().enumerate() {
+    for row in inputs {
         let (mut t, note) = over_replicates(std::slice::from_ref(row), |i| table4::build(&i[0].0, &i[0].1))?;
         match &mut merged {
             None => merged = Some((t, note)),
@@ -103,7 +103,6 @@ fn table4_rows(inputs: &[(String, Vec<PathBuf>)]) -> Result<(ReportTable, String
                 n.push_str(&format!(" Rows {}_*: {note}", row.0));
             }
         }
-        debug_assert!(k < inputs.len());
     }
     merged.ok_or_else(|| ReportError::Input("table4 needs an evaluation".into()))
 }
