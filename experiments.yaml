@@ -57,6 +57,7 @@ defaults:
     z_up: false               # imported meshes are z-up (rotated to y-up)
     mesh_scale: 1.0           # factor from file units to metres
     on_bad_mesh: fail         # fail | skip a mesh file that cannot be used
+    size: unit_diagonal       # unit_diagonal (ShapeNet's, the report's: every object but the cube scaled to a 1 m bounding-box diagonal) | real_world
 
   simulate:
     simulations: 10000        # simulations in the dataset (the report: about 10 000)
@@ -96,11 +97,11 @@ defaults:
     batch: 64                 # windows per step
     steps: 2500               # optimiser steps (the default profile: about 3 min per LSTM-3 model on two cores)
     lr_start: 1.0e-3          # learning rate at step 0
-    lr_end: 1.0e-4            # learning rate at the last step (the report: 1e-5 over ~3 M steps; see `paper`)
+    lr_end: 1.0e-5            # learning rate at the last step (the report's)
     lr_schedule: exponential  # exponential (the report) | staircase (the original code)
     decay_rate: 0.75          # staircase: factor per decay
     decay_samples: 200000     # staircase: windows per decay
-    bn_decay_samples: 200000  # windows per halving of (1 − batch-norm EMA decay)
+    bn_decay_samples: null    # windows per halving of (1 − batch-norm EMA decay); null = a sixth of the run's, so it reaches its cap as the original's did over its run (200000 of 3 M)
     windows_per_cloud: 4      # windows of one simulation sharing one encoder pass (1 = the paper's computation)
     train_points: null        # points drawn from each cloud per step; null = all
     val_every: 250            # steps between validation losses
@@ -109,6 +110,9 @@ defaults:
     xavier_output_bias: false # start the output bias Xavier-random as the original did (else zero)
     warmup: 0                 # recurrent: steps run on the first input before predicting (0 = the report's zero state)
     nll_beta: 0.0             # β-NLL: each term weighted by σ^2β (0 = the report's plain NLL; 0.5 evens out the steps)
+    rest_frames: 12           # frames at rest counted after each trajectory when windows are drawn (2 s: the original's sleep tail), so models learn to stop
+    heading_frame: false      # beyond the report: learn in each trajectory's heading frame (v0 on +x, ω0 ≥ 0)
+    integrate_pose: false     # beyond the report: pose integrated from the predicted velocities at inference
 
   evaluate:
     horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured
@@ -119,6 +123,9 @@ defaults:
     qualitative: 8            # test trajectories whose rollouts are kept for figures
     samples: 1                # sampled rollouts per qualitative trajectory
     batch: 256                # trajectories per model call
+    integrate_pose: null      # step models: override the model's own pose integration (true | false)
+    stop_step: 40             # rollout step at which the predicted motion is read …
+    rest_by: 25               # … for simulations at rest by this frame (does the model stop?)
 
   anomaly:
     window: 26                # frames scored from frame 0 (the original: 26)
@@ -182,6 +189,24 @@ stages:
     inputs: {data: combine/combined}
     params: {model: "{model.kind}", steps: "{model.steps}", seeds: 3}    # Table 3's ordering is checked over seeds
 
+  # Beyond the report (README, "Beyond the report"): `lstm3+` has every improvement on; on
+  # Cylinders each improvement is also trained alone for the ablation table.
+  - name: "train/cylinders-{variant}"
+    matrix:
+      variant:
+        - {name: lstm3+, heading: true, warmup: 1, integrate: true}
+        - {name: lstm3-heading, heading: true, warmup: 0, integrate: false}
+        - {name: lstm3-warmup, heading: false, warmup: 1, integrate: false}
+    inputs: {data: simulate/cylinders}
+    params: {heading_frame: "{variant.heading}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", seeds: 3}
+  - name: "train/{dataset}-lstm3+"
+    matrix: {dataset: [mugs, trashcans, trashcans-long]}
+    inputs: {data: "simulate/{dataset}"}
+    params: {heading_frame: true, warmup: 1, integrate_pose: true}
+  - name: train/combined-lstm3+
+    inputs: {data: combine/combined}
+    params: {heading_frame: true, warmup: 1, integrate_pose: true}
+
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
   - name: "baseline/{dataset}"
@@ -200,6 +225,17 @@ stages:
   - name: "evaluate/combined-{model}"
     matrix: {model: [lstm3, mlp, no_rnn]}
     inputs: {model: "train/combined-{model}", data: combine/combined}
+  - name: "evaluate/cylinders-{variant}"
+    matrix: {variant: [lstm3+, lstm3-heading, lstm3-warmup]}
+    inputs: {model: "train/cylinders-{variant}", data: simulate/cylinders}
+  - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
+    inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
+    params: {integrate_pose: true}
+  - name: "evaluate/{dataset}-lstm3+"
+    matrix: {dataset: [mugs, trashcans, trashcans-long]}
+    inputs: {model: "train/{dataset}-lstm3+", data: "simulate/{dataset}"}
+  - name: evaluate/combined-lstm3+
+    inputs: {model: train/combined-lstm3+, data: combine/combined}
   - name: "evaluate/{dataset}-physics"
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
@@ -212,14 +248,14 @@ stages:
 
   # The report's tables and figures.
   - name: report/table1
-    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-physics]}
-    params: {table: table1, rows: [rnn, gru, lstm1, lstm3, physics]}
+    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
+    params: {table: table1, rows: [rnn, gru, lstm1, lstm3, lstm3+, physics]}
   - name: report/table2
-    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3, evaluate/mugs-physics, evaluate/trashcans-physics, evaluate/combined-physics]}
-    params: {table: table2, rows: [mugs, trashcans, combined, mugs-physics, trashcans-physics, combined-physics]}
+    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3, evaluate/mugs-lstm3+, evaluate/trashcans-lstm3+, evaluate/combined-lstm3+, evaluate/mugs-physics, evaluate/trashcans-physics, evaluate/combined-physics]}
+    params: {table: table2, rows: [mugs, trashcans, combined, mugs+, trashcans+, combined+, mugs-physics, trashcans-physics, combined-physics]}
   - name: report/table3
-    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-physics]}
-    params: {table: table3, rows: [no_rnn, mlp, lstm3, physics]}
+    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-lstm3+, evaluate/combined-physics]}
+    params: {table: table3, rows: [no_rnn, mlp, lstm3, lstm3+, physics]}
   - name: report/table4
     inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-physics]}
     params: {table: table4, rows: [trashcans, physics]}
@@ -230,8 +266,11 @@ stages:
     inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3], data: [simulate/mugs, simulate/trashcans]}
     params: {table: figure4, rows: [mugs, trashcans]}
   - name: report/figure5
-    inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-physics]}
-    params: {table: figure5, rows: [trashcans-long, physics]}
+    inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
+    params: {table: figure5, rows: [trashcans-long, trashcans-long+, physics]}
+  - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3+]}
+    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +warmup, lstm3+]}
 
 profiles:
   # Seconds: tiny everything, for the tests.

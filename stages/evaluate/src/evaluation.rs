@@ -49,6 +49,20 @@ pub struct StepRow {
     pub rot_deg: f64,
 }
 
+/// Whether the model stops: its predicted motion late in the rollout of a simulation that has
+/// come to rest early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopRow {
+    pub sim_id: i64,
+    pub frames: usize,
+    /// Rollout step the motion is read at.
+    pub step: usize,
+    /// Predicted speed ‖(vx, vz)‖, cm/s.
+    pub speed_cm_s: f64,
+    /// Predicted |yaw rate|, rad/s.
+    pub omega_rad_s: f64,
+}
+
 /// Where a stored trajectory comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Source {
@@ -90,6 +104,7 @@ pub struct Evaluation {
     pub horizons: Vec<HorizonRow>,
     pub finals: Vec<FinalRow>,
     pub steps: Vec<StepRow>,
+    pub stops: Vec<StopRow>,
     pub rollouts: Vec<Rollout>,
 }
 
@@ -118,6 +133,7 @@ pub fn evaluate(
         horizons: vec![],
         finals: vec![],
         steps: vec![],
+        stops: vec![],
         rollouts: vec![],
     };
     for chunk in trajs.chunks(p.batch) {
@@ -157,7 +173,7 @@ fn step_errors(
     ev: &mut Evaluation,
 ) -> Result<(), DynamicsError> {
     let hmax = p.max_horizon();
-    let len = hmax.max(p.per_step_horizon).max(if p.final_state { fsteps } else { 0 });
+    let len = hmax.max(p.per_step_horizon).max(p.stop_step).max(if p.final_state { fsteps } else { 0 });
     let forced_truth: Vec<Vec<State>> = chunk.iter().map(|t| padded(&t.states, hmax + 1)).collect();
     let forced = model.teacher_forced(clouds, &forced_truth)?;
     check_count("teacher-forced means", forced.means.len(), chunk.len())?;
@@ -194,6 +210,16 @@ fn step_errors(
         for step in 0..=p.per_step_horizon {
             let (pos_cm, rot_deg) = state_errors(&rolled[i][step], &truth[step]);
             ev.steps.push(StepRow { sim_id: t.sim_id, step, pos_cm, rot_deg });
+        }
+        if t.frames() <= p.rest_by + 1 {
+            let v = rolled[i][p.stop_step];
+            ev.stops.push(StopRow {
+                sim_id: t.sim_id,
+                frames: t.frames(),
+                step: p.stop_step,
+                speed_cm_s: 100.0 * v[0].hypot(v[1]),
+                omega_rad_s: v[2].abs(),
+            });
         }
         if p.final_state {
             let rest = at_rest(t.states.last().expect("trajectories have frames"));

@@ -20,6 +20,9 @@ fn params() -> EvaluateParams {
         qualitative: 1,
         samples: 2,
         batch: 1,
+        integrate_pose: None,
+        stop_step: 20,
+        rest_by: 12,
     }
 }
 
@@ -56,6 +59,10 @@ fn a_known_offset_gives_known_errors_at_every_horizon_and_step() {
     // The final rollout runs for the longest trajectory's 29 transitions.
     assert_eq!(ev.finals.len(), 2);
     assert!(ev.finals.iter().all(|f| f.steps == 29 && close(f.final_pos_cm, 5.0) && close(f.final_rot_deg, DEG_01)));
+    // Only the 10-frame simulation is at rest by frame 12; the exact velocities are then zero.
+    assert_eq!(ev.stops.len(), 1);
+    assert_eq!((ev.stops[0].sim_id, ev.stops[0].step, ev.stops[0].frames), (1, 20, 10));
+    assert_eq!((ev.stops[0].speed_cm_s, ev.stops[0].omega_rad_s), (0.0, 0.0));
 }
 
 #[test]

@@ -6,21 +6,23 @@ use serde::Serialize;
 use stage_api::{StageError, Table};
 
 use crate::dynamics::ModelKind;
-use crate::evaluation::{Evaluation, FinalRow, HorizonRow, Rollout, StepRow};
+use crate::evaluation::{Evaluation, FinalRow, HorizonRow, Rollout, StepRow, StopRow};
 use crate::metrics::frame_time_s;
 
 pub const PER_TRAJECTORY: &str = "per_trajectory.parquet";
 pub const FINAL_STATE: &str = "final_state.parquet";
 pub const PER_STEP: &str = "per_step.parquet";
 pub const ROLLOUTS: &str = "rollouts.parquet";
+pub const STOPPING: &str = "stopping.parquet";
 pub const SUMMARY: &str = "summary.json";
 
-/// Writes the four tables and `summary.json` into `dir`.
+/// Writes the five tables and `summary.json` into `dir`.
 pub fn write(dir: &Path, ev: &Evaluation) -> Result<(), StageError> {
     horizon_table(&ev.horizons).write_parquet(&dir.join(PER_TRAJECTORY))?;
     final_table(&ev.finals).write_parquet(&dir.join(FINAL_STATE))?;
     step_table(&ev.steps).write_parquet(&dir.join(PER_STEP))?;
     rollout_table(&ev.rollouts).write_parquet(&dir.join(ROLLOUTS))?;
+    stop_table(&ev.stops).write_parquet(&dir.join(STOPPING))?;
     let path = dir.join(SUMMARY);
     let json = serde_json::to_string_pretty(&summary(ev)).expect("summary serialises");
     std::fs::write(&path, json + "\n").map_err(|e| StageError::io(path, e))
@@ -64,6 +66,15 @@ fn step_table(r: &[StepRow]) -> Table {
         .f64("rot_deg", col(r, |r| r.rot_deg))
 }
 
+fn stop_table(r: &[StopRow]) -> Table {
+    Table::new()
+        .i64("sim_id", col(r, |r| r.sim_id))
+        .i64("frames", col(r, |r| r.frames as i64))
+        .i64("step", col(r, |r| r.step as i64))
+        .f64("speed_cm_s", col(r, |r| r.speed_cm_s))
+        .f64("omega_rad_s", col(r, |r| r.omega_rad_s))
+}
+
 /// One row per stored state.
 fn rollout_table(rollouts: &[Rollout]) -> Table {
     let rows: Vec<(&Rollout, usize)> = rollouts.iter().flat_map(|r| (0..r.states.len()).map(move |i| (r, i))).collect();
@@ -93,6 +104,7 @@ pub struct Summary {
     pub horizons: Vec<HorizonMeans>,
     pub final_state: Option<FinalMeans>,
     pub per_step: Vec<StepMeans>,
+    pub stopping: Option<StopMeans>,
     pub qualitative_sim_ids: Vec<i64>,
     pub definitions: Definitions,
 }
@@ -121,6 +133,14 @@ pub struct FinalMeans {
 }
 
 #[derive(Debug, Serialize)]
+pub struct StopMeans {
+    pub trajectories: usize,
+    pub step: usize,
+    pub speed_cm_s: f64,
+    pub omega_rad_s: f64,
+}
+
+#[derive(Debug, Serialize)]
 pub struct StepMeans {
     pub step: usize,
     pub t_s: f64,
@@ -136,6 +156,7 @@ pub struct Definitions {
     pub multi_avg: &'static str,
     pub final_state: &'static str,
     pub per_step: &'static str,
+    pub stopping: &'static str,
 }
 
 const DEFINITIONS: Definitions = Definitions {
@@ -150,6 +171,8 @@ const DEFINITIONS: Definitions = Definitions {
     final_state: "step models rolled out for `steps` steps (by then the simulation has come to rest); no-RNN \
         predicts the rest pose; compared with the simulator's last (rest) frame",
     per_step: "error of the mean rollout at every step against the truth padded with the rest state",
+    stopping: "predicted speed (cm/s) and |yaw rate| (rad/s) at rollout step `step` of the mean rollout, \
+        over the simulations at rest by frame `rest_by` (the truth is then still)",
 };
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -206,6 +229,12 @@ fn summary(ev: &Evaluation) -> Summary {
                 .collect()
         })
         .unwrap_or_default();
+    let stopping = ev.stops.first().map(|first| StopMeans {
+        trajectories: ev.stops.len(),
+        step: first.step,
+        speed_cm_s: mean(ev.stops.iter().map(|r| r.speed_cm_s)),
+        omega_rad_s: mean(ev.stops.iter().map(|r| r.omega_rad_s)),
+    });
     let mut qualitative_sim_ids: Vec<i64> = ev.rollouts.iter().map(|r| r.sim_id).collect();
     qualitative_sim_ids.dedup();
     Summary {
@@ -214,6 +243,7 @@ fn summary(ev: &Evaluation) -> Summary {
         horizons: horizon_means(&ev.horizons),
         final_state,
         per_step,
+        stopping,
         qualitative_sim_ids,
         definitions: DEFINITIONS,
     }
@@ -257,6 +287,7 @@ mod tests {
             horizons: vec![row(4, 15, 20, 1.5)],
             finals: vec![],
             steps: vec![StepRow { sim_id: 4, step: 6, pos_cm: 2.0, rot_deg: 3.0 }],
+            stops: vec![StopRow { sim_id: 4, frames: 20, step: 40, speed_cm_s: 0.5, omega_rad_s: 0.01 }],
             rollouts: vec![Rollout {
                 sim_id: 4,
                 object_id: "o".into(),
@@ -281,5 +312,7 @@ mod tests {
         assert_eq!(json["horizons"][0]["multi_pos_cm"], 1.5);
         assert_eq!(json["model_kind"], "recurrent");
         assert!(json["final_state"].is_null());
+        assert_eq!(json["stopping"]["speed_cm_s"], 0.5);
+        assert_eq!(Table::read_parquet(&dir.path().join(STOPPING)).unwrap().get_f64("omega_rad_s").unwrap(), &[0.01]);
     }
 }

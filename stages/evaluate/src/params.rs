@@ -28,6 +28,14 @@ pub struct EvaluateParams {
     pub samples: usize,
     /// Trajectories per model call.
     pub batch: usize,
+    /// Step models: integrate position and yaw from the predicted velocities (`true`), sum the
+    /// predicted pose changes (`false`), or as the model was trained to (`null`, default).
+    pub integrate_pose: Option<bool>,
+    /// Rollout step at which the predicted speed and yaw rate are measured for simulations at
+    /// rest by frame `rest_by` (does the model stop?).
+    pub stop_step: usize,
+    /// Frame by which a simulation must be at rest to count in the stopping measurement.
+    pub rest_by: usize,
 }
 
 impl Default for EvaluateParams {
@@ -41,6 +49,9 @@ impl Default for EvaluateParams {
             qualitative: 8,
             samples: 1,
             batch: 256,
+            integrate_pose: None,
+            stop_step: 40,
+            rest_by: 25,
         }
     }
 }
@@ -61,6 +72,8 @@ impl Params for EvaluateParams {
         check_range("qualitative", self.qualitative, 0, 1000)?;
         check_range("samples", self.samples, 0, 100)?;
         check_range("batch", self.batch, 1, 4096)?;
+        check_range("stop_step", self.stop_step, 1, 10_000)?;
+        check_range("rest_by", self.rest_by, 1, 10_000)?;
         Ok(())
     }
 }

@@ -42,7 +42,8 @@ impl Stage for EvaluateStage {
         1
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let model = model_loader::load(ctx.input("model")?, &ctx.device)?;
+        let params: EvaluateParams = ctx.typed_params()?;
+        let model = model_loader::load(ctx.input("model")?, &ctx.device, params.integrate_pose)?;
         run_with(ctx, model.as_ref())
     }
 }

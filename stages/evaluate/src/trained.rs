@@ -9,9 +9,14 @@ use crate::dynamics::{Cloud, Dynamics, DynamicsError, ModelKind, TeacherForced};
 use crate::state::State;
 
 /// Loads the model of a train artifact folder onto `device`.
-pub fn load(dir: &Path, device: &str) -> Result<Box<dyn Dynamics>, StageError> {
-    let model = TrainedModel::load(dir, device)
+pub fn load(dir: &Path, device: &str, integrate_pose: Option<bool>) -> Result<Box<dyn Dynamics>, StageError> {
+    let mut model = TrainedModel::load(dir, device)
         .map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
+    if let Some(on) = integrate_pose {
+        model
+            .set_integrate_pose(on)
+            .map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
+    }
     Ok(Box::new(Trained(model)))
 }
 

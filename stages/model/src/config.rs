@@ -30,6 +30,12 @@ pub struct ModelConfig {
     /// discarded (`TrainParams::warmup`); 0 = the report's zero initial state.
     #[serde(default)]
     pub warmup: usize,
+    /// Trajectories are learnt and predicted in their canonical heading frame (`heading.rs`).
+    #[serde(default)]
+    pub heading_frame: bool,
+    /// Step models: pose integrated from the predicted velocities at inference.
+    #[serde(default)]
+    pub integrate_pose: bool,
 }
 
 impl ModelConfig {
@@ -44,6 +50,8 @@ impl ModelConfig {
             bn_eps: 1e-3,
             xavier_output_bias: p.xavier_output_bias,
             warmup: if p.model.is_recurrent() { p.warmup } else { 0 },
+            heading_frame: p.heading_frame,
+            integrate_pose: p.integrate_pose,
         }
     }
     /// Size of the shape feature.

@@ -21,6 +21,7 @@ pub mod device;
 pub mod encoder;
 pub mod error;
 pub mod gaussian;
+pub mod heading;
 #[cfg(test)]
 mod gradcheck;
 pub mod history;

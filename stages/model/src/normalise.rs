@@ -18,6 +18,9 @@ pub struct Normaliser {
     pub init_angvel_max: f64,
     /// max point norm of the canonical training clouds × the largest training scale component, m.
     pub pc_max: f64,
+    /// Seconds between recorded frames, for integrating the pose from velocities (0 = unknown).
+    #[serde(default)]
+    pub frame_dt: f64,
 }
 
 /// A positive, finite constant, or 1 when the data give none (e.g. no spin at all).
@@ -55,6 +58,7 @@ impl Normaliser {
             init_vel_max: or_one(vel),
             init_angvel_max: or_one(ang),
             pc_max: or_one(pt * or_one(smax)),
+            frame_dt: 0.0,
         }
     }
 

@@ -110,6 +110,19 @@ pub struct TrainParams {
     /// large gets a gradient on its mean 1/σ² times smaller than the rest; 0.5 evens that out.
     /// Validation losses are always the plain NLL.
     pub nll_beta: f64,
+    /// Frames at rest (v = ω = 0, the last pose) counted after each training trajectory when a
+    /// window's start is drawn, so windows also show the object stopping and staying stopped.
+    /// Default 12 (2 s of frames, the sleep timer that gave the original's data its rest tail);
+    /// 0 = windows lie within the simulation (padded only when it is shorter than a window).
+    pub rest_frames: usize,
+    /// Learn and predict in each trajectory's canonical heading frame: the world turned so the
+    /// initial velocity lies on +x and mirrored so the initial yaw rate is not negative, the
+    /// cloud turned with it (`heading.rs`). Default false (the report's world frame).
+    pub heading_frame: bool,
+    /// Step models at inference: position and yaw integrated from the predicted velocities
+    /// (trapezoid over the frame interval) instead of summed from the predicted pose changes.
+    /// Default false (the report). `evaluate` can override it.
+    pub integrate_pose: bool,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
@@ -141,6 +154,9 @@ impl Default for TrainParams {
             xavier_output_bias: false,
             warmup: 0,
             nll_beta: 0.0,
+            rest_frames: 12,
+            heading_frame: false,
+            integrate_pose: false,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
@@ -194,6 +210,7 @@ impl Params for TrainParams {
         check_range("decay_rate", self.decay_rate, 1e-6, 1.0)?;
         check_range("nll_beta", self.nll_beta, 0.0, 1.0)?;
         check_range("warmup", self.warmup, 0, 100)?;
+        check_range("rest_frames", self.rest_frames, 0, 1000)?;
         check_range("decay_samples", self.decay_samples, 1, usize::MAX)?;
         if let Some(n) = self.bn_decay_samples {
             check_range("bn_decay_samples", n, 1, usize::MAX)?;

@@ -62,7 +62,7 @@ impl<'a> Validation<'a> {
         sims.shuffle(&mut stream(seed, "val", 0));
         sims.truncate(p.val_windows);
         let mut rng = stream(seed, "val", 1);
-        let starts = sims.iter().map(|s| random_start(s.frames.len(), p.window + 1, &mut rng)).collect();
+        let starts = sims.iter().map(|s| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut rng)).collect();
         Validation { sims, starts }
     }
 
@@ -91,8 +91,18 @@ impl<'a> Validation<'a> {
 /// checkpoint and writes no outputs (how an interrupted training is reproduced in tests).
 pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> Result<Outcome, StageError> {
     let dev = device(&ctx.device)?;
-    let data = Dataset::load(ctx.input("data")?)?;
-    let norm = fit_normaliser(&data);
+    let mut data = Dataset::load(ctx.input("data")?)?;
+    if p.heading_frame {
+        data.to_heading_frames();
+    }
+    let mut norm = fit_normaliser(&data);
+    norm.frame_dt = data.frame_dt;
+    if p.integrate_pose && norm.frame_dt <= 0.0 {
+        return Err(StageError::Input {
+            slot: "data".into(),
+            reason: "integrate_pose needs the interval between frames, and the trajectories give no `t` column".into(),
+        });
+    }
     let cfg = ModelConfig::from_params(p);
     let net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
     let mut adam = Adam::new(net.store.trainable())?;
@@ -144,7 +154,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
             let mut wrng = stream(ctx.seed, "windows", step as u64);
             let starts: Vec<Vec<usize>> = sims
                 .iter()
-                .map(|s| (0..k).map(|_| random_start(s.frames.len(), p.window + 1, &mut wrng)).collect())
+                .map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect())
                 .collect();
             let b = maker.sequences(&sims, &starts, sub)?;
             (sequence_loss(&net, &b, mode, p.nll_beta)?, b.sim_ids)

@@ -11,6 +11,7 @@ use crate::config::{ModelConfig, STATE_DIMS, VEL_DIMS};
 use crate::data::cloud::prepare_cloud;
 use crate::device::device;
 use crate::gaussian::log_density;
+use crate::heading::Heading;
 use crate::layers::Mode;
 use crate::model_file::{ModelFile, WEIGHTS};
 use crate::network::Network;
@@ -79,6 +80,45 @@ impl TrainedModel {
             Variant::NoRnn => ModelKind::NoRnn,
             _ => ModelKind::Recurrent,
         }
+    }
+
+    /// Overrides whether the pose is integrated from the predicted velocities (evaluation's
+    /// `integrate_pose`).
+    pub fn set_integrate_pose(&mut self, on: bool) -> Result<(), ModelError> {
+        if on && self.file.normaliser.frame_dt <= 0.0 {
+            return Err(ModelError::Input("integrate_pose: the model file records no interval between frames".into()));
+        }
+        self.file.config.integrate_pose = on;
+        Ok(())
+    }
+
+    /// Integrates `s`'s position and yaw from its velocities and those of `prev` (trapezoid over
+    /// one frame interval), both in normalised units, when the model is set to.
+    fn integrate(&self, prev: &State, s: &mut State) {
+        let n = &self.file.normaliser;
+        if !self.file.config.integrate_pose {
+            return;
+        }
+        let k = n.scales();
+        for (p, v) in [(3, 0), (4, 1), (5, 2)] {
+            s[p] = prev[p] + n.frame_dt * 0.5 * (prev[v] + s[v]) * k[v] / k[p];
+        }
+    }
+
+    /// Per trajectory, the frame it is predicted in: its heading frame, or the world.
+    fn headings(&self, initial: &[State]) -> Vec<Heading> {
+        initial
+            .iter()
+            .map(|s| if self.file.config.heading_frame { Heading::of(s) } else { Heading::default() })
+            .collect()
+    }
+
+    /// Clouds seen in each trajectory's frame (unchanged in the world frame).
+    fn posed_clouds(&self, clouds: &[Vec<[f32; 3]>], initial: &[State], headings: &[Heading]) -> Vec<Vec<[f32; 3]>> {
+        if !self.file.config.heading_frame {
+            return clouds.to_vec();
+        }
+        clouds.iter().zip(initial).zip(headings).map(|((c, s), h)| h.cloud(c, s[5])).collect()
     }
 
     pub fn config(&self) -> &ModelConfig {
@@ -163,6 +203,7 @@ impl TrainedModel {
                 let vel = Tensor::from_vec(vel, (rows.len(), VEL_DIMS), &self.device)?;
                 let params = self.net.step(&shape, &vel, &mut states)?.to_vec2::<f32>()?;
                 for (r, (s, pr)) in cur.iter_mut().zip(&params).enumerate() {
+                    let prev = *s;
                     for d in 0..STATE_DIMS {
                         let mut delta = pr[d] as f64;
                         if let Some(rngs) = noise.as_deref_mut() {
@@ -171,6 +212,7 @@ impl TrainedModel {
                         }
                         s[d] += delta;
                     }
+                    self.integrate(&prev, s);
                     traj[r].push(*s);
                 }
             }
@@ -187,10 +229,15 @@ impl TrainedModel {
             return Ok(Vec::new());
         }
         let n = &self.file.normaliser;
-        let shape = self.shapes(clouds)?;
-        let init: Vec<State> = initial.iter().map(|s| n.to_normalised(s)).collect();
+        let headings = self.headings(initial);
+        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
+        let init: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| n.to_normalised(&h.to_canonical(s))).collect();
         let rolled = self.rollout_rows(&shape, &init, steps, None)?;
-        Ok(rolled.into_iter().map(|t| t.iter().map(|s| n.to_si(s)).collect()).collect())
+        Ok(rolled
+            .into_iter()
+            .zip(&headings)
+            .map(|(t, h)| t.iter().map(|s| h.to_world(&n.to_si(s))).collect())
+            .collect())
     }
 
     /// N sampled rollouts per trajectory from its initial state: [trajectory][sample][step].
@@ -210,17 +257,25 @@ impl TrainedModel {
             return Ok(vec![Vec::new(); clouds.len()]);
         }
         let n = &self.file.normaliser;
-        let shape = self.shapes(clouds)?;
+        let headings = self.headings(initial);
+        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
         let owner: Vec<u32> = (0..clouds.len() as u32).flat_map(|i| std::iter::repeat_n(i, samples)).collect();
         let rows = shape.index_select(&Tensor::new(owner.as_slice(), &self.device)?, 0)?;
-        let init: Vec<State> =
-            initial.iter().flat_map(|s| std::iter::repeat_n(n.to_normalised(s), samples)).collect();
+        let init: Vec<State> = initial
+            .iter()
+            .zip(&headings)
+            .flat_map(|(s, h)| std::iter::repeat_n(n.to_normalised(&h.to_canonical(s)), samples))
+            .collect();
         let mut rngs: Vec<_> = (0..init.len()).map(|r| stage_api::rng::stream(seed, "rollout", r as u64)).collect();
         let rolled = self.rollout_rows(&rows, &init, steps, Some(&mut rngs))?;
         let mut out = Vec::with_capacity(clouds.len());
         let mut it = rolled.into_iter();
-        for _ in 0..clouds.len() {
-            out.push((0..samples).map(|_| it.next().expect("one per row").iter().map(|s| n.to_si(s)).collect()).collect());
+        for h in &headings {
+            out.push(
+                (0..samples)
+                    .map(|_| it.next().expect("one per row").iter().map(|s| h.to_world(&n.to_si(s))).collect())
+                    .collect(),
+            );
         }
         Ok(out)
     }
@@ -232,7 +287,6 @@ impl TrainedModel {
         self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
         Self::check_lengths(clouds.len(), trajectories.len(), "trajectories")?;
         let n = &self.file.normaliser;
-        let scales = n.scales();
         let mut means = vec![Vec::new(); trajectories.len()];
         let mut ll = vec![0.0; trajectories.len()];
         let mut by_len: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
@@ -246,10 +300,15 @@ impl TrainedModel {
             let steps = len - 1;
             for idx in all.chunks(ROW_CHUNK) {
                 let b = idx.len();
+                let firsts: Vec<State> = idx.iter().map(|&i| trajectories[i][0]).collect();
+                let headings = self.headings(&firsts);
                 let cl: Vec<Vec<[f32; 3]>> = idx.iter().map(|&i| clouds[i].clone()).collect();
-                let shape = self.shapes(&cl)?;
-                let norm: Vec<Vec<State>> =
-                    idx.iter().map(|&i| trajectories[i].iter().map(|s| n.to_normalised(s)).collect()).collect();
+                let shape = self.shapes(&self.posed_clouds(&cl, &firsts, &headings))?;
+                let norm: Vec<Vec<State>> = idx
+                    .iter()
+                    .zip(&headings)
+                    .map(|(&i, h)| trajectories[i].iter().map(|s| n.to_normalised(&h.to_canonical(s))).collect())
+                    .collect();
                 let mut vel = vec![0f32; steps * b * VEL_DIMS];
                 for (r, t) in norm.iter().enumerate() {
                     for k in 0..steps {
@@ -266,13 +325,14 @@ impl TrainedModel {
                     let mut m = Vec::with_capacity(steps);
                     for k in 0..steps {
                         let pr = &params[k][r];
-                        let mut next = trajectories[i][k];
+                        let mut next = t[k];
                         for d in 0..STATE_DIMS {
                             let (mu, ls) = (pr[d] as f64, pr[STATE_DIMS + d] as f64);
                             total += log_density(t[k + 1][d] - t[k][d], mu, ls);
-                            next[d] += mu * scales[d];
+                            next[d] += mu;
                         }
-                        m.push(next);
+                        self.integrate(&t[k], &mut next);
+                        m.push(headings[r].to_world(&n.to_si(&next)));
                     }
                     means[i] = m;
                     ll[i] = total;
@@ -291,16 +351,25 @@ impl TrainedModel {
             return Ok(Vec::new());
         }
         let n = &self.file.normaliser;
-        let shape = self.shapes(clouds)?;
-        let vel: Vec<f32> =
-            initial.iter().flat_map(|s| n.to_normalised(s)[..VEL_DIMS].iter().map(|&v| v as f32).collect::<Vec<_>>()).collect();
+        let headings = self.headings(initial);
+        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
+        let canonical: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| h.to_canonical(s)).collect();
+        let vel: Vec<f32> = canonical
+            .iter()
+            .flat_map(|s| n.to_normalised(s)[..VEL_DIMS].iter().map(|&v| v as f32).collect::<Vec<_>>())
+            .collect();
         let vel = Tensor::from_vec(vel, (initial.len(), VEL_DIMS), &self.device)?;
         let pred = self.net.final_pose(&shape, &vel, Mode::Eval)?.to_vec2::<f32>()?;
         let k = [n.com_max, n.com_max, n.total_rot_max];
-        Ok(initial
+        Ok(canonical
             .iter()
             .zip(pred)
-            .map(|(s, p)| [s[3] + p[0] as f64 * k[0], s[4] + p[1] as f64 * k[1], s[5] + p[2] as f64 * k[2]])
+            .zip(&headings)
+            .map(|((s, p), h)| {
+                let rest = [0.0, 0.0, 0.0, s[3] + p[0] as f64 * k[0], s[4] + p[1] as f64 * k[1], s[5] + p[2] as f64 * k[2]];
+                let w = h.to_world(&rest);
+                [w[3], w[4], w[5]]
+            })
             .collect())
     }
 }

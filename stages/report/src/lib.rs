@@ -2,6 +2,7 @@
 //! aggregated with polars, figures drawn with plotters, and each number printed beside the
 //! paper's.
 
+pub mod ablation;
 pub mod aggregate;
 pub mod draw;
 pub mod error;
@@ -15,6 +16,7 @@ pub mod paper;
 pub mod params;
 pub mod rollouts;
 pub mod stage;
+pub mod stopping;
 pub mod table1;
 pub mod table2;
 pub mod table3;

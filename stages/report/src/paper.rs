@@ -56,9 +56,11 @@ impl Paper {
         }
     }
 
-    /// The published value of a cell, if the paper has one.
+    /// The published value of a cell, if the paper has one. A row `X+` (a variant beyond the
+    /// report) is shown beside the paper's `X`, the number it sets out to reach.
     pub fn value(&self, table: &str, row: &str, column: &str) -> Option<f64> {
         let t = self.table(table)?;
+        let row = row.strip_suffix('+').unwrap_or(row);
         let i = t.columns.iter().position(|c| c == strip_unit(column))?;
         t.rows.get(row)?.get(i).copied()
     }

@@ -15,6 +15,8 @@ pub enum Target {
     Figure3,
     Figure4,
     Figure5,
+    /// One change beyond the report at a time (`ablation.rs`).
+    Ablation,
 }
 
 impl Target {
@@ -28,6 +30,7 @@ impl Target {
             Target::Figure3 => "figure3",
             Target::Figure4 => "figure4",
             Target::Figure5 => "figure5",
+            Target::Ablation => "ablation",
         }
     }
 }
@@ -35,7 +38,7 @@ impl Target {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReportParams {
-    /// `table1` … `table4`, `figure3`, `figure4` or `figure5`.
+    /// `table1` … `table4`, `figure3`, `figure4`, `figure5` or `ablation`.
     pub table: Target,
     /// The row label of each `evaluations` input, in the same order (e.g. `[rnn, gru, lstm1,
     /// lstm3]`); labels that match the paper's rows get the paper's values beside ours.

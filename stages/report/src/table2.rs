@@ -7,14 +7,19 @@ use stage_api::ReportTable;
 use crate::error::ReportError;
 use crate::horizon_cells::{cells, count_list, MULTI, MULTI_AVG};
 use crate::paper::paper;
+use crate::stopping;
 
 pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), ReportError> {
-    let (cells, counts) = cells("table2", inputs, &[&MULTI[..], &MULTI_AVG[..]], &[15, 25])?;
+    let (mut cells, counts) = cells("table2", inputs, &[&MULTI[..], &MULTI_AVG[..]], &[15, 25])?;
+    for (row, dir) in inputs {
+        cells.extend(stopping::cells("table2", row, dir)?);
+    }
     let note = format!(
         "LSTM-3 on each dataset's test objects. multi: error of the state at the horizon of the mean \
          rollout from frame 0 (truth padded with the rest state); multi_avg: the original code's mean \
-         over all rollout states including t = 0 (no paper value). Test trajectories: {}.",
-        count_list(&counts)
+         over all rollout states including t = 0 (no paper value). Test trajectories: {}. {}",
+        count_list(&counts),
+        stopping::NOTE
     );
     Ok((ReportTable { name: "table2".into(), title: paper().table2.title.clone(), cells }, note))
 }

@@ -48,6 +48,14 @@ fn evaluation(dir: &Path, scale: f64, horizons: &[i64]) -> PathBuf {
         .f64("rot_deg", steps.iter().map(|&(s, k)| scale * 2.0 * (k * s) as f64).collect())
         .write_parquet(&dir.join("per_step.parquet"))
         .unwrap();
+    Table::new()
+        .i64("sim_id", vec![1, 2])
+        .i64("frames", vec![20, 20])
+        .i64("step", vec![40, 40])
+        .f64("speed_cm_s", vec![scale, 3.0 * scale])
+        .f64("omega_rad_s", vec![0.1 * scale, 0.3 * scale])
+        .write_parquet(&dir.join("stopping.parquet"))
+        .unwrap();
     rollouts(dir, scale);
     dir.to_path_buf()
 }
@@ -147,8 +155,11 @@ fn table1_means_sit_beside_the_paper_values() {
     ] {
         assert!(lines.iter().any(|l| l == want), "no line `{want}` in\n{}", lines.join("\n"));
     }
-    // 4 rows × (8 report + 4 averaged + 2 per-coordinate) columns.
-    assert_eq!(lines.len(), 1 + 4 * 14);
+    // 4 rows × (8 report + 4 averaged + 2 per-coordinate + 2 stopping) columns.
+    assert_eq!(lines.len(), 1 + 4 * 16);
+    // The stopping cells are the means over the simulations at rest early: (1 + 3) / 2 · scale.
+    let stop = |col: &str| lines.iter().find(|l| l.starts_with(&format!("lstm3,{col},mean,"))).unwrap().split(',').nth(3).unwrap().parse::<f64>().unwrap();
+    assert!((stop("stop_speed_cm_s") - 10.0 * stop("stop_omega_rad_s")).abs() < 1e-9 && stop("stop_speed_cm_s") > 0.0);
     let json: ReportTable = serde_json::from_str(&std::fs::read_to_string(out.join("table1.json")).unwrap()).unwrap();
     assert_eq!(json.name, "table1");
     let c = json.cell("rnn", "multi_15_rot_deg").unwrap();
@@ -216,18 +227,28 @@ fn table2_and_table3_rows_follow_the_labels() {
     assert!(lines.contains(&"combined,multi_avg_25_pos_cm,mean,75,,1,".to_string()), "{lines:?}");
     assert!(!lines.iter().any(|l| l.contains("single")));
 
+    // Step models are measured at 25 steps as the paper did, beside their roll-out to rest; a
+    // model without per-horizon rows (the no-RNN baseline) by its predicted rest pose.
     let out3 = d.join("out3");
-    run(&out3, serde_json::json!({"table": "table3", "rows": ["no_rnn", "mlp", "lstm3"]}), evals, vec![]).unwrap();
+    let direct = evaluation(&d.join("direct"), 1.0, &[]);
+    let table3_inputs = vec![direct, evals[1].clone(), evals[2].clone()];
+    run(&out3, serde_json::json!({"table": "table3", "rows": ["no_rnn", "mlp", "lstm3"]}), table3_inputs, vec![]).unwrap();
     assert_eq!(
         csv_lines(&out3, "table3"),
         vec![
             "row,column,replicate,ours,sd,n,paper",
             "no_rnn,final_pos_cm,mean,4,,1,12.95",
             "no_rnn,final_rot_deg,mean,1.5,,1,38.76",
-            "mlp,final_pos_cm,mean,8,,1,8.338",
-            "mlp,final_rot_deg,mean,3,,1,39.45",
-            "lstm3,final_pos_cm,mean,16,,1,4.78",
-            "lstm3,final_rot_deg,mean,6,,1,30.25",
+            "no_rnn,rest_pos_cm,mean,4,,1,",
+            "no_rnn,rest_rot_deg,mean,1.5,,1,",
+            "mlp,final_pos_cm,mean,75,,1,8.338",
+            "mlp,final_rot_deg,mean,150,,1,39.45",
+            "mlp,rest_pos_cm,mean,8,,1,",
+            "mlp,rest_rot_deg,mean,3,,1,",
+            "lstm3,final_pos_cm,mean,150,,1,4.78",
+            "lstm3,final_rot_deg,mean,300,,1,30.25",
+            "lstm3,rest_pos_cm,mean,16,,1,",
+            "lstm3,rest_rot_deg,mean,6,,1,",
         ]
     );
 }

@@ -57,6 +57,17 @@ pub enum OnBadMesh {
     Skip,
 }
 
+/// The size objects are built at, before a simulation's random per-axis scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectSize {
+    /// Every object scaled to a unit bounding-box diagonal, as ShapeNet's models are (the report's
+    /// mugs and trashcans). The Cuboids family keeps its own box (the original's 0.6 m cube).
+    UnitDiagonal,
+    /// The sizes the family's ranges (or the mesh files times `mesh_scale`) give, in metres.
+    RealWorld,
+}
+
 /// The box of the Cuboids family.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -112,6 +123,11 @@ pub struct ShapesParams {
     pub mesh_scale: f64,
     /// `fail` (default) or `skip` a mesh file that cannot be used.
     pub on_bad_mesh: OnBadMesh,
+    /// `unit_diagonal` (default: every object but the cuboid scaled to a 1 m bounding-box
+    /// diagonal, the report's scale) or `real_world` (the ranges' sizes in metres). At real-world
+    /// size a 1–2 m/s impulse at up to 0.2 m off the centre spins a 10 cm mug at a median
+    /// 24 rad/s, twelve times the original cube's 1.9.
+    pub size: ObjectSize,
 }
 
 impl Default for ShapesParams {
@@ -133,6 +149,7 @@ impl Default for ShapesParams {
             z_up: false,
             mesh_scale: 1.0,
             on_bad_mesh: OnBadMesh::Fail,
+            size: ObjectSize::UnitDiagonal,
         }
     }
 }

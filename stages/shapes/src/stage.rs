@@ -10,7 +10,8 @@ use crate::error::{MeshProblem, ShapeError};
 use crate::generators::generate;
 use crate::import::{folder_name, id_stems, mesh_files, read_mesh};
 use crate::object::{build_object, Method, ShapeObject};
-use crate::params::{Family, OnBadMesh, ShapesParams};
+use crate::mesh::TriMesh;
+use crate::params::{Family, ObjectSize, OnBadMesh, ShapesParams};
 use crate::split::split_objects;
 use crate::summary::family_summary;
 
@@ -81,12 +82,16 @@ fn generate_family(ctx: &StageContext, params: &ShapesParams, label: &str) -> Re
         .into_par_iter()
         .map(|i| {
             let id = numbered_id(label, i, n);
-            let g = generate(params, ctx.seed, i, &id)?;
+            let mut g = generate(params, ctx.seed, i, &id)?;
+            let source = match resize(&mut g.mesh, params) {
+                Some(k) => format!("{} ×{k:.4} to a unit diagonal", g.source),
+                None => g.source,
+            };
             let mut rng = stage_api::rng::stream(ctx.seed, "points", i as u64);
             let object = build_object(
                 id.clone(),
                 label.to_string(),
-                g.source,
+                source,
                 g.mesh,
                 params.voxel_size,
                 params.points_per_object,
@@ -97,6 +102,17 @@ fn generate_family(ctx: &StageContext, params: &ShapesParams, label: &str) -> Re
             Ok(object)
         })
         .collect()
+}
+
+/// Scales a mesh to the size `params.size` asks for (about the origin, so a mesh standing on
+/// y = 0 still does); returns the factor when it scaled.
+fn resize(mesh: &mut TriMesh, params: &ShapesParams) -> Option<f64> {
+    let diagonal = mesh.aabb().diagonal();
+    if params.size != ObjectSize::UnitDiagonal || params.family == Family::Cuboid || diagonal <= 0.0 {
+        return None;
+    }
+    mesh.scale(1.0 / diagonal);
+    Some(1.0 / diagonal)
 }
 
 /// The mesh folder, relative paths taken from the manifest's folder.
@@ -133,6 +149,7 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, V
                     mesh.z_up_to_y_up();
                 }
                 mesh.scale(params.mesh_scale);
+                resize(&mut mesh, params);
                 let mut rng = stage_api::rng::stream(ctx.seed, "points", i as u64);
                 build_object(
                     format!("{label}/{stem}"),

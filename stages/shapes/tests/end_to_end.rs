@@ -58,6 +58,13 @@ fn families_have_the_reported_counts_and_are_byte_for_byte_reproducible() {
         // Centre-of-mass frame: the box straddles the origin, base below it.
         let (min_y, max_y) = (objects.get_f64("min_y").unwrap(), objects.get_f64("max_y").unwrap());
         assert!(min_y.iter().zip(max_y).all(|(lo, hi)| *lo < 0.0 && *hi > 0.0));
+        // ShapeNet's scale: every bounding box but the cube's has a unit diagonal.
+        let diagonal = |i: usize| {
+            let e = |a: &str| objects.get_f64(&format!("max_{a}")).unwrap()[i] - objects.get_f64(&format!("min_{a}")).unwrap()[i];
+            (e("x").powi(2) + e("y").powi(2) + e("z").powi(2)).sqrt()
+        };
+        let want = if family == "cuboid" { 0.6 * 3f64.sqrt() } else { 1.0 };
+        assert!((0..n).all(|i| (diagonal(i) - want).abs() < 1e-9), "{family}: diagonal {}", diagonal(0));
 
         let points = read(&a, POINTS);
         assert_eq!(points.rows(), 1024 * n);
@@ -171,7 +178,7 @@ fn a_folder_of_obj_stl_and_ply_imports_end_to_end_including_an_open_mesh() {
 
     let out = tmp.path().join("out");
     let log = run(
-        serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap(), "z_up": true, "voxel_size": 0.01 }),
+        serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap(), "z_up": true, "voxel_size": 0.01, "size": "real_world" }),
         &out,
     )
     .unwrap();

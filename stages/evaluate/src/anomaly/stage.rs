@@ -46,7 +46,7 @@ impl Stage for AnomalyStage {
         available.max(1)
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let model = model_loader::load(ctx.input("model")?, &ctx.device)?;
+        let model = model_loader::load(ctx.input("model")?, &ctx.device, None)?;
         run_with(ctx, model.as_ref())
     }
 }

@@ -9,6 +9,7 @@ use rand::Rng;
 use super::cloud::prepare_cloud;
 use super::dataset::{Dataset, Sim};
 use super::windows::cut;
+use crate::heading::Heading;
 use crate::config::{FINAL_DIMS, STATE_DIMS, VEL_DIMS};
 use crate::normalise::Normaliser;
 use crate::ModelError;
@@ -59,7 +60,10 @@ impl BatchMaker<'_> {
         let mut sub = subsample;
         let mut per = self.points;
         for s in sims {
-            let c = prepare_cloud(&self.data.clouds[s.cloud], s.scale, self.points);
+            let mut c = prepare_cloud(&self.data.clouds[s.cloud], s.scale, self.points);
+            if s.heading != Heading::default() {
+                c = s.heading.cloud(&c, s.yaw0);
+            }
             let idx: Vec<usize> = match sub.as_mut() {
                 Some((p, rng)) if *p < self.points => {
                     per = *p;

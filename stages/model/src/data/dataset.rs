@@ -7,6 +7,7 @@ use std::path::Path;
 use stage_api::schema::{POINTS, SIMULATIONS, TRAIN, TRAJECTORIES, VAL};
 use stage_api::{ColumnData, StageError, Table};
 
+use crate::heading::Heading;
 use crate::State;
 
 pub struct Sim {
@@ -14,8 +15,13 @@ pub struct Sim {
     /// Index into `Dataset::clouds`.
     pub cloud: usize,
     pub scale: [f64; 3],
-    /// [vx, vz, omega, x, z, yaw] per recorded frame, SI.
+    /// [vx, vz, omega, x, z, yaw] per recorded frame, SI (in the canonical heading frame once
+    /// `Dataset::to_heading_frames` has run).
     pub frames: Vec<State>,
+    /// The frame the cloud is seen in: identity, or the trajectory's heading frame.
+    pub heading: Heading,
+    /// World yaw at frame 0, the object's pose the cloud is turned to.
+    pub yaw0: f64,
 }
 
 pub struct Dataset {
@@ -24,6 +30,9 @@ pub struct Dataset {
     /// Canonical (unscaled) clouds by object, in `object_ids` order.
     pub clouds: Vec<Vec<[f32; 3]>>,
     pub object_ids: Vec<String>,
+    /// Seconds between recorded frames (the median over training simulations; 0 if none has two
+    /// or the table has no times).
+    pub frame_dt: f64,
 }
 
 fn bad(slot_reason: String) -> StageError {
@@ -71,14 +80,22 @@ impl Dataset {
         let tframe = traj.get_i64("frame")?;
         let cols: Vec<Vec<f64>> =
             ["vx", "vz", "omega", "x", "z", "yaw"].iter().map(|c| numbers(&traj, c)).collect::<Result<_, _>>()?;
+        // Frame times give the interval the pose is integrated over; a table without them
+        // (hand-made test data) leaves it unknown.
+        let times = if traj.columns.iter().any(|c| c.name == "t") { numbers(&traj, "t")? } else { vec![0.0; traj.rows()] };
         let mut frames: HashMap<i64, Vec<(i64, State)>> = HashMap::new();
+        let mut first_times: HashMap<i64, Vec<(i64, f64)>> = HashMap::new();
         for i in 0..traj.rows() {
             frames.entry(tid[i]).or_default().push((tframe[i], std::array::from_fn(|d| cols[d][i])));
+            if tframe[i] < 2 {
+                first_times.entry(tid[i]).or_default().push((tframe[i], times[i]));
+            }
         }
 
         let (sid, sobj, ssplit) = (sims.get_i64("sim_id")?, sims.get_str("object_id")?, sims.get_str("split")?);
         let scales = [numbers(&sims, "scale_x")?, numbers(&sims, "scale_y")?, numbers(&sims, "scale_z")?];
         let (mut train, mut val) = (Vec::new(), Vec::new());
+        let mut gaps = Vec::new();
         for i in 0..sims.rows() {
             let dest = match ssplit[i].as_str() {
                 TRAIN => &mut train,
@@ -88,13 +105,22 @@ impl Dataset {
             let cloud = *object_index
                 .get(&sobj[i])
                 .ok_or_else(|| bad(format!("simulation {} uses object `{}`, which has no points", sid[i], sobj[i])))?;
+            if dest_is_train(&ssplit[i]) {
+                if let Some(mut t) = first_times.remove(&sid[i]).filter(|t| t.len() == 2) {
+                    t.sort_by_key(|(k, _)| *k);
+                    gaps.push(t[1].1 - t[0].1);
+                }
+            }
             let mut f = frames.remove(&sid[i]).ok_or_else(|| bad(format!("simulation {} has no frames", sid[i])))?;
             f.sort_by_key(|(k, _)| *k);
+            let frames: Vec<State> = f.into_iter().map(|(_, s)| s).collect();
             dest.push(Sim {
                 id: sid[i],
                 cloud,
                 scale: [scales[0][i], scales[1][i], scales[2][i]],
-                frames: f.into_iter().map(|(_, s)| s).collect(),
+                heading: Heading::default(),
+                yaw0: frames[0][5],
+                frames,
             });
         }
         train.sort_by_key(|s| s.id);
@@ -102,6 +128,21 @@ impl Dataset {
         if train.is_empty() {
             return Err(bad(format!("{}: no simulation of the `train` split", dir.display())));
         }
-        Ok(Dataset { train, val, clouds, object_ids })
+        gaps.sort_by(f64::total_cmp);
+        let frame_dt = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
+        Ok(Dataset { train, val, clouds, object_ids, frame_dt })
     }
+
+    /// Turns every simulation into its canonical heading frame (`heading.rs`).
+    pub fn to_heading_frames(&mut self) {
+        for s in self.train.iter_mut().chain(self.val.iter_mut()) {
+            let h = Heading::of(&s.frames[0]);
+            s.frames = s.frames.iter().map(|f| h.to_canonical(f)).collect();
+            s.heading = h;
+        }
+    }
+}
+
+fn dest_is_train(split: &str) -> bool {
+    split == TRAIN
 }
