@@ -112,6 +112,7 @@ defaults:
     nll_beta: 0.0             # β-NLL: each term weighted by σ^2β (0 = the report's plain NLL; 0.5 evens out the steps)
     rest_frames: 12           # frames at rest counted after each trajectory when windows are drawn (2 s: the original's sleep tail), so models learn to stop
     heading_frame: false      # beyond the report: learn in each trajectory's heading frame (v0 on +x, ω0 ≥ 0)
+    standardise: false        # beyond the report: step models see and predict each dimension over its RMS
     integrate_pose: false     # beyond the report: pose integrated from the predicted velocities at inference
 
   evaluate:
@@ -194,18 +195,19 @@ stages:
   - name: "train/cylinders-{variant}"
     matrix:
       variant:
-        - {name: lstm3+, heading: true, warmup: 1, integrate: true}
-        - {name: lstm3-heading, heading: true, warmup: 0, integrate: false}
-        - {name: lstm3-warmup, heading: false, warmup: 1, integrate: false}
+        - {name: lstm3+, heading: true, standardise: true, warmup: 1, integrate: true}
+        - {name: lstm3-heading, heading: true, standardise: false, warmup: 0, integrate: false}
+        - {name: lstm3-standardise, heading: false, standardise: true, warmup: 0, integrate: false}
+        - {name: lstm3-warmup, heading: false, standardise: false, warmup: 1, integrate: false}
     inputs: {data: simulate/cylinders}
-    params: {heading_frame: "{variant.heading}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", seeds: 3}
+    params: {heading_frame: "{variant.heading}", standardise: "{variant.standardise}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", seeds: 3}
   - name: "train/{dataset}-lstm3+"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
-    params: {heading_frame: true, warmup: 1, integrate_pose: true}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: true}
   - name: train/combined-lstm3+
     inputs: {data: combine/combined}
-    params: {heading_frame: true, warmup: 1, integrate_pose: true}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: true}
 
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
@@ -226,11 +228,14 @@ stages:
     matrix: {model: [lstm3, mlp, no_rnn]}
     inputs: {model: "train/combined-{model}", data: combine/combined}
   - name: "evaluate/cylinders-{variant}"
-    matrix: {variant: [lstm3+, lstm3-heading, lstm3-warmup]}
+    matrix: {variant: [lstm3+, lstm3-heading, lstm3-standardise, lstm3-warmup]}
     inputs: {model: "train/cylinders-{variant}", data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
     inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
     params: {integrate_pose: true}
+  - name: evaluate/cylinders-lstm3+-summed     # lstm3+'s weights, pose summed from predicted changes
+    inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
+    params: {integrate_pose: false}
   - name: "evaluate/{dataset}-lstm3+"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {model: "train/{dataset}-lstm3+", data: "simulate/{dataset}"}
@@ -269,8 +274,8 @@ stages:
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
     params: {table: figure5, rows: [trashcans-long, trashcans-long+, physics]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
-    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3+]}
-    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +warmup, lstm3+]}
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed]}
+    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, lstm3+, lstm3+ summed pose]}
 
 profiles:
   # Seconds: tiny everything, for the tests.

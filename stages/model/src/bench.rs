@@ -110,7 +110,7 @@ fn time_step(variant: Variant, layers: usize, points: usize, share: usize) -> Re
 fn time_rollout(variant: Variant, layers: usize, points: usize) -> Result<f64, ModelError> {
     let cfg = config(variant, layers, points);
     let net = Network::init(&cfg, 0, DType::F32, &Device::Cpu)?;
-    let norm = Normaliser { com_max: 1.0, total_rot_max: 1.0, init_vel_max: 1.0, init_angvel_max: 1.0, pc_max: 1.0, frame_dt: 0.0 };
+    let norm = Normaliser { com_max: 1.0, total_rot_max: 1.0, init_vel_max: 1.0, init_angvel_max: 1.0, pc_max: 1.0, frame_dt: 0.0, input_rms: [1.0; 3], delta_rms: [1.0; 6] };
     let file = ModelFile {
         format: FORMAT,
         config: cfg,

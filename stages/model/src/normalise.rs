@@ -21,7 +21,25 @@ pub struct Normaliser {
     /// Seconds between recorded frames, for integrating the pose from velocities (0 = unknown).
     #[serde(default)]
     pub frame_dt: f64,
+    /// Per-dimension divisors of the normalised velocities the network takes (`standardise`;
+    /// ones = the report's max-based units alone).
+    #[serde(default = "ones3")]
+    pub input_rms: [f64; 3],
+    /// Per-dimension divisors of the normalised state changes the network predicts.
+    #[serde(default = "ones6")]
+    pub delta_rms: [f64; 6],
 }
+
+fn ones3() -> [f64; 3] {
+    [1.0; 3]
+}
+
+fn ones6() -> [f64; 6] {
+    [1.0; 6]
+}
+
+/// Smallest per-dimension unit of `fit_rms`, in normalised units (where the largest values are 1).
+pub const MIN_RMS: f64 = 1e-3;
 
 /// A positive, finite constant, or 1 when the data give none (e.g. no spin at all).
 fn or_one(v: f64) -> f64 {
@@ -59,7 +77,36 @@ impl Normaliser {
             init_angvel_max: or_one(ang),
             pc_max: or_one(pt * or_one(smax)),
             frame_dt: 0.0,
+            input_rms: ones3(),
+            delta_rms: ones6(),
         }
+    }
+
+    /// Sets `input_rms` and `delta_rms` to the root mean squares, over every frame and transition
+    /// of the training trajectories, of the normalised velocities and state changes, so that the
+    /// network sees and predicts each dimension at unit scale. Not centred: zero stays "at rest".
+    pub fn fit_rms<'a>(&mut self, trajectories: impl Iterator<Item = &'a [State]>) {
+        let (mut v2, mut d2, mut nv, mut nd) = ([0f64; 3], [0f64; 6], 0usize, 0usize);
+        for t in trajectories {
+            let w: Vec<State> = t.iter().map(|s| self.to_normalised(s)).collect();
+            for (k, s) in w.iter().enumerate() {
+                for d in 0..3 {
+                    v2[d] += s[d] * s[d];
+                }
+                nv += 1;
+                if let Some(next) = w.get(k + 1) {
+                    for d in 0..6 {
+                        d2[d] += (next[d] - s[d]).powi(2);
+                    }
+                    nd += 1;
+                }
+            }
+        }
+        // A floor: a dimension the data barely use (the lateral speed in the heading frame of a
+        // straight slide) would otherwise turn rounding noise into inputs of unit size.
+        let rms = |sum: f64, n: usize| or_one((sum / n.max(1) as f64).sqrt().max(MIN_RMS));
+        self.input_rms = std::array::from_fn(|d| rms(v2[d], nv));
+        self.delta_rms = std::array::from_fn(|d| rms(d2[d], nd));
     }
 
     /// Divisors of [vx, vz, omega, x, z, yaw].
@@ -105,6 +152,11 @@ mod tests {
         assert_eq!(n.init_vel_max, 2.0);
         assert_eq!(n.init_angvel_max, 3.0);
         assert!((n.pc_max - 1.0).abs() < 1e-7);
+        let mut r = n;
+        r.fit_rms([a.as_slice(), b.as_slice()].into_iter());
+        // Normalised vx over the four frames: 0.5, 0, 0, 0; its change: −0.5 then 0.
+        assert!((r.input_rms[0] - (0.25f64 / 4.0).sqrt()).abs() < 1e-12, "{:?}", r.input_rms);
+        assert!((r.delta_rms[0] - (0.25f64 / 2.0).sqrt()).abs() < 1e-12, "{:?}", r.delta_rms);
         let s = [1.0, -1.0, 0.5, 2.0, 3.0, 4.0];
         let back = n.to_si(&n.to_normalised(&s));
         assert!(s.iter().zip(back).all(|(a, b)| (a - b).abs() < 1e-12));

@@ -119,6 +119,11 @@ pub struct TrainParams {
     /// initial velocity lies on +x and mirrored so the initial yaw rate is not negative, the
     /// cloud turned with it (`heading.rs`). Default false (the report's world frame).
     pub heading_frame: bool,
+    /// Step models: each velocity input and each predicted change divided by its root mean square
+    /// over the training data (`Normaliser::fit_rms`), so every dimension reaches the network at
+    /// unit scale; the max-based units leave a typical yaw rate at a few hundredths. Default false
+    /// (the report's max-based units alone).
+    pub standardise: bool,
     /// Step models at inference: position and yaw integrated from the predicted velocities
     /// (trapezoid over the frame interval) instead of summed from the predicted pose changes.
     /// Default false (the report). `evaluate` can override it.
@@ -156,6 +161,7 @@ impl Default for TrainParams {
             nll_beta: 0.0,
             rest_frames: 12,
             heading_frame: false,
+            standardise: false,
             integrate_pose: false,
             val_every: 250,
             val_windows: 512,

@@ -97,6 +97,9 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
     }
     let mut norm = fit_normaliser(&data);
     norm.frame_dt = data.frame_dt;
+    if p.standardise && p.model != Variant::NoRnn {
+        norm.fit_rms(data.train.iter().map(|s| s.frames.as_slice()));
+    }
     if p.integrate_pose && norm.frame_dt <= 0.0 {
         return Err(StageError::Input {
             slot: "data".into(),

@@ -194,12 +194,14 @@ impl TrainedModel {
             let first = c * ROW_CHUNK;
             let shape = shape.narrow(0, first, rows.len())?;
             let mut cur: Vec<State> = rows.to_vec();
-            let vel0: Vec<f32> = cur.iter().flat_map(|s| s[..VEL_DIMS].iter().map(|&v| v as f32)).collect();
+            let (vin, dout) = (self.file.normaliser.input_rms, self.file.normaliser.delta_rms);
+            let net_vel = |s: &State| -> Vec<f32> { (0..VEL_DIMS).map(|d| (s[d] / vin[d]) as f32).collect() };
+            let vel0: Vec<f32> = cur.iter().flat_map(net_vel).collect();
             let vel0 = Tensor::from_vec(vel0, (rows.len(), VEL_DIMS), &self.device)?;
             let mut states = self.net.initial_states(&shape, &vel0)?;
             let mut traj: Vec<Vec<State>> = cur.iter().map(|s| vec![*s]).collect();
             for _ in 0..steps {
-                let vel: Vec<f32> = cur.iter().flat_map(|s| s[..VEL_DIMS].iter().map(|&v| v as f32)).collect();
+                let vel: Vec<f32> = cur.iter().flat_map(net_vel).collect();
                 let vel = Tensor::from_vec(vel, (rows.len(), VEL_DIMS), &self.device)?;
                 let params = self.net.step(&shape, &vel, &mut states)?.to_vec2::<f32>()?;
                 for (r, (s, pr)) in cur.iter_mut().zip(&params).enumerate() {
@@ -210,7 +212,7 @@ impl TrainedModel {
                             let z: f64 = StandardNormal.sample(&mut rngs[first + r]);
                             delta += (pr[STATE_DIMS + d] as f64).exp() * z;
                         }
-                        s[d] += delta;
+                        s[d] += delta * dout[d];
                     }
                     self.integrate(&prev, s);
                     traj[r].push(*s);
@@ -313,7 +315,7 @@ impl TrainedModel {
                 for (r, t) in norm.iter().enumerate() {
                     for k in 0..steps {
                         for d in 0..VEL_DIMS {
-                            vel[(k * b + r) * VEL_DIMS + d] = t[k][d] as f32;
+                            vel[(k * b + r) * VEL_DIMS + d] = (t[k][d] / n.input_rms[d]) as f32;
                         }
                     }
                 }
@@ -328,8 +330,11 @@ impl TrainedModel {
                         let mut next = t[k];
                         for d in 0..STATE_DIMS {
                             let (mu, ls) = (pr[d] as f64, pr[STATE_DIMS + d] as f64);
-                            total += log_density(t[k + 1][d] - t[k][d], mu, ls);
-                            next[d] += mu;
+                            // The density of the normalised change: the network's, over its
+                            // per-dimension unit.
+                            let unit = n.delta_rms[d];
+                            total += log_density((t[k + 1][d] - t[k][d]) / unit, mu, ls) - unit.ln();
+                            next[d] += mu * unit;
                         }
                         self.integrate(&t[k], &mut next);
                         m.push(headings[r].to_world(&n.to_si(&next)));

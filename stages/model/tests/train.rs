@@ -203,3 +203,51 @@ fn warm_up_steps_run_alike_in_teacher_forcing_and_rollouts() {
         }
     }
 }
+
+#[test]
+fn a_heading_frame_model_turns_with_the_world_and_integrates_its_pose() {
+    use stage_model::heading::Heading;
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let params = common::tiny_params(serde_json::json!({"steps": 30, "heading_frame": true, "standardise": true, "integrate_pose": true}));
+    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
+    TrainStage.run(&ctx).unwrap();
+    let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
+    assert!(m.config().heading_frame && m.config().integrate_pose);
+    // Standardised: the network's units are the RMS of the training data's, none left at one.
+    assert!(m.normaliser().delta_rms.iter().chain(&m.normaliser().input_rms).all(|&k| k != 1.0 && k > 0.0));
+    let dt = m.normaliser().frame_dt;
+    assert!((dt - 1.0 / 6.0).abs() < 1e-12, "frame interval {dt}");
+    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let sims = &data.train[..3];
+    let clouds: Vec<_> = sims.iter().map(|s| m.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
+    let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
+    let roll = m.rollout_mean(&clouds, &init, 5).unwrap();
+
+    // The same objects and pushes in a world turned by 1.1 rad: the predictions turn with it (the
+    // cloud is in the body frame, posed by the state's yaw, so only the states change).
+    let turn = Heading::of(&[1.1f64.cos(), 1.1f64.sin(), 1.0, 0.0, 0.0, 0.0]);
+    let turned: Vec<_> = init.iter().map(|s| turn.to_world(s)).collect();
+    let roll_turned = m.rollout_mean(&clouds, &turned, 5).unwrap();
+    for (a, b) in roll.iter().zip(&roll_turned) {
+        for (s, t) in a.iter().zip(b) {
+            let want = turn.to_world(s);
+            assert!(want.iter().zip(t).all(|(x, y)| (x - y).abs() < 1e-4), "{want:?} vs {t:?}");
+        }
+    }
+    // Position and yaw follow the predicted velocities by the trapezoid rule.
+    for t in &roll {
+        for k in 0..5 {
+            let (s, n) = (t[k], t[k + 1]);
+            for (p, v) in [(3, 0), (4, 1), (5, 2)] {
+                let want = s[p] + dt * 0.5 * (s[v] + n[v]);
+                assert!((n[p] - want).abs() < 1e-6, "dim {p} step {k}: {} vs {want}", n[p]);
+            }
+        }
+    }
+    // Without integration the pose is the summed predicted change, which does not follow it.
+    let mut summed = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
+    summed.set_integrate_pose(false).unwrap();
+    let r = summed.rollout_mean(&clouds, &init, 5).unwrap();
+    assert!(r.iter().zip(&roll).any(|(a, b)| (a[5][3] - b[5][3]).abs() > 1e-6));
+}

@@ -19,9 +19,9 @@ pub struct SeqBatch {
     pub clouds: Tensor,
     /// (B,) u32: the cloud of each window.
     pub owner: Tensor,
-    /// (T, B, 3): normalised [vx, vz, omega] at steps 0..T.
+    /// (T, B, 3): normalised [vx, vz, omega] at steps 0..T, over `input_rms`.
     pub vel: Tensor,
-    /// (T, B, 6): normalised frame[t+1] − frame[t].
+    /// (T, B, 6): normalised frame[t+1] − frame[t], over `delta_rms`.
     pub delta: Tensor,
     /// Simulation of each window.
     pub sim_ids: Vec<i64>,
@@ -98,12 +98,13 @@ impl BatchMaker<'_> {
         for (c, (s, st)) in sims.iter().zip(starts).enumerate() {
             for &start in st {
                 let w: Vec<_> = cut(&s.frames, start, t + 1).iter().map(|f| self.norm.to_normalised(f)).collect();
+                let (vin, dout) = (self.norm.input_rms, self.norm.delta_rms);
                 for k in 0..t {
                     for d in 0..VEL_DIMS {
-                        vel[(k * b + row) * VEL_DIMS + d] = w[k][d] as f32;
+                        vel[(k * b + row) * VEL_DIMS + d] = (w[k][d] / vin[d]) as f32;
                     }
                     for d in 0..STATE_DIMS {
-                        delta[(k * b + row) * STATE_DIMS + d] = (w[k + 1][d] - w[k][d]) as f32;
+                        delta[(k * b + row) * STATE_DIMS + d] = ((w[k + 1][d] - w[k][d]) / dout[d]) as f32;
                     }
                 }
                 owner.push(c as u32);

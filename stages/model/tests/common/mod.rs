@@ -35,7 +35,7 @@ pub fn write_dataset(dir: &Path, n: usize) {
 
     let mut sims = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut tr: [Vec<f64>; 6] = Default::default();
-    let (mut tid, mut tframe) = (Vec::new(), Vec::new());
+    let (mut tid, mut tframe, mut tt) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..n {
         let o = i % 2;
         let scale: [f64; 3] = std::array::from_fn(|_| rng.random_range(0.5..1.5));
@@ -54,6 +54,7 @@ pub fn write_dataset(dir: &Path, n: usize) {
             }
             tid.push(i as i64);
             tframe.push(frame);
+            tt.push(frame as f64 * dt);
             frame += 1;
             if v == 0.0 && w == 0.0 {
                 break;
@@ -88,6 +89,7 @@ pub fn write_dataset(dir: &Path, n: usize) {
     Table::new()
         .i64("sim_id", tid)
         .i64("frame", tframe)
+        .f64("t", tt)
         .f64("vx", vx)
         .f64("vz", vz)
         .f64("omega", om)
