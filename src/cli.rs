@@ -31,6 +31,13 @@ pub struct ProfileArg {
     /// Profile whose parameter overlay applies (smoke, ci, default, paper, … as the manifest declares).
     #[arg(long, short = 'p', default_value = "default")]
     pub profile: String,
+    /// Override one parameter, as a last layer over the manifest and profile: `KIND.KEY=VALUE`
+    /// for every stage of a kind (`train.steps=5000`), `STAGE.KEY=VALUE` for one stage and its
+    /// replicates (`train/cylinders-gru.steps=5000`); nested keys dotted
+    /// (`shapes.cylinder.radius=[0.1,0.2]`); values in YAML. Repeatable. Changed parameters give
+    /// new fingerprints, so overridden artifacts never replace the manifest's.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 #[derive(Subcommand)]

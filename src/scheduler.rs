@@ -247,7 +247,8 @@ impl Job<'_> {
             });
         }
         let secs = clock.elapsed().as_secs_f64();
-        let provenance = Provenance::collect(&self.plan.dir, self.threads, started, secs);
+        let mut provenance = Provenance::collect(&self.plan.dir, self.threads, started, secs);
+        provenance.overrides = self.plan.overrides_of(&s.name, s.kind.kind());
         match publish::publish(self.store, &s.name, &self.record, &self.fingerprint, &partial, provenance, self.replace) {
             Ok(m) => {
                 std::fs::remove_dir_all(&checkpoint).ok();

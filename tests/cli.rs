@@ -100,6 +100,48 @@ fn editing_one_parameter_reruns_that_stage_and_its_dependents_only() {
 }
 
 #[test]
+fn set_overrides_a_parameter_by_kind_or_stage_and_is_recorded() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    // A stage override: that stage and its dependents rerun; the reason names the parameter.
+    let status = text(&p.run(&["status", "--set", "probe/b.value=7"]));
+    assert!(status.contains("probe/b: parameter `value` changed from 2 to 7"), "{status}");
+    assert!(status.contains("fresh  probe/a") && status.contains("fresh  probe/side"), "{status}");
+    let out = p.run(&["run", "--set", "probe/b.value=7"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("2 ran, 2 cached"), "{}", text(&out));
+    let path = p.run(&["path", "probe/b", "--set", "probe/b.value=7"]);
+    let b = PathBuf::from(String::from_utf8(path.stdout).unwrap().trim());
+    assert_ne!(b, p.artifact("probe/b"), "overridden artifacts do not replace the manifest's");
+    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(b.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["provenance"]["overrides"], serde_json::json!(["probe/b.value=7"]), "{manifest}");
+    // The manifest's own artifacts were kept: without the override everything is fresh again
+    // once the index points back at them.
+    let back = text(&p.run(&["run"]));
+    assert!(back.contains("cached   probe/a"), "{back}");
+    // A kind override reaches every stage of the kind; a stage override wins over it.
+    let both = ["--set", "probe/c.value=4", "--set", "probe.value=8"];
+    let status = text(&p.run(&[&["status"][..], &both].concat()));
+    assert!(status.contains("probe/a: parameter `value` changed from 1 to 8"), "{status}");
+    assert_eq!(code(&p.run(&[&["run"][..], &both].concat())), 0);
+    let c = p.run(&[&["path", "probe/c"][..], &both].concat());
+    let c = PathBuf::from(String::from_utf8(c.stdout).unwrap().trim());
+    assert_eq!(std::fs::read_to_string(c.join("value.txt")).unwrap().trim(), "4 (8 (8))");
+    // Mistakes are usage errors that say what was expected.
+    for (set, want) in [
+        ("probe.valeu=3", "--set probe.valeu=3"),
+        ("prob.value=3", "did you mean `probe`?"),
+        ("probe.value", "SCOPE.KEY=VALUE"),
+        ("probe.value=[1", "not YAML"),
+        ("probe.sleep_ms=-5", "--set probe.sleep_ms=-5"),
+    ] {
+        let out = p.run(&["status", "--set", set]);
+        assert_eq!(code(&out), 2, "{set}: {}", text(&out));
+        assert!(text(&out).contains(want), "{set}: {}", text(&out));
+    }
+}
+
+#[test]
 fn identical_upstream_bytes_do_not_invalidate_downstream() {
     let p = Project::new(CHAIN);
     assert_eq!(code(&p.run(&["run"])), 0);

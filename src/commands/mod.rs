@@ -20,7 +20,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     let store_for = |manifest: &Path| Store::new(store_root(&cli.artifacts, manifest));
     match cli.command {
         Command::Run { targets, profile, jobs, force, force_upstream, dry_run, device, reports, no_wait } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             let store = store_for(&cli.manifest);
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
             if jobs == 0 {
@@ -29,19 +29,20 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             // `reports/` beside the manifest is the record of the default store; a run into a scratch
             // store writes reports only where `--reports` says.
             let default_store = cli.artifacts.is_none() || cli.artifacts.as_deref() == Some(store_root(&None, &cli.manifest).as_path());
-            let reports = reports.or_else(|| default_store.then(|| plan.dir.join("reports")));
+            // Nor does a run with `--set`: the committed reports are the manifest's.
+            let reports = reports.or_else(|| (default_store && plan.overrides.is_empty()).then(|| plan.dir.join("reports")));
             run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, device, reports, wait: !no_wait })
         }
         Command::Status { profile } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             status::status(&plan, &store_for(&cli.manifest))
         }
         Command::Path { stage, profile } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             path::path(&plan, &store_for(&cli.manifest), &stage)
         }
         Command::Dag { dot, profile } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             dag::dag(&plan, dot);
             Ok(())
         }
@@ -50,16 +51,16 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
         Command::Check { profile, reports, strict } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
             check::check(&plan, &store_for(&cli.manifest), &reports, strict)
         }
         Command::Sample { model, data, sim, steps, samples, seed, profile } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             sample::sample(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, steps, samples, seed)
         }
         Command::Score { model, data, sim, profile } => {
-            let plan = manifest::load(&cli.manifest, &profile.profile)?;
+            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
         }
         Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),

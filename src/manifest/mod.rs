@@ -5,9 +5,10 @@ pub mod error;
 pub mod expand;
 pub mod expectations;
 pub mod locate;
+pub mod overrides;
 pub mod plan;
 pub mod raw;
 pub mod replicate;
 
 pub use error::ManifestError;
-pub use plan::{load, Plan};
+pub use plan::{load, load_with, Plan};

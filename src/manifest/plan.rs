@@ -13,6 +13,7 @@ use super::error::ManifestError;
 use super::expand::{expand, ExpandedStage};
 use super::expectations::{self, Expectation};
 use super::locate;
+use super::overrides::{self, Override};
 use super::raw::RawManifest;
 use super::replicate::{replicate, Unit};
 use crate::registry;
@@ -48,9 +49,17 @@ pub struct Plan {
     /// Indices of `stages` in an order where inputs come first.
     pub order: Vec<usize>,
     pub expectations: Vec<PlannedExpectation>,
+    /// The command line's `--set` overrides (empty: the manifest and profile alone).
+    pub overrides: Vec<Override>,
 }
 
 impl Plan {
+    /// The `--set` overrides that reach stage `name` of kind `kind`, as given.
+    pub fn overrides_of(&self, name: &str, kind: &str) -> Vec<String> {
+        let base = name.split('@').next().unwrap_or(name);
+        self.overrides.iter().filter(|o| o.scope == kind || o.scope == base).map(|o| o.text.clone()).collect()
+    }
+
     pub fn index(&self, name: &str) -> Option<usize> {
         self.stages.iter().position(|s| s.name == name)
     }
@@ -102,13 +111,25 @@ impl Plan {
 
 /// Reads and validates the manifest under `profile`.
 pub fn load(file: &Path, profile: &str) -> Result<Plan, ManifestError> {
+    load_with(file, profile, &[])
+}
+
+/// Reads and validates the manifest under `profile` with `--set` overrides laid over it.
+pub fn load_with(file: &Path, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
     let text = std::fs::read_to_string(file)
         .map_err(|e| ManifestError::new(file, None, format!("cannot read the manifest: {e}")))?;
-    parse(file, &text, profile)
+    parse_with(file, &text, profile, overrides)
 }
 
 /// Validates manifest `text` (read from `file`) under `profile`.
+#[cfg(test)]
 pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestError> {
+    parse_with(file, text, profile, &[])
+}
+
+/// Validates manifest `text` under `profile`, with `--set` overrides (`SCOPE.KEY=VALUE`) as the
+/// last layer: every stage of a kind first, then named stages, each in the order given.
+pub fn parse_with(file: &Path, text: &str, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
     let err = |line: Option<usize>, msg: String| ManifestError::new(file, line, msg);
     let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     if raw.stages.is_empty() {
@@ -189,7 +210,19 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
         }
     }
 
-    // Parameters: kind defaults < stage < profile kind overlay < profile stage overlay.
+    // Command-line overrides, parsed against the kinds and the expanded stage names.
+    let kind_names = registry::kind_names();
+    let stage_names: Vec<&str> = seen.keys().map(String::as_str).collect();
+    let mut parsed: Vec<Override> =
+        overrides.iter().map(|o| overrides::parse(o, &kind_names, &stage_names)).collect::<Result<_, _>>().map_err(|m| err(None, m))?;
+    parsed.sort_by_key(|o| !o.is_kind());
+    for o in parsed.iter().filter(|o| o.is_kind()) {
+        if registry::kind(&o.scope).is_none() {
+            return Err(err(None, format!("`--set {}`: unknown stage kind `{}`", o.text, o.scope)));
+        }
+    }
+
+    // Parameters: kind defaults < stage < profile kind overlay < profile stage overlay < --set.
     let mut units = Vec::new();
     for (i, s) in expanded.iter().enumerate() {
         let kind = kinds[i];
@@ -210,6 +243,9 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
                 }
             };
             merged.extend(m);
+        }
+        for o in parsed.iter().filter(|o| o.scope == kind.kind() || o.scope == s.name) {
+            overrides::apply(o, &mut merged).map_err(|m| err(None, m))?;
         }
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
@@ -246,6 +282,10 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
             inputs.insert(slot.clone(), idx);
         }
         let params = kind.params(&u.params).map_err(|e| {
+            let from_cli = parsed.iter().find(|o| o.key() == e.key() && (o.scope == kind.kind() || u.name.starts_with(&o.scope)));
+            if let Some(o) = from_cli {
+                return err(None, format!("`--set {}`: stage `{}`: {e}", o.text, u.name));
+            }
             let line = locate::key_line(text, &s.written_name, e.key())
                 .filter(|_| s.params.contains_key(e.key()))
                 .or_else(|| locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key()))))
@@ -293,6 +333,7 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
         stages,
         order,
         expectations: planned_expectations,
+        overrides: parsed,
     })
 }
 

@@ -31,6 +31,9 @@ pub struct Provenance {
     pub started: String,
     pub duration_s: f64,
     pub host_os: String,
+    /// The command line's `--set` overrides that reached this stage, as given.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
 }
 
 impl Provenance {
@@ -44,6 +47,7 @@ impl Provenance {
             started: rfc3339(started),
             duration_s,
             host_os: std::env::consts::OS.into(),
+            overrides: Vec::new(),
         }
     }
 }
