@@ -75,6 +75,9 @@ pub enum Command {
     Status {
         #[command(flatten)]
         profile: ProfileArg,
+        /// One JSON object (schema `pipeline-status/1`, see the README) instead of lines.
+        #[arg(long)]
+        json: bool,
     },
     /// Print the artifact folder of a stage's current fingerprint (exit 1 if it is not built).
     Path {
@@ -108,6 +111,9 @@ pub enum Command {
         /// Fail unless every recorded stage is identical to the record.
         #[arg(long)]
         strict: bool,
+        /// One JSON object (schema `pipeline-check/1`, see the README) instead of the tables.
+        #[arg(long)]
+        json: bool,
     },
     /// Roll a trained model out from a simulation's initial state: the mean and sampled
     /// trajectories, beside the simulated truth, as CSV.

@@ -362,6 +362,39 @@ fn check_passes_and_fails_with_a_clear_row() {
     let t = text(&out);
     assert!(t.lines().any(|l| l.starts_with("probe/c probe value") && l.contains("≥ 100") && l.ends_with("FAIL: outside")), "{t}");
     assert!(t.contains("1 passed, 1 failed"), "{t}");
+
+    // The same as one JSON object on stdout, with the same exit status.
+    let out = p.run(&["check", "--json"]);
+    assert_eq!(code(&out), 1);
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("check --json prints JSON alone");
+    assert_eq!(j["schema"], "pipeline-check/1");
+    assert_eq!((j["expectations"]["passed"].as_u64(), j["expectations"]["failed"].as_u64()), (Some(1), Some(1)), "{j}");
+    let rows = j["expectations"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!((rows[1]["expected"].as_str(), rows[1]["pass"].as_bool(), rows[1]["required"].as_bool()), (Some("≥ 100"), Some(false), Some(true)), "{j}");
+    assert!(j["provenance"].is_null(), "no record to compare with: {j}");
+}
+
+#[test]
+fn status_json_lists_every_stage_with_its_state_and_reason() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run", "probe/b"])), 0);
+    let out = p.run(&["status", "--json", "--set", "probe/b.value=4"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("status --json prints JSON alone");
+    assert_eq!(j["schema"], "pipeline-status/1");
+    assert_eq!((j["profile"].as_str(), j["overrides"].clone()), (Some("default"), serde_json::json!(["probe/b.value=4"])));
+    let stages = j["stages"].as_array().unwrap();
+    let by = |n: &str| stages.iter().find(|s| s["name"] == n).unwrap().clone();
+    assert_eq!(stages.len(), 4);
+    assert_eq!((by("probe/a")["state"].as_str(), by("probe/a")["reason"].is_null()), (Some("fresh"), true));
+    assert_eq!(by("probe/a")["fingerprint"].as_str().map(str::len), Some(32));
+    assert_eq!(by("probe/b")["state"], "stale");
+    assert_eq!(by("probe/b")["reason"], "parameter `value` changed from 2 to 4");
+    assert_eq!(by("probe/c")["state"], "blocked");
+    assert_eq!(by("probe/c")["waits_on"], serde_json::json!(["probe/b"]));
+    assert_eq!(by("probe/side")["reason"], "never built");
+    assert_eq!((j["fresh"].as_u64(), j["stale"].as_u64()), (Some(1), Some(3)));
 }
 
 /// Runs `status` on a bad manifest: exit 2, nothing run, and the message (with the relative file

@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use serde_json::{json, Value};
 use stage_api::{ReportCell, ReportTable};
 
 use crate::manifest::expectations::{CellRef, Expectation};
@@ -15,24 +16,51 @@ use crate::stats::welch_less;
 use crate::store::Store;
 use crate::CliError;
 
-pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool) -> Result<(), CliError> {
+/// The `schema` field of `check --json`; raised when a field changes meaning or goes.
+pub const JSON_SCHEMA: &str = "pipeline-check/1";
+
+/// With `json`, prints one object `{schema, profile, expectations, provenance}` (each half as
+/// `check_expectations` and `check_provenance` describe) instead of the tables; the exit status
+/// is the same.
+pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool, json: bool) -> Result<(), CliError> {
     // The record is read and the stages resolved once, for both halves of the check.
     let record = RunRecord::read(reports).map_err(CliError::Failed)?;
     let resolved = resolve(plan, store, &plan.order);
+    let out = Out { json };
     // A profile without expectations can still be checked against its provenance record.
     let recorded = record.as_ref().is_some_and(|r| r.profile == plan.profile);
-    let expectations = if plan.expectations.is_empty() && recorded {
-        println!("profile `{}` declares no expectations", plan.profile);
-        Ok(())
+    let (expectations, expectations_json) = if plan.expectations.is_empty() && recorded {
+        out.line(format!("profile `{}` declares no expectations", plan.profile));
+        (Ok(()), Value::Null)
     } else {
-        check_expectations(plan, store, &resolved)
+        check_expectations(plan, store, &resolved, &out)
     };
-    let provenance = check_provenance(plan, store, &resolved, record, &reports.join(crate::provenance::FILE), strict);
+    let (provenance, provenance_json) =
+        check_provenance(plan, store, &resolved, record, &reports.join(crate::provenance::FILE), strict, &out);
+    if json {
+        let all = json!({"schema": JSON_SCHEMA, "profile": plan.profile, "expectations": expectations_json, "provenance": provenance_json});
+        println!("{}", serde_json::to_string_pretty(&all).expect("JSON serialises"));
+    }
     expectations.and(provenance)
+}
+
+/// Where the human-readable lines go: stdout, or nowhere when the output is JSON.
+struct Out {
+    json: bool,
+}
+
+impl Out {
+    fn line(&self, s: impl AsRef<str>) {
+        if !self.json {
+            println!("{}", s.as_ref());
+        }
+    }
 }
 
 /// Every stage recorded in `path` (read into `record`) against the store: identical, or where
 /// the bytes part. Differences are warnings, errors with `strict`.
+/// JSON: `null` when nothing was compared, else `{record, commit, generated, identical, total,
+/// stages: [{stage, agreement, detail}]}` with `agreement` the word printed in the table.
 fn check_provenance(
     plan: &Plan,
     store: &Store,
@@ -40,47 +68,60 @@ fn check_provenance(
     record: Option<RunRecord>,
     path: &Path,
     strict: bool,
-) -> Result<(), CliError> {
+    out: &Out,
+) -> (Result<(), CliError>, Value) {
     let record = match record {
         Some(r) => r,
-        None if strict => return Err(CliError::Failed(format!("--strict: no {} to compare with", path.display()))),
+        None if strict => return (Err(CliError::Failed(format!("--strict: no {} to compare with", path.display()))), Value::Null),
         None => {
-            println!("\nprovenance: no {}; nothing to compare", path.display());
-            return Ok(());
+            out.line(format!("\nprovenance: no {}; nothing to compare", path.display()));
+            return (Ok(()), Value::Null);
         }
     };
     if record.profile != plan.profile {
-        println!("\nprovenance: {} records profile `{}`, not `{}`; not compared", path.display(), record.profile, plan.profile);
-        return if strict { Err(CliError::Failed(format!("--strict: {} is of another profile", path.display()))) } else { Ok(()) };
+        out.line(format!("\nprovenance: {} records profile `{}`, not `{}`; not compared", path.display(), record.profile, plan.profile));
+        let r = if strict { Err(CliError::Failed(format!("--strict: {} is of another profile", path.display()))) } else { Ok(()) };
+        return (r, Value::Null);
     }
-    println!("\nprovenance against {} (commit {}, {}):", path.display(), record.commit, record.generated);
+    out.line(format!("\nprovenance against {} (commit {}, {}):", path.display(), record.commit, record.generated));
     let agreements = compare(&record, plan, store, resolved);
     let width = agreements.iter().map(|(_, a)| a.word().len()).max().unwrap_or(0);
+    let mut stages = Vec::new();
     for (stage, a) in &agreements {
         let detail = match a {
             Agreement::Identical => String::new(),
-            Agreement::DifferentBytes { recorded, actual } => format!(" (recorded {recorded}, here {actual})"),
-            Agreement::OtherFingerprint { recorded, actual } => format!(" (recorded {recorded}, here {actual}: code, parameters or inputs differ)"),
-            Agreement::NotBuilt(why) => format!(" ({why})"),
+            Agreement::DifferentBytes { recorded, actual } => format!("recorded {recorded}, here {actual}"),
+            Agreement::OtherFingerprint { recorded, actual } => format!("recorded {recorded}, here {actual}: code, parameters or inputs differ"),
+            Agreement::NotBuilt(why) => why.clone(),
         };
-        println!("{:<width$}  {stage}{detail}", a.word());
+        let shown = if detail.is_empty() { String::new() } else { format!(" ({detail})") };
+        out.line(format!("{:<width$}  {stage}{shown}", a.word()));
+        stages.push(json!({"stage": stage, "agreement": a.word(), "detail": detail}));
     }
     let identical = agreements.iter().filter(|(_, a)| *a == Agreement::Identical).count();
     let parted = agreements.iter().find(|(_, a)| matches!(a, Agreement::DifferentBytes { .. }));
-    println!("{identical} of {} stage(s) identical to the record", agreements.len());
+    out.line(format!("{identical} of {} stage(s) identical to the record", agreements.len()));
     if let Some((stage, _)) = parted {
-        println!("warning: the first stage whose bytes part from the record with the same fingerprint is `{stage}`");
+        out.line(format!("warning: the first stage whose bytes part from the record with the same fingerprint is `{stage}`"));
     }
+    let summary = json!({
+        "record": path.display().to_string(), "commit": record.commit, "generated": record.generated,
+        "identical": identical, "total": agreements.len(), "stages": stages,
+    });
     if strict && identical < agreements.len() {
-        return Err(CliError::Failed(format!("--strict: {} stage(s) are not identical to {}", agreements.len() - identical, path.display())));
+        let e = CliError::Failed(format!("--strict: {} stage(s) are not identical to {}", agreements.len() - identical, path.display()));
+        return (Err(e), summary);
     }
-    Ok(())
+    (Ok(()), summary)
 }
 
-fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>) -> Result<(), CliError> {
+/// JSON: `{passed, failed, not_required_unmet, rows: [{expectation, note, required, expected, got,
+/// tolerance, result, pass}]}`.
+fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>, out: &Out) -> (Result<(), CliError>, Value) {
     if plan.expectations.is_empty() {
-        return Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile)));
+        return (Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile))), Value::Null);
     }
+    let mut listed = Vec::new();
     let tables = load_tables(plan, store, resolved);
     let (mut failed, mut reported) = (0, 0);
     let rows: Vec<[String; 5]> = plan
@@ -92,6 +133,10 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
                 Expectation::Near { cell, .. } | Expectation::Bound { cell, .. } => cell.to_string(),
                 Expectation::Order { cells, .. } => format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < ")),
             };
+            listed.push(json!({
+                "expectation": what, "note": pe.note, "required": pe.required, "expected": v.expected,
+                "got": v.got, "tolerance": v.tolerance, "result": v.verdict, "pass": v.pass,
+            }));
             let what = match &pe.note {
                 Some(n) => format!("{what} ({n})"),
                 None => what,
@@ -114,22 +159,24 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
     let widths: Vec<usize> = (0..5).map(|c| rows.iter().chain([&header]).map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
     let print = |r: &[String; 5]| {
         let cells: Vec<String> = r.iter().zip(&widths).map(|(s, w)| format!("{s:<w$}")).collect();
-        println!("{}", cells.join("  ").trim_end());
+        out.line(cells.join("  ").trim_end());
     };
     print(&header);
     for r in &rows {
         print(r);
     }
     if reported > 0 {
-        println!("{} passed, {failed} failed, {reported} not required and not met", rows.len() - failed - reported);
+        out.line(format!("{} passed, {failed} failed, {reported} not required and not met", rows.len() - failed - reported));
     } else {
-        println!("{} passed, {failed} failed", rows.len() - failed);
+        out.line(format!("{} passed, {failed} failed", rows.len() - failed));
     }
-    if failed > 0 {
+    let summary = json!({"passed": rows.len() - failed - reported, "failed": failed, "not_required_unmet": reported, "rows": listed});
+    let result = if failed > 0 {
         Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile)))
     } else {
         Ok(())
-    }
+    };
+    (result, summary)
 }
 
 /// Stage name → the tables in its current artifact (none if the stage is not built).

@@ -33,9 +33,9 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let reports = reports.or_else(|| (default_store && plan.overrides.is_empty()).then(|| plan.dir.join("reports")));
             run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, device, reports, wait: !no_wait })
         }
-        Command::Status { profile } => {
+        Command::Status { profile, json } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
-            status::status(&plan, &store_for(&cli.manifest))
+            status::status(&plan, &store_for(&cli.manifest), json)
         }
         Command::Path { stage, profile } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
@@ -50,10 +50,10 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plans = all_profiles(&cli.manifest)?;
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
-        Command::Check { profile, reports, strict } => {
+        Command::Check { profile, reports, strict, json } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
-            check::check(&plan, &store_for(&cli.manifest), &reports, strict)
+            check::check(&plan, &store_for(&cli.manifest), &reports, strict, json)
         }
         Command::Sample { model, data, sim, steps, samples, seed, profile } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;

@@ -1,12 +1,23 @@
 //! `pipeline status`: every stage, fresh or stale and why, without running anything.
 
+use std::collections::BTreeMap;
+
+use serde_json::{json, Value};
+
 use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
 use crate::store::Store;
 use crate::CliError;
 
-pub fn status(plan: &Plan, store: &Store) -> Result<(), CliError> {
+/// The `schema` field of `status --json`; raised when a field changes meaning or goes.
+pub const JSON_SCHEMA: &str = "pipeline-status/1";
+
+pub fn status(plan: &Plan, store: &Store, json: bool) -> Result<(), CliError> {
     let resolved = resolve(plan, store, &plan.order);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&as_json(plan, &resolved)).expect("JSON serialises"));
+        return Ok(());
+    }
     let mut stale = 0;
     for &i in &plan.order {
         let r = &resolved[&i];
@@ -25,4 +36,35 @@ pub fn status(plan: &Plan, store: &Store) -> Result<(), CliError> {
     }
     println!("profile `{}`: {} fresh, {stale} stale", plan.profile, plan.stages.len() - stale);
     Ok(())
+}
+
+/// `status --json`: `{schema, profile, overrides, fresh, stale, stages: [{name, kind, state,
+/// fingerprint, reason, waits_on}]}` in dependency order; `state` is `fresh`, `stale`, `blocked`
+/// (waits on stages that will be rebuilt, so its fingerprint is not known) or `unreadable`.
+fn as_json(plan: &Plan, resolved: &BTreeMap<usize, Resolved>) -> Value {
+    let stages: Vec<Value> = plan
+        .order
+        .iter()
+        .map(|&i| {
+            let s = &plan.stages[i];
+            let r = &resolved[&i];
+            let (state, fingerprint, waits_on): (&str, Option<&str>, Vec<&str>) = match r {
+                Resolved::Fresh { fingerprint, .. } => ("fresh", Some(fingerprint), vec![]),
+                Resolved::Stale { .. } => ("stale", None, vec![]),
+                Resolved::Blocked { waits_on } => ("blocked", None, waits_on.iter().map(String::as_str).collect()),
+                Resolved::Unreadable { .. } => ("unreadable", None, vec![]),
+            };
+            let reason = (state != "fresh").then(|| r.sentence());
+            json!({"name": s.name, "kind": s.kind.kind(), "state": state, "fingerprint": fingerprint, "reason": reason, "waits_on": waits_on})
+        })
+        .collect();
+    let fresh = stages.iter().filter(|s| s["state"] == "fresh").count();
+    json!({
+        "schema": JSON_SCHEMA,
+        "profile": plan.profile,
+        "overrides": plan.overrides.iter().map(|o| o.text.clone()).collect::<Vec<_>>(),
+        "fresh": fresh,
+        "stale": stages.len() - fresh,
+        "stages": stages,
+    })
 }
