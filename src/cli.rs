@@ -150,6 +150,28 @@ pub enum Command {
         #[command(flatten)]
         profile: ProfileArg,
     },
+    /// The store's runs, newest last: when, profile, outcome, what was asked (from the journal
+    /// every `run` appends to); with a stage, the runs that built it and whether its fingerprint
+    /// changed.
+    History {
+        /// Only the runs that ended with this stage built.
+        stage: Option<String>,
+        /// The journal's entries as a JSON array instead of lines.
+        #[arg(long)]
+        json: bool,
+    },
+    /// What differs between two runs (numbers from `history`; -1 the last, -2 the one before) or
+    /// two folders of reports: the parameters, code and inputs behind every stage whose
+    /// fingerprint changed, and every table cell that moved, with both values.
+    Diff {
+        #[arg(allow_hyphen_values = true)]
+        a: String,
+        #[arg(allow_hyphen_values = true)]
+        b: String,
+        /// One JSON object (schema `pipeline-diff/1`) instead of lines.
+        #[arg(long)]
+        json: bool,
+    },
     /// Benchmarks that print a table (simulation and training speed).
     #[command(subcommand)]
     Bench(BenchCommand),

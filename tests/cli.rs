@@ -142,6 +142,42 @@ fn set_overrides_a_parameter_by_kind_or_stage_and_is_recorded() {
 }
 
 #[test]
+fn history_lists_runs_and_diff_names_the_changed_parameter_and_the_moved_cells() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    assert_eq!(code(&p.run(&["run", "--set", "probe/b.value=7"])), 0);
+    let h = text(&p.run(&["history"]));
+    let lines: Vec<&str> = h.lines().collect();
+    assert_eq!(lines.len(), 3, "{h}");
+    assert!(lines[1].trim_start().starts_with("1 ") && lines[1].contains(" ok ") && lines[1].ends_with("all"), "{h}");
+    assert!(lines[2].contains("--set probe/b.value=7"), "{h}");
+    let hb = text(&p.run(&["history", "probe/b"]));
+    assert!(hb.lines().nth(1).unwrap().contains("first (built)") && hb.lines().nth(2).unwrap().contains("changed (built)"), "{hb}");
+    let ha = text(&p.run(&["history", "probe/a"]));
+    assert!(ha.lines().nth(2).unwrap().contains("same (cached)"), "{ha}");
+
+    // Exactly the overridden stage's parameter, its dependent's input, and the one moved cell.
+    let d = p.run(&["diff", "1", "-1"]);
+    assert_eq!(code(&d), 0, "{}", text(&d));
+    let t = text(&d);
+    assert!(t.contains("stages whose fingerprint differs: 2"), "{t}");
+    assert!(t.contains("probe/b: parameter `value`: 2 → 7"), "{t}");
+    assert!(t.contains("probe/c: the contents of input `up` changed"), "{t}");
+    assert!(t.contains("cells that moved: 0"), "value.txt is not a table: {t}");
+    let j: serde_json::Value = serde_json::from_slice(&p.run(&["diff", "1", "2", "--json"]).stdout).unwrap();
+    assert_eq!(j["schema"], "pipeline-diff/1");
+    assert_eq!(j["stages"].as_array().unwrap().len(), 2, "{j}");
+    // A change that reaches a table: the cell moves, with both values.
+    assert_eq!(code(&p.run(&["run", "--set", "probe/c.value=30"])), 0);
+    let t = text(&p.run(&["diff", "1", "-1"]));
+    assert!(t.contains("probe/c: parameter `value`: 3 → 30"), "{t}");
+    assert!(t.contains("cells that moved: 1") && t.contains("probe value  3 → 30 (+27.0000)"), "{t}");
+    let bad = p.run(&["diff", "1", "9"]);
+    assert_eq!(code(&bad), 2);
+    assert!(text(&bad).contains("no run 9"), "{}", text(&bad));
+}
+
+#[test]
 fn identical_upstream_bytes_do_not_invalidate_downstream() {
     let p = Project::new(CHAIN);
     assert_eq!(code(&p.run(&["run"])), 0);

@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod dag;
 mod gc;
+mod history;
 mod path;
 mod run;
 mod sample;
@@ -63,6 +64,8 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
         }
+        Command::History { stage, json } => history::history(&store_for(&cli.manifest), stage.as_deref(), json),
+        Command::Diff { a, b, json } => history::diff(&store_for(&cli.manifest), &a, &b, json),
         Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),
     }
 }

@@ -7,7 +7,8 @@ use crate::display::{state, Display};
 use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
 use crate::scheduler::{self, seconds, RunOptions};
-use crate::store::{lock, Store};
+use crate::store::record::rfc3339;
+use crate::store::{journal, lock, Store};
 use crate::{publish_reports, CliError};
 
 pub struct Options {
@@ -40,6 +41,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", store.root.display())))?;
     store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
     let started = std::time::Instant::now();
+    let wall_start = std::time::SystemTime::now();
     let display = Display::new();
     let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone() }, &display);
     let total = selection.len();
@@ -55,6 +57,22 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
             seconds(started.elapsed().as_secs_f64()),
             plan.profile
         );
+    }
+    let entry = journal::RunEntry {
+        run: 0,
+        started: rfc3339(wall_start),
+        duration_s: started.elapsed().as_secs_f64(),
+        profile: plan.profile.clone(),
+        overrides: plan.overrides.iter().map(|o| o.text.clone()).collect(),
+        targets: targets.to_vec(),
+        outcome: if summary.failed.is_empty() { "ok" } else { "failed" }.into(),
+        ran: summary.ran.iter().map(|&i| plan.stages[i].name.clone()).collect(),
+        failed: summary.failed.iter().map(|&i| plan.stages[i].name.clone()).collect(),
+        stages: summary.built.iter().map(|(&i, m)| (plan.stages[i].name.clone(), m.fingerprint.clone())).collect(),
+        kinds: summary.built.keys().map(|&i| (plan.stages[i].name.clone(), plan.stages[i].kind.kind().to_string())).collect(),
+    };
+    if let Err(e) = journal::append(store, entry) {
+        eprintln!("warning: cannot append to {}: {e}", store.root.join(journal::FILE).display());
     }
     let reports: Vec<usize> = selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && summary.built.contains_key(i)).collect();
     match (&opts.reports, reports.is_empty()) {

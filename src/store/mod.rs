@@ -3,6 +3,7 @@
 
 pub mod digest;
 pub mod index;
+pub mod journal;
 pub mod lock;
 pub mod publish;
 pub mod record;
