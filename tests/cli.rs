@@ -478,6 +478,49 @@ fn names_that_would_leave_the_store_are_refused() {
 }
 
 #[test]
+fn hostile_manifests_end_quickly_in_located_errors() {
+    let deep = format!("stages:\n  - name: probe/a\n    params: {{value: {}1{}}}\n", "[".repeat(100_000), "]".repeat(100_000));
+    let long = format!("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {{up: probe/{}}}\n", "x".repeat(100_000));
+    let matrix = format!(
+        "stages:\n  - name: \"probe/{{a}}{{b}}{{c}}{{d}}{{e}}{{f}}{{g}}\"\n    matrix: {{{}}}\n",
+        ["a", "b", "c", "d", "e", "f", "g"].iter().map(|k| format!("{k}: [0,1,2,3,4,5,6,7,8,9]")).collect::<Vec<_>>().join(", ")
+    );
+    for (manifest, says) in [
+        (deep.as_str(), "experiments.yaml:3: collections nested more than 64 deep"),
+        ("stages:\n  - name: probe/a\n    params: {value: .nan}\n", "experiments.yaml:3: `stages.0.params.value` is not a finite number"),
+        ("defaults:\n  probe: {sleep_ms: .inf}\nstages:\n  - name: probe/a\n", "experiments.yaml:2:"),
+        ("stages:\n  - name: probe/a\nexpectations:\n  default:\n    - {cell: probe/a probe value, value: .NaN}\n", "is not a finite number"),
+        ("stages:\n  - name: probe/a\n---\nstages: []\n", "experiments.yaml:3: a second YAML document"),
+        (matrix.as_str(), "expands to more than 10000 stages (a: 10 × b: 10"),
+        (long.as_str(), "refers to unknown stage `probe/xxxx"),
+        // A broken overlay of a profile other than the one selected.
+        ("stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe: {threads: 0}\n", "profile `smoke`: stage `probe/a`"),
+    ] {
+        let start = Instant::now();
+        let msg = bad(manifest, &["status"]);
+        assert!(msg.contains(says), "{}: {msg}", &manifest[..manifest.len().min(80)]);
+        assert!(start.elapsed() < Duration::from_secs(5), "took {:?}", start.elapsed());
+    }
+    let p = Project::new("");
+    std::fs::write(p.path().join("experiments.yaml"), b"seed: 1\nstages:\n  - name: probe/\xff\n").unwrap();
+    let out = p.run(&["status"]);
+    assert_eq!(code(&out), 2);
+    assert!(text(&out).contains("experiments.yaml:3: not UTF-8 text"), "{}", text(&out));
+    // Commands with unbounded arguments refuse them.
+    let p = Project::new(CHAIN);
+    let out = p.run(&["bench", "train", "--variant", "nope"]);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(text(&out).contains("unknown variant"), "{}", text(&out));
+    let start = Instant::now();
+    let out = p.run(&["run", &"y".repeat(100_000)]);
+    assert_eq!(code(&out), 2);
+    assert!(start.elapsed() < Duration::from_secs(5));
+    let out = p.run(&["sample", "--model", "train/x", "--sim", "0", "--steps", "100000"]);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(text(&out).contains("--steps 100000: expected 1 to 10000"), "{}", text(&out));
+}
+
+#[test]
 fn duplicate_keys_are_errors_with_their_line() {
     for (manifest, line) in [
         ("stages:\n  - name: probe/a\nprofiles:\n  smoke: {probe: {value: 2}}\n  smoke: {probe: {value: 3}}\n", "(lines 4 and 5)"),

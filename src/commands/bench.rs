@@ -37,7 +37,12 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             Ok(())
         }
         BenchCommand::Train { variant, points, threads } => {
-            print!("{}", stage_model::bench_train(variant.as_deref(), points, threads));
+            let report = stage_model::bench_train(variant.as_deref(), points, threads);
+            // The model crate names the variants it knows when it is given another.
+            if let Some(line) = report.lines().find(|l| l.starts_with("unknown variant")) {
+                return Err(CliError::Usage(line.to_string()));
+            }
+            print!("{report}");
             Ok(())
         }
     }

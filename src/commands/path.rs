@@ -17,7 +17,7 @@ pub fn path(plan: &Plan, store: &Store, stage: &str) -> Result<(), CliError> {
 /// The index of the stage named `stage`, or a usage error suggesting the nearest name.
 pub fn stage_index(plan: &Plan, stage: &str) -> Result<usize, CliError> {
     plan.index(stage).ok_or_else(|| {
-        let hint = stage_api::params::nearest(stage, plan.stages.iter().map(|s| s.name.as_str()))
+        let hint = crate::manifest::plan::nearest(stage, plan.stages.iter().map(|s| s.name.as_str()))
             .map(|s| format!(" (did you mean `{s}`?)"))
             .unwrap_or_default();
         CliError::Usage(format!("no stage named `{stage}`{hint}"))

@@ -52,7 +52,19 @@ fn read_simulation(dir: &Path, sim: i64) -> Result<Simulation, CliError> {
 }
 
 /// Prints the mean rollout and `samples` sampled rollouts as CSV, beside the simulated truth.
+/// Largest rollout `sample` writes (and so holds in memory): 10 000 steps is 28 minutes of
+/// simulated time, far past any simulation's rest.
+pub const MAX_STEPS: usize = 10_000;
+/// Most sampled rollouts besides the mean.
+pub const MAX_SAMPLES: usize = 1_000;
+
 pub fn sample(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: i64, steps: usize, samples: usize, seed: u64) -> Result<(), CliError> {
+    if steps == 0 || steps > MAX_STEPS {
+        return Err(CliError::Usage(format!("--steps {steps}: expected 1 to {MAX_STEPS}")));
+    }
+    if samples > MAX_SAMPLES {
+        return Err(CliError::Usage(format!("--samples {samples}: expected at most {MAX_SAMPLES}")));
+    }
     let (m, dir) = model_and_data(plan, store, model, data)?;
     let s = read_simulation(&dir, sim)?;
     let cloud = vec![m.prepare_cloud(&s.canonical, s.scale)];

@@ -20,7 +20,20 @@ pub struct ExpandedStage {
 }
 
 /// Expands a raw stage into its combinations (a stage without matrix gives itself).
+/// Most stages one matrix may expand to (the report's largest has four).
+pub const MAX_COMBINATIONS: usize = 10_000;
+
 pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, String> {
+    // Counted before anything is built: 7 keys of 10 values would be 10^7 stages.
+    let count = stage.matrix.values().try_fold(1usize, |n, v| n.checked_mul(v.len()).filter(|&n| n <= MAX_COMBINATIONS));
+    if count.is_none() {
+        let sizes: Vec<String> = stage.matrix.iter().map(|(k, v)| format!("{k}: {}", v.len())).collect();
+        return Err(format!(
+            "the matrix of `{}` expands to more than {MAX_COMBINATIONS} stages ({})",
+            stage.name,
+            sizes.join(" × ")
+        ));
+    }
     let mut combos: Vec<BTreeMap<String, Value>> = vec![BTreeMap::new()];
     for (key, values) in &stage.matrix {
         if values.is_empty() {

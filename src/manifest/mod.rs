@@ -4,6 +4,7 @@
 pub mod error;
 pub mod expand;
 pub mod expectations;
+pub mod limits;
 pub mod locate;
 pub mod overrides;
 pub mod plan;

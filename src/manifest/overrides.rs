@@ -4,7 +4,7 @@
 //! (`shapes.cylinder.radius=[0.1,0.2]`); values are YAML (`1e-5`, `true`, `[1, 2]`, `text`).
 
 use serde_json::{Map, Value};
-use stage_api::params::nearest;
+use super::plan::nearest;
 
 /// One parsed `--set`.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,17 +6,26 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
-use stage_api::params::nearest;
 use stage_api::Stage;
 
 use super::error::ManifestError;
 use super::expand::{expand, ExpandedStage};
 use super::expectations::{self, Expectation};
+use super::limits;
 use super::locate;
 use super::overrides::{self, Override};
 use super::raw::RawManifest;
 use super::replicate::{replicate, Unit};
 use crate::registry;
+
+/// The nearest of `candidates` to `word`, for "did you mean" hints; none for a word too long to
+/// be a typo of a name (an edit distance over 100 000 characters takes seconds).
+pub fn nearest<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> Option<String> {
+    if word.chars().count() > 200 {
+        return None;
+    }
+    stage_api::params::nearest(word, candidates)
+}
 
 /// The profile used when none is named.
 pub const DEFAULT_PROFILE: &str = "default";
@@ -116,8 +125,12 @@ pub fn load(file: &Path, profile: &str) -> Result<Plan, ManifestError> {
 
 /// Reads and validates the manifest under `profile` with `--set` overrides laid over it.
 pub fn load_with(file: &Path, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| ManifestError::new(file, None, format!("cannot read the manifest: {e}")))?;
+    let bytes = std::fs::read(file).map_err(|e| ManifestError::new(file, None, format!("cannot read the manifest: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        ManifestError::new(file, Some(line), format!("not UTF-8 text (byte {at})"))
+    })?;
     parse_with(file, &text, profile, overrides)
 }
 
@@ -128,9 +141,25 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
 }
 
 /// Validates manifest `text` under `profile`, with `--set` overrides (`SCOPE.KEY=VALUE`) as the
-/// last layer: every stage of a kind first, then named stages, each in the order given.
+/// last layer: every stage of a kind first, then named stages, each in the order given. Every
+/// other profile is validated too (without the overrides), so a broken overlay is found whichever
+/// profile a command names.
 pub fn parse_with(file: &Path, text: &str, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
+    let plan = parse_profile(file, text, profile, overrides)?;
+    for other in plan.profiles.iter().filter(|p| *p != profile) {
+        parse_profile(file, text, other, &[]).map_err(|mut e| {
+            e.message = format!("profile `{other}`: {}", e.message);
+            e
+        })?;
+    }
+    Ok(plan)
+}
+
+fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
     let err = |line: Option<usize>, msg: String| ManifestError::new(file, line, msg);
+    limits::check_text(text).map_err(|(line, m)| err(line, m))?;
+    let doc: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
+    limits::check_values(text, &doc).map_err(|(line, m)| err(line, m))?;
     let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     if raw.stages.is_empty() {
         return Err(err(None, "the manifest declares no stages".into()));
