@@ -158,9 +158,9 @@ pub fn parse_with(file: &Path, text: &str, profile: &str, overrides: &[String]) 
 fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
     let err = |line: Option<usize>, msg: String| ManifestError::new(file, line, msg);
     limits::check_text(text).map_err(|(line, m)| err(line, m))?;
+    let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     let doc: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     limits::check_values(text, &doc).map_err(|(line, m)| err(line, m))?;
-    let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     if raw.stages.is_empty() {
         return Err(err(None, "the manifest declares no stages".into()));
     }
