@@ -26,6 +26,26 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// `sbatch` settings; each overrides the profile's `executor` entry.
+#[derive(Args, Clone, Default)]
+pub struct SlurmArgs {
+    /// `sbatch --partition`.
+    #[arg(long, value_name = "NAME")]
+    pub slurm_partition: Option<String>,
+    /// `sbatch --account`.
+    #[arg(long, value_name = "NAME")]
+    pub slurm_account: Option<String>,
+    /// `sbatch --time`, per job (e.g. `02:00:00`).
+    #[arg(long, value_name = "LIMIT")]
+    pub slurm_time: Option<String>,
+    /// `sbatch --mem`, per job (e.g. `8G`).
+    #[arg(long, value_name = "SIZE")]
+    pub slurm_mem: Option<String>,
+    /// A further `sbatch` argument (repeatable), e.g. `--slurm-arg=--gres=gpu:1`.
+    #[arg(long, value_name = "ARG", allow_hyphen_values = true)]
+    pub slurm_arg: Vec<String>,
+}
+
 #[derive(Args, Clone)]
 pub struct ProfileArg {
     /// Profile whose parameter overlay applies (smoke, ci, default, paper, … as the manifest declares).
@@ -70,7 +90,22 @@ pub enum Command {
         /// Refuse instead of waiting when another run holds the store.
         #[arg(long)]
         no_wait: bool,
+        /// Run exactly the named stages, whose inputs must already be built, under a shared store
+        /// lock (what each cluster job runs; several may write one store at once).
+        #[arg(long)]
+        only: bool,
+        /// Where stages run: `local` (this process) or `slurm` (one `sbatch` job per stage that
+        /// must run) [default: the profile's `executor`, else local].
+        #[arg(long, value_enum)]
+        executor: Option<crate::manifest::executor::ExecutorKind>,
+        /// Slurm: return once the jobs are submitted (`status` shows them, `cancel` cancels them).
+        #[arg(long)]
+        detach: bool,
+        #[command(flatten)]
+        slurm: SlurmArgs,
     },
+    /// Cancel the Slurm jobs the last `run --executor slurm` submitted into the store.
+    Cancel,
     /// Every stage, fresh or stale, and why stale, without running anything.
     Status {
         #[command(flatten)]

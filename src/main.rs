@@ -12,6 +12,7 @@ mod publish_reports;
 mod registry;
 mod resolve;
 mod scheduler;
+mod slurm;
 mod stats;
 mod store;
 

@@ -12,13 +12,15 @@ use crate::display::{state, Display};
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::resolve::record_for;
-use crate::store::{index, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
+use crate::store::{index, lock, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
 
 pub struct RunOptions {
     pub jobs: usize,
     /// Stages rebuilt even if they are fresh.
     pub force: BTreeSet<usize>,
     pub device: String,
+    /// Inputs outside the selection, already built (`run --only`): their artifacts.
+    pub prebuilt: BTreeMap<usize, ArtifactManifest>,
 }
 
 #[derive(Default)]
@@ -45,6 +47,10 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
     let mut dead: BTreeSet<usize> = BTreeSet::new();
     let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
     let budget = opts.jobs.max(1);
+    for (&i, m) in &opts.prebuilt {
+        digests.insert(i, m.content_digest.clone());
+        summary.built.insert(i, m.clone());
+    }
 
     std::thread::scope(|scope| loop {
         // Start every stage that can start; `continue` after each so the budget is recomputed.
@@ -76,6 +82,18 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 }
             };
             let fp = record.fingerprint();
+            // One builder per fingerprint, whichever process (a cluster job, another one-stage
+            // run) gets there first; the others then find it complete.
+            let stage_lock = match lock::stage(&store.root, &fp) {
+                Ok(l) => l,
+                Err(message) => {
+                    pending.remove(pos);
+                    dead.insert(i);
+                    summary.failed.push(i);
+                    display.line(&state("FAILED", &s.name, &message));
+                    continue;
+                }
+            };
             let mut damaged = None;
             if !opts.force.contains(&i) {
                 if let Some(m) = store.complete(&record.kind, &fp).filter(|m| match verify(&store.artifact_dir(&record.kind, &fp), m) {
@@ -96,6 +114,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             }
             let threads = s.kind.threads(&s.params, budget).clamp(1, budget);
             if used + threads > budget && !running.is_empty() {
+                drop(stage_lock);
                 break;
             }
             pending.remove(pos);
@@ -117,6 +136,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             let job = Job { plan, store, i, record, fingerprint: fp, threads, bar, inputs: inputs.collect(), device: opts.device.clone(), replace };
             let display_ref = &*display;
             scope.spawn(move || {
+                let _held = stage_lock;
                 let outcome = job.execute(display_ref);
                 tx.send((i, outcome)).ok();
             });

@@ -13,14 +13,16 @@ mod status;
 use std::path::{Path, PathBuf};
 
 use crate::cli::{Cli, Command};
+use crate::manifest::executor::ExecutorKind;
 use crate::manifest::{self, Plan};
+use crate::slurm;
 use crate::store::Store;
 use crate::CliError;
 
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     let store_for = |manifest: &Path| Store::new(store_root(&cli.artifacts, manifest));
     match cli.command {
-        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, device, reports, no_wait } => {
+        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, device, reports, no_wait, only, executor, detach, slurm } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             let store = store_for(&cli.manifest);
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
@@ -32,7 +34,26 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let default_store = cli.artifacts.is_none() || cli.artifacts.as_deref() == Some(store_root(&None, &cli.manifest).as_path());
             // Nor does a run with `--set`: the committed reports are the manifest's.
             let reports = reports.or_else(|| (default_store && plan.overrides.is_empty()).then(|| plan.dir.join("reports")));
-            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, device, reports, wait: !no_wait })
+            let mut settings = plan.executor.clone();
+            if let Some(kind) = executor {
+                settings.kind = kind;
+            }
+            let use_slurm = settings.kind == ExecutorKind::Slurm && !only && !dry_run;
+            if use_slurm {
+                if force || force_upstream {
+                    return Err(CliError::Usage("--force with the Slurm executor: force the stages with a local run, or remove their artifacts".into()));
+                }
+                for (field, given) in [(&mut settings.partition, slurm.slurm_partition), (&mut settings.account, slurm.slurm_account), (&mut settings.time, slurm.slurm_time), (&mut settings.mem, slurm.slurm_mem)] {
+                    if given.is_some() {
+                        *field = given;
+                    }
+                }
+                settings.args.extend(slurm.slurm_arg);
+                let manifest = std::fs::canonicalize(&cli.manifest).map_err(|e| CliError::Failed(format!("{}: {e}", cli.manifest.display())))?;
+                let opts = slurm::SlurmRun { manifest, settings, device, jobs, detach, reports, targets: &targets };
+                return slurm::run(&plan, &store, &opts);
+            }
+            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, device, reports, wait: !no_wait, only })
         }
         Command::Status { profile, json } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
@@ -64,6 +85,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
         }
+        Command::Cancel => slurm::cancel(&store_for(&cli.manifest)),
         Command::History { stage, json } => history::history(&store_for(&cli.manifest), stage.as_deref(), json),
         Command::Diff { a, b, json } => history::diff(&store_for(&cli.manifest), &a, &b, json),
         Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),

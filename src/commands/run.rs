@@ -1,6 +1,6 @@
 //! `pipeline run`: lock the store, run the selected stages, refresh `reports/`, summarise.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 use crate::display::{state, Display};
@@ -8,7 +8,7 @@ use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
 use crate::scheduler::{self, seconds, RunOptions};
 use crate::store::record::rfc3339;
-use crate::store::{journal, lock, Store};
+use crate::store::{journal, lock, ArtifactManifest, Store};
 use crate::{publish_reports, CliError};
 
 pub struct Options {
@@ -22,11 +22,20 @@ pub struct Options {
     /// Where the reports go; `None`: not written (a run into another store than the default).
     pub reports: Option<PathBuf>,
     pub wait: bool,
+    /// Run exactly the named stages, their inputs already built (`--only`; what a cluster job
+    /// runs), under a shared store lock so several can write the store at once.
+    pub only: bool,
 }
 
 pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Result<(), CliError> {
-    let selection = plan.select(targets).map_err(CliError::Usage)?;
     check_device(&opts.device)?;
+    let (selection, prebuilt) = if opts.only {
+        let named = plan.matched(targets).map_err(CliError::Usage)?;
+        let selection: Vec<usize> = plan.order.iter().copied().filter(|i| named.contains(i)).collect();
+        (selection.clone(), built_inputs(plan, store, &selection)?)
+    } else {
+        (plan.select(targets).map_err(CliError::Usage)?, BTreeMap::new())
+    };
     let forced: BTreeSet<usize> = if opts.force_upstream {
         selection.iter().copied().collect()
     } else if opts.force {
@@ -37,13 +46,16 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     if opts.dry_run {
         return dry_run(plan, store, &selection, &forced);
     }
-    let _lock = lock::acquire(&store.root, opts.wait).map_err(CliError::Failed)?;
+    let _lock = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) }.map_err(CliError::Failed)?;
     store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", store.root.display())))?;
-    store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
+    // Other one-stage runs may be writing beside this one; each clears its own partial folder.
+    if !opts.only {
+        store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
+    }
     let started = std::time::Instant::now();
     let wall_start = std::time::SystemTime::now();
     let display = Display::new();
-    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone() }, &display);
+    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt }, &display);
     let total = selection.len();
     if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {
         println!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile);
@@ -57,6 +69,10 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
             seconds(started.elapsed().as_secs_f64()),
             plan.profile
         );
+    }
+    // A one-stage run is part of a larger one (a cluster run), which journals and publishes.
+    if opts.only {
+        return finish(plan, &summary);
     }
     let entry = journal::RunEntry {
         run: 0,
@@ -84,8 +100,14 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         }
         (None, false) => println!("reports not written: the store is not the default one (give --reports DIR to write them)"),
     }
-    if summary.failed.is_empty() {
+    finish(plan, &summary)
+}
+
+fn finish(plan: &Plan, summary: &scheduler::RunSummary) -> Result<(), CliError> {
+    if summary.failed.is_empty() && summary.skipped.is_empty() {
         Ok(())
+    } else if summary.failed.is_empty() {
+        Err(CliError::Failed(format!("{} stage(s) could not run", summary.skipped.len())))
     } else {
         let names: Vec<&str> = summary.failed.iter().map(|&i| plan.stages[i].name.as_str()).collect();
         Err(CliError::Failed(format!("{} stage(s) failed: {}", names.len(), names.join(", "))))
@@ -111,6 +133,30 @@ fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<us
     }
     println!("dry run: {would} of {} stage(s) would run (profile `{}`)", selection.len(), plan.profile);
     Ok(())
+}
+
+/// The artifacts of the inputs of `selection` that lie outside it, which must all be built.
+fn built_inputs(plan: &Plan, store: &Store, selection: &[usize]) -> Result<BTreeMap<usize, ArtifactManifest>, CliError> {
+    let chosen: BTreeSet<usize> = selection.iter().copied().collect();
+    let outside: BTreeSet<usize> = selection.iter().flat_map(|&i| plan.stages[i].inputs.values().flatten().copied()).filter(|u| !chosen.contains(u)).collect();
+    let needed = plan.select(&outside.iter().map(|&u| plan.stages[u].name.clone()).collect::<Vec<_>>()).map_err(CliError::Usage)?;
+    let resolved = resolve(plan, store, &needed);
+    let mut out = BTreeMap::new();
+    for u in outside {
+        match &resolved[&u] {
+            Resolved::Fresh { manifest, .. } => {
+                out.insert(u, manifest.clone());
+            }
+            other => {
+                return Err(CliError::Failed(format!(
+                    "--only: input `{}` is not built ({}); run it first",
+                    plan.stages[u].name,
+                    other.sentence()
+                )))
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The one place that decides which devices this build supports.

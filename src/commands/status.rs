@@ -18,6 +18,8 @@ pub fn status(plan: &Plan, store: &Store, json: bool) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&as_json(plan, &resolved)).expect("JSON serialises"));
         return Ok(());
     }
+    // Jobs of a Slurm run still queued or running in this store, if any were submitted.
+    let queued = crate::slurm::queued_states(store);
     let mut stale = 0;
     for &i in &plan.order {
         let r = &resolved[&i];
@@ -29,9 +31,10 @@ pub fn status(plan: &Plan, store: &Store, json: bool) -> Result<(), CliError> {
             }
         };
         let name = &plan.stages[i].name;
+        let job = queued.get(name).map(|j| format!(" ({j})")).unwrap_or_default();
         match r {
             Resolved::Fresh { .. } => println!("{word:<6} {name}"),
-            other => println!("{word:<6} {name}: {}", other.sentence()),
+            other => println!("{word:<6} {name}: {}{job}", other.sentence()),
         }
     }
     println!("profile `{}`: {} fresh, {stale} stale", plan.profile, plan.stages.len() - stale);

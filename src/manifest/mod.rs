@@ -2,6 +2,7 @@
 //! thing the runner sees.
 
 pub mod error;
+pub mod executor;
 pub mod expand;
 pub mod expectations;
 pub mod limits;

@@ -11,6 +11,7 @@ use stage_api::Stage;
 use super::error::ManifestError;
 use super::expand::{expand, ExpandedStage};
 use super::expectations::{self, Expectation};
+use super::executor::{self, ExecutorSettings};
 use super::limits;
 use super::locate;
 use super::overrides::{self, Override};
@@ -60,6 +61,8 @@ pub struct Plan {
     pub expectations: Vec<PlannedExpectation>,
     /// The command line's `--set` overrides (empty: the manifest and profile alone).
     pub overrides: Vec<Override>,
+    /// The profile's `executor` entry (local when it has none).
+    pub executor: ExecutorSettings,
 }
 
 impl Plan {
@@ -225,9 +228,13 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
             return Err(err(locate::section_key_line(text, "defaults", k), format!("`defaults` names unknown stage kind `{k}`{hint}")));
         }
     }
-    let overlay = raw.profiles.get(profile).cloned().unwrap_or_default();
+    let mut overlay = raw.profiles.get(profile).cloned().unwrap_or_default();
+    let executor = match overlay.remove(executor::KEY) {
+        Some(m) => executor::parse(&m).map_err(|e| err(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`: {e}")))?,
+        None => ExecutorSettings::default(),
+    };
     for (p, entries) in &raw.profiles {
-        for key in entries.keys() {
+        for key in entries.keys().filter(|k| *k != executor::KEY) {
             if registry::kind(key).is_none() && !seen.contains_key(key) {
                 let candidates = registry::kind_names().into_iter().chain(seen.keys().map(String::as_str));
                 let hint = nearest(key, candidates).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
@@ -363,6 +370,7 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
         order,
         expectations: planned_expectations,
         overrides: parsed,
+        executor,
     })
 }
 

@@ -41,3 +41,40 @@ pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, String> {
     file.flush().ok();
     Ok(StoreLock { _file: file })
 }
+
+/// Takes the store lock shared, waiting for an exclusive holder (a whole run) to finish: what a
+/// one-stage run (`run --only`, a cluster job) holds, so that many of them write the store at
+/// once while no whole run does.
+pub fn shared(root: &Path) -> Result<StoreLock, String> {
+    std::fs::create_dir_all(root).map_err(|e| format!("cannot create the store {}: {e}", root.display()))?;
+    let path = root.join(".lock");
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    if let Err(std::fs::TryLockError::WouldBlock) = file.try_lock_shared() {
+        eprintln!("waiting for a whole pipeline run to release the store {} …", root.display());
+        file.lock_shared().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
+    }
+    Ok(StoreLock { _file: file })
+}
+
+/// Takes the exclusive lock of one fingerprint (`<store>/.locks/<fingerprint>`), waiting for
+/// another process building the same artifact: held from the freshness check to publication.
+pub fn stage(root: &Path, fingerprint: &str) -> Result<StoreLock, String> {
+    let dir = root.join(".locks");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let path = dir.join(fingerprint);
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    file.lock().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
+    Ok(StoreLock { _file: file })
+}
