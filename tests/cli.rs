@@ -178,6 +178,22 @@ fn history_lists_runs_and_diff_names_the_changed_parameter_and_the_moved_cells()
 }
 
 #[test]
+fn only_runs_exactly_the_named_stage_once_its_inputs_are_built() {
+    let p = Project::new(CHAIN);
+    let out = p.run(&["run", "probe/b", "--only"]);
+    assert_eq!(code(&out), 1);
+    assert!(text(&out).contains("--only: input `probe/a` is not built (never built); run it first"), "{}", text(&out));
+    assert_eq!(code(&p.run(&["run", "probe/a"])), 0);
+    let out = p.run(&["run", "probe/b", "--only"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let t = text(&out);
+    assert!(t.contains("run      probe/b: never built") && !t.contains("probe/a") && t.contains("1 stage(s): 1 ran"), "{t}");
+    assert_eq!(std::fs::read_to_string(p.artifact("probe/b").join("value.txt")).unwrap().trim(), "2 (1)");
+    // A one-stage run is part of a larger one: it leaves the journal to that one.
+    assert_eq!(text(&p.run(&["history"])).lines().count(), 2, "only the plain run is journalled");
+}
+
+#[test]
 fn identical_upstream_bytes_do_not_invalidate_downstream() {
     let p = Project::new(CHAIN);
     assert_eq!(code(&p.run(&["run"])), 0);
