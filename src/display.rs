@@ -19,6 +19,26 @@ impl Display {
         Display { multi, live }
     }
 
+    /// A display that shows nothing (tests).
+    #[cfg(test)]
+    pub fn hidden() -> Self {
+        Display { multi: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()), live: false }
+    }
+
+    pub fn is_live(&self) -> bool {
+        self.live
+    }
+
+    /// The whole run's bar, at the top, on a terminal only (elsewhere progress is heartbeat lines).
+    pub fn overall_bar(&self) -> Option<ProgressBar> {
+        if !self.live {
+            return None;
+        }
+        let bar = self.multi.insert(0, ProgressBar::new_spinner());
+        bar.set_style(ProgressStyle::with_template("{msg}").unwrap());
+        Some(bar)
+    }
+
     /// Prints a line above the bars (or plainly, without a terminal).
     pub fn line(&self, text: &str) {
         if self.live {

@@ -7,6 +7,7 @@ mod display;
 mod fingerprint;
 mod manifest;
 mod probe;
+mod progress;
 mod provenance;
 mod publish_reports;
 mod registry;

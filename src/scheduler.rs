@@ -11,6 +11,7 @@ use stage_api::StageContext;
 use crate::display::{state, Display};
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
+use crate::progress::{Expected, Progress};
 use crate::resolve::record_for;
 use crate::store::{index, lock, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
 
@@ -51,6 +52,14 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
         digests.insert(i, m.content_digest.clone());
         summary.built.insert(i, m.clone());
     }
+    let waiting = selection
+        .iter()
+        .map(|&i| {
+            let s = &plan.stages[i];
+            (i, Expected { seconds: last_duration(plan, store, i), threads: s.kind.threads(&s.params, budget).clamp(1, budget) })
+        })
+        .collect();
+    let progress = Progress::start(display, selection.len(), budget, waiting);
 
     std::thread::scope(|scope| loop {
         // Start every stage that can start; `continue` after each so the budget is recomputed.
@@ -67,6 +76,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 pending.remove(pos);
                 dead.insert(i);
                 summary.skipped.push(i);
+                progress.finished(i);
                 display.line(&state("skipped", &s.name, &format!("input `{}` failed", plan.stages[*bad].name)));
                 continue;
             }
@@ -77,6 +87,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                     pending.remove(pos);
                     dead.insert(i);
                     summary.failed.push(i);
+                    progress.finished(i);
                     display.line(&state("FAILED", &s.name, &message));
                     continue;
                 }
@@ -90,6 +101,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                     pending.remove(pos);
                     dead.insert(i);
                     summary.failed.push(i);
+                    progress.finished(i);
                     display.line(&state("FAILED", &s.name, &message));
                     continue;
                 }
@@ -108,6 +120,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                     digests.insert(i, m.content_digest.clone());
                     summary.cached.push(i);
                     summary.built.insert(i, m);
+                    progress.finished(i);
                     display.line(&state("cached", &s.name, ""));
                     continue;
                 }
@@ -128,6 +141,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             };
             display.line(&state("run", &s.name, &why.sentence()));
             let bar = display.stage_bar(&s.name);
+            progress.running(i, &s.name, &bar);
             running.insert(i, (threads, bar.clone(), Instant::now()));
             let tx = tx.clone();
             let inputs = s.inputs.iter().map(|(slot, ups)| {
@@ -148,6 +162,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             break;
         }
         let (i, outcome) = rx.recv().expect("a running stage reports back");
+        progress.finished(i);
         let (_, bar, _) = running.remove(&i).unwrap();
         display.remove(&bar);
         let name = &plan.stages[i].name;
@@ -166,6 +181,13 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
         }
     });
     summary
+}
+
+/// How long stage `i` took when it was last built (its recorded provenance), if it ever was.
+fn last_duration(plan: &Plan, store: &Store, i: usize) -> Option<f64> {
+    let s = &plan.stages[i];
+    let entry = index::last_built(store, &plan.profile, &s.name)?;
+    store.complete(&entry.record.kind, &entry.fingerprint).map(|m| m.provenance.duration_s)
 }
 
 /// The text a panic carried (`panic!("…")` gives a `&str` or a `String`).

@@ -194,6 +194,21 @@ fn only_runs_exactly_the_named_stage_once_its_inputs_are_built() {
 }
 
 #[test]
+fn without_a_terminal_a_heartbeat_gives_stages_done_elapsed_and_time_left() {
+    let slow = "seed: 1\nstages:\n  - name: probe/a\n    params: {value: 1, sleep_ms: 1200}\n  - name: probe/b\n    inputs: {up: probe/a}\n";
+    let p = Project::new(slow);
+    let out = p.cmd(&["run"]).env("PIPELINE_HEARTBEAT_S", "0.3").output().unwrap();
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let t = text(&out);
+    // Never built before: no estimate yet.
+    assert!(t.lines().any(|l| l.starts_with("progress: 0 of 2 stage(s) done, 1 running (probe/a") && l.contains("elapsed") && !l.contains("left")), "{t}");
+    // Rebuilt, each stage's last duration gives the estimate.
+    let out = p.cmd(&["run", "--force-upstream", "probe/b"]).env("PIPELINE_HEARTBEAT_S", "0.3").output().unwrap();
+    let t = text(&out);
+    assert!(t.lines().any(|l| l.starts_with("progress: 0 of 2 stage(s) done") && l.contains(" left")), "{t}");
+}
+
+#[test]
 fn identical_upstream_bytes_do_not_invalidate_downstream() {
     let p = Project::new(CHAIN);
     assert_eq!(code(&p.run(&["run"])), 0);
