@@ -52,7 +52,7 @@ pub fn build(
                 (footprint::place(hull, s.scale, *s.truth.last().expect("frames")), SIMULATED),
                 (footprint::place(hull, s.scale, *drawn.last().expect("frames")), SAMPLED),
             ];
-            row.push(Panel { title: format!("{label} · sim {id}"), shapes });
+            row.push(Panel { title: format!("{label} · {} (sim {id})", s.object_id), shapes });
         }
         grid.push(row);
     }

@@ -57,7 +57,8 @@ pub fn build(
         let row = frames(last)
             .into_iter()
             .map(|f| Panel {
-                title: format!("{label} · t = {:.2} s", f as f64 * FRAME_DT_S),
+                // The first panel of a row names the object; the others only the time.
+                title: if f == 0 { format!("{label} · {} · t = 0 s", s.object_id) } else { format!("t = {:.2} s", f as f64 * FRAME_DT_S) },
                 shapes: vec![
                     (footprint::place(hull, s.scale, s.truth[0]), INITIAL),
                     (footprint::place(hull, s.scale, s.truth[f]), SIMULATED),

@@ -82,6 +82,13 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
         };
         cells.push(over(format!("step_{n}_pos_cm"), &pos, &|c| c.last().copied(), at_paper_step.then_some(p.last_step_pos_cm_from_original_script)));
         cells.push(over(format!("step_{n}_rot_deg"), &rot, &|c| c.last().copied(), at_paper_step.then_some(p.last_step_rot_deg_from_original_script)));
+        // Does the curve level out? The error at the last step over the error ten steps before
+        // (1 = flat; the issue's bar for "levels out" is 1.15).
+        if keys.len() > 10 {
+            let ratio = |c: &[f64]| Some(c[c.len() - 1] / c[c.len() - 11]);
+            cells.push(over(format!("step_{n}_over_{}_pos", keys[keys.len() - 11]), &pos, &ratio, None));
+            cells.push(over(format!("step_{n}_over_{}_rot", keys[keys.len() - 11]), &rot, &ratio, None));
+        }
         cells.push(over("mean_pos_cm".into(), &pos, &mean, None));
         cells.push(over("mean_rot_deg".into(), &rot, &mean, None));
         let band = dirs.len() > 1;
@@ -97,8 +104,10 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
     let note = format!(
         "Mean error of the mean rollout from frame 0 at every step (time = step / 6 s) against the \
          simulation padded with its rest state. The paper gives only the curve; its values at step \
-         {PAPER_LAST_STEP} are those the original plotting script ends with; mean_* is the mean over \
-         steps 0..N. Test trajectories: {}. Paper's claim: {}.",
+         {PAPER_LAST_STEP} are those the original plotting script ends with (the × in the figure); \
+         step_N_over_M_*: the error at step N over the error at step M = N − 10 (1 = level); mean_* \
+         is the mean over steps 0..N. Rotation errors are of the unwrapped yaw, so they pass 360° \
+         when a model's count of turns is off. Test trajectories: {}. Paper's claim: {}.",
         counts.join(", "),
         p.claim
     );
@@ -162,7 +171,7 @@ impl Figure5 {
         chart
             .draw_series(std::iter::once(Cross::new(at, 6, BLACK.stroke_width(2))))
             .msg()?
-            .label(format!("original script, step {PAPER_LAST_STEP}"))
+            .label(format!("paper's model at step {PAPER_LAST_STEP} (its script's video)"))
             .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
         chart
             .configure_series_labels()

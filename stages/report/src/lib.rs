@@ -23,4 +23,8 @@ pub mod table3;
 pub mod table4;
 
 pub use params::{ReportParams, Target};
+
+/// Why rotation errors can pass 360°, for the notes of the tables that show them.
+pub const ROTATION_NOTE: &str = "Rotation errors are of the unwrapped yaw (total turns counted), so a model \
+    whose count of turns is off by one is off by 360° and more.";
 pub use stage::ReportStage;

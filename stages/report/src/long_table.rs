@@ -38,35 +38,42 @@ pub fn short(v: f64) -> String {
     format!("{v:.decimals$}")
 }
 
+/// Columns per Markdown table: wider tables are cut into several, one after another, each with
+/// the row labels, so that a page can show them.
+pub const MD_COLUMNS: usize = 8;
+
 pub fn markdown(t: &ReportTable, note: &str) -> String {
     let (rows, cols) = axes(t);
     let mut s = format!(
         "# {}\n\n{}\n\nEach cell: ours (paper); for a row trained with n > 1 seeds, ours is the mean ± the sample \
-         standard deviation over them. — : not available.\n\n| row |",
+         standard deviation over them. — : not available.\n",
         t.title,
         note.trim()
     );
-    for c in &cols {
-        let _ = write!(s, " {c} |");
-    }
-    s.push_str("\n|---|");
-    s.push_str(&"---:|".repeat(cols.len()));
-    s.push('\n');
-    for r in &rows {
-        let n = t.cells.iter().filter(|c| c.row == *r).map(|c| c.n()).max().unwrap_or(0);
-        if n > 1 {
-            let _ = write!(s, "| {r} (n = {n}) |");
-        } else {
-            let _ = write!(s, "| {r} |");
+    for group in cols.chunks(MD_COLUMNS) {
+        s.push_str("\n| row |");
+        for c in group {
+            let _ = write!(s, " {c} |");
         }
-        for c in &cols {
-            let cell = t.cell(r, c);
-            let sd = cell.and_then(|c| c.sd).map(|d| format!(" ± {}", short(d))).unwrap_or_default();
-            let ours = cell.and_then(|c| c.ours).map(|v| format!("{}{sd}", short(v))).unwrap_or_else(|| "—".into());
-            let paper = cell.and_then(|c| c.paper).map(|p| format!(" ({p})")).unwrap_or_default();
-            let _ = write!(s, " {ours}{paper} |");
-        }
+        s.push_str("\n|---|");
+        s.push_str(&"---:|".repeat(group.len()));
         s.push('\n');
+        for r in &rows {
+            let n = t.cells.iter().filter(|c| c.row == *r).map(|c| c.n()).max().unwrap_or(0);
+            if n > 1 {
+                let _ = write!(s, "| {r} (n = {n}) |");
+            } else {
+                let _ = write!(s, "| {r} |");
+            }
+            for c in group {
+                let cell = t.cell(r, c);
+                let sd = cell.and_then(|c| c.sd).map(|d| format!(" ± {}", short(d))).unwrap_or_default();
+                let ours = cell.and_then(|c| c.ours).map(|v| format!("{}{sd}", short(v))).unwrap_or_else(|| "—".into());
+                let paper = cell.and_then(|c| c.paper).map(|p| format!(" ({p})")).unwrap_or_default();
+                let _ = write!(s, " {ours}{paper} |");
+            }
+            s.push('\n');
+        }
     }
     s
 }
@@ -121,6 +128,15 @@ mod tests {
             csv(&table()),
             "row,column,replicate,ours,sd,n,paper\nmlp,final_pos_cm,mean,7.5,,1,8.338\nmlp,final_rot_deg,mean,,,0,39.45\nmine,final_pos_cm,mean,,,0,\n"
         );
+    }
+
+    #[test]
+    fn wide_tables_are_cut_into_tables_of_at_most_eight_columns() {
+        let cells = (0..10).map(|k| cell("table1", "lstm3", &format!("c{k}"), Some(k as f64))).collect();
+        let md = markdown(&ReportTable { name: "t".into(), title: "T".into(), cells }, "note");
+        assert_eq!(md.matches("| row |").count(), 2, "{md}");
+        assert!(md.contains("| row | c0 | c1 | c2 | c3 | c4 | c5 | c6 | c7 |\n") && md.contains("| row | c8 | c9 |\n"), "{md}");
+        assert_eq!(md.matches("| lstm3 |").count(), 2, "{md}");
     }
 
     #[test]

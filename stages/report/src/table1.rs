@@ -9,6 +9,7 @@ use crate::error::ReportError;
 use crate::horizon_cells::{cells, count_list, MULTI, MULTI_AVG, SINGLE, SINGLE_COORD};
 use crate::paper::paper;
 use crate::stopping;
+use crate::ROTATION_NOTE;
 
 pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), ReportError> {
     let (mut cells, counts) =
@@ -23,9 +24,10 @@ pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), Repo
          the horizon (the report's definition). multi_avg and single_coord are the original code's \
          measures (mean over all rollout states including t = 0; per-coordinate absolute position \
          error); the paper's numbers are given beside the report's definitions only. Test \
-         trajectories: {}. {}",
+         trajectories: {}. {} {}",
         count_list(&counts),
-        stopping::NOTE
+        stopping::NOTE,
+        ROTATION_NOTE
     );
     Ok((ReportTable { name: "table1".into(), title: paper().table1.title.clone(), cells }, note))
 }

@@ -312,12 +312,15 @@ fn figure5_draws_both_panels_and_compares_the_last_step() {
     let svg = std::fs::read_to_string(out.join("figure5.svg")).unwrap();
     assert!(svg.contains("Position error (cm)") && svg.contains("Rotation error (deg)") && svg.contains("Time (s)"));
     let lines = csv_lines(&out, "figure5");
-    // Step 40: 0.5 · 40 · 1.5 = 30 cm and twice that in degrees; mean over steps 0..40: 15 cm.
+    // Step 40: 0.5 · 40 · 1.5 = 30 cm and twice that in degrees; mean over steps 0..40: 15 cm;
+    // the error grows linearly, so step 40 over step 30 is 4/3.
     assert_eq!(
         lines[1..],
         [
             "lstm3,step_40_pos_cm,mean,30,,1,20.9",
             "lstm3,step_40_rot_deg,mean,60,,1,55.2",
+            "lstm3,step_40_over_30_pos,mean,1.3333333333333333,,1,",
+            "lstm3,step_40_over_30_rot,mean,1.3333333333333333,,1,",
             "lstm3,mean_pos_cm,mean,15,,1,",
             "lstm3,mean_rot_deg,mean,30,,1,"
         ]
