@@ -5,6 +5,8 @@ pub mod error;
 pub mod executor;
 pub mod expand;
 pub mod expectations;
+#[cfg(test)]
+mod fuzz_tests;
 pub mod limits;
 pub mod locate;
 pub mod overrides;
