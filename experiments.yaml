@@ -275,7 +275,7 @@ stages:
     params: {table: figure5, rows: [trashcans-long, trashcans-long+, physics]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed]}
-    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, lstm3+, lstm3+ summed pose]}
+    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, lstm3+, lstm3+_summed]}
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -317,19 +317,28 @@ expectations:
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "the report: LSTM-3 beats the basic RNN"}
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps (p = 0.003 when measured)"}
   default:
-    # Regression guards around the measured means over 3 seeds (2026-12-15), each tolerance about
-    # three times the seeds' standard deviation (Table 4's model has one seed).
-    - {cell: report/table1 lstm3 single_15_pos_cm, value: 1.47, abs: 0.25}
-    - {cell: report/table1 lstm3 multi_25_pos_cm, value: 37.9, abs: 8}
-    - {cell: report/table2 combined multi_25_pos_cm, value: 36.7, abs: 25}
-    - {cell: report/table4 all auc, value: 0.84, abs: 0.1}
+    # Regression guards around the measured means over 3 seeds (2026-12-15, unit-diagonal shapes,
+    # rest frames, the report's schedule), each tolerance about three times the seeds' standard
+    # deviation (Table 4's model has one seed).
+    - {cell: report/table1 lstm3 single_15_pos_cm, value: 2.06, abs: 0.5}
+    - {cell: report/table1 lstm3 multi_25_pos_cm, value: 44.5, abs: 12}
+    - {cell: report/table2 combined multi_25_pos_cm, value: 40.2, abs: 28}
+    - {cell: report/table4 all auc, value: 0.72, abs: 0.1}
+    - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 9.4, abs: 3, note: "beyond the report: every measured improvement"}
     # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
     # this scale does not resolve are printed without failing (p as measured).
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], note: "LSTM-3 beats LSTM-1 (p = 0.004)"}
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-3 beats GRU (p = 0.049: holds, too narrowly to guard)"}
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "LSTM-3 beats the basic RNN (p = 0.064)"}
-    - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-1 beats GRU (p = 0.36)"}
-    - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "GRU beats the basic RNN (p = 0.18)"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps (p = 0.0003)"}
-    - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose (contradicted: 146 against 36 cm)"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose (p = 0.75)"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], required: false, note: "LSTM-3 beats LSTM-1 (p = 0.24)"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-3 beats GRU (p = 0.070)"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "LSTM-3 beats the basic RNN (p = 0.060)"}
+    - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-1 beats GRU (p = 0.097)"}
+    - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "GRU beats the basic RNN (p = 0.088)"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps (p = 0.005)"}
+    - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose (contradicted: 77 against 37 cm)"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose (p = 0.70)"}
+    # Beyond the report (reports/ablation.md): the variant and each change against the faithful model.
+    - {order: [report/table1 lstm3+ multi_25_pos_cm, report/table1 lstm3 multi_25_pos_cm], note: "lstm3+ beats the faithful LSTM-3"}
+    - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps (p = 0.026)"}
+    - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps (p = 0.002)"}
+    - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help (p = 0.20)"}
+    - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps (p = 0.12)"}
+    - {order: [report/ablation lstm3+_summed multi_25_rot_deg, report/ablation lstm3+ multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better (p = 0.032)"}
