@@ -106,6 +106,9 @@ pub enum Command {
     },
     /// Cancel the Slurm jobs the last `run --executor slurm` submitted into the store.
     Cancel,
+    /// Check every artifact of the store against its recorded digests, in parallel (exit 1 if any
+    /// is damaged; a run rebuilds a damaged artifact before using it).
+    Verify,
     /// Every stage, fresh or stale, and why stale, without running anything.
     Status {
         #[command(flatten)]

@@ -209,6 +209,22 @@ fn without_a_terminal_a_heartbeat_gives_stages_done_elapsed_and_time_left() {
 }
 
 #[test]
+fn verify_checks_every_artifact_and_names_the_damaged_one() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let out = p.run(&["verify"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("4 of 4 artifact(s) intact"), "{}", text(&out));
+    let b = p.artifact("probe/b");
+    std::fs::write(b.join("value.txt"), "forged\n").unwrap();
+    let out = p.run(&["verify"]);
+    assert_eq!(code(&out), 1);
+    let fp = b.file_name().unwrap().to_string_lossy().to_string();
+    assert!(text(&out).contains(&format!("damaged  probe/{fp}: output `value.txt` does not match its recorded digest")), "{}", text(&out));
+    assert!(text(&out).contains("3 of 4 artifact(s) intact"), "{}", text(&out));
+}
+
+#[test]
 fn identical_upstream_bytes_do_not_invalidate_downstream() {
     let p = Project::new(CHAIN);
     assert_eq!(code(&p.run(&["run"])), 0);

@@ -9,6 +9,7 @@ mod path;
 mod run;
 mod sample;
 mod status;
+mod verify;
 
 use std::path::{Path, PathBuf};
 
@@ -86,6 +87,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
         }
         Command::Cancel => slurm::cancel(&store_for(&cli.manifest)),
+        Command::Verify => verify::run(&store_for(&cli.manifest)),
         Command::History { stage, json } => history::history(&store_for(&cli.manifest), stage.as_deref(), json),
         Command::Diff { a, b, json } => history::diff(&store_for(&cli.manifest), &a, &b, json),
         Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),
