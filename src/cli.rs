@@ -81,6 +81,9 @@ pub enum Command {
         /// Show what would run and why, without running anything.
         #[arg(long)]
         dry_run: bool,
+        /// With --dry-run: one JSON object (schema `pipeline-dry-run/1`) instead of lines.
+        #[arg(long, requires = "dry_run")]
+        json: bool,
         /// Compute device for model stages: `cpu`, or `cuda:N` in builds with the `cuda` feature.
         #[arg(long, default_value = "cpu")]
         device: String,

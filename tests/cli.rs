@@ -478,6 +478,14 @@ fn status_json_lists_every_stage_with_its_state_and_reason() {
     assert_eq!(by("probe/c")["waits_on"], serde_json::json!(["probe/b"]));
     assert_eq!(by("probe/side")["reason"], "never built");
     assert_eq!((j["fresh"].as_u64(), j["stale"].as_u64()), (Some(1), Some(3)));
+    // The dry run says the same in run order.
+    let out = p.run(&["run", "--dry-run", "--json", "--set", "probe/b.value=4"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let d: serde_json::Value = serde_json::from_slice(&out.stdout).expect("run --dry-run --json prints JSON alone");
+    assert_eq!((d["schema"].as_str(), d["would_run"].as_u64()), (Some("pipeline-dry-run/1"), Some(3)));
+    let first = &d["stages"][0];
+    assert_eq!((first["name"].as_str(), first["action"].as_str(), first["reason"].is_null()), (Some("probe/a"), Some("cached"), true));
+    assert_eq!(code(&p.run(&["run", "--json"])), 2, "--json needs --dry-run");
 }
 
 /// Runs `status` on a bad manifest: exit 2, nothing run, and the message (with the relative file

@@ -23,7 +23,7 @@ use crate::CliError;
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     let store_for = |manifest: &Path| Store::new(store_root(&cli.artifacts, manifest));
     match cli.command {
-        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, device, reports, no_wait, only, executor, detach, slurm } => {
+        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, json, device, reports, no_wait, only, executor, detach, slurm } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             let store = store_for(&cli.manifest);
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
@@ -54,7 +54,7 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
                 let opts = slurm::SlurmRun { manifest, settings, device, jobs, detach, reports, targets: &targets };
                 return slurm::run(&plan, &store, &opts);
             }
-            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, device, reports, wait: !no_wait, only })
+            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only })
         }
         Command::Status { profile, json } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;

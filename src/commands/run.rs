@@ -18,6 +18,8 @@ pub struct Options {
     /// Rebuild everything they need too.
     pub force_upstream: bool,
     pub dry_run: bool,
+    /// The dry run as one JSON object.
+    pub json: bool,
     pub device: String,
     /// Where the reports go; `None`: not written (a run into another store than the default).
     pub reports: Option<PathBuf>,
@@ -44,7 +46,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         BTreeSet::new()
     };
     if opts.dry_run {
-        return dry_run(plan, store, &selection, &forced);
+        return dry_run(plan, store, &selection, &forced, opts.json);
     }
     let _lock = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) }.map_err(CliError::Failed)?;
     store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", store.root.display())))?;
@@ -114,21 +116,32 @@ fn finish(plan: &Plan, summary: &scheduler::RunSummary) -> Result<(), CliError> 
     }
 }
 
-fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<usize>) -> Result<(), CliError> {
+/// `--json`: `{schema: "pipeline-dry-run/1", profile, would_run, stages: [{name, action, reason}]}`
+/// in run order, `action` being `cached` or `run` and `reason` why (null when cached).
+fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<usize>, json: bool) -> Result<(), CliError> {
     let resolved = resolve(plan, store, selection);
-    let mut would = 0;
+    let mut rows = Vec::new();
     for &i in selection {
         let name = &plan.stages[i].name;
-        match &resolved[&i] {
-            Resolved::Fresh { .. } if !forced.contains(&i) => println!("{}", state("cached", name, "")),
-            Resolved::Fresh { .. } => {
-                would += 1;
-                println!("{}", state("would run", name, "forced"));
-            }
-            other => {
-                would += 1;
-                println!("{}", state("would run", name, &other.sentence()));
-            }
+        let (action, reason) = match &resolved[&i] {
+            Resolved::Fresh { .. } if !forced.contains(&i) => ("cached", None),
+            Resolved::Fresh { .. } => ("run", Some("forced".to_string())),
+            other => ("run", Some(other.sentence())),
+        };
+        rows.push((name.clone(), action, reason));
+    }
+    let would = rows.iter().filter(|r| r.1 == "run").count();
+    if json {
+        let stages: Vec<serde_json::Value> =
+            rows.iter().map(|(n, a, r)| serde_json::json!({"name": n, "action": a, "reason": r})).collect();
+        let j = serde_json::json!({"schema": "pipeline-dry-run/1", "profile": plan.profile, "would_run": would, "stages": stages});
+        println!("{}", serde_json::to_string_pretty(&j).expect("JSON serialises"));
+        return Ok(());
+    }
+    for (name, action, reason) in &rows {
+        match reason {
+            None => println!("{}", state("cached", name, "")),
+            Some(r) => println!("{}", state(if *action == "run" { "would run" } else { action }, name, r)),
         }
     }
     println!("dry run: {would} of {} stage(s) would run (profile `{}`)", selection.len(), plan.profile);
