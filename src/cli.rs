@@ -153,8 +153,12 @@ pub enum Command {
         #[arg(long)]
         strict: bool,
         /// One JSON object (schema `pipeline-check/1`, see the README) instead of the tables.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "format")]
         json: bool,
+        /// `text` (default) or `md`: the expectations as a Markdown table and only the stages
+        /// that part from the record, for a CI job summary.
+        #[arg(long, value_name = "FORMAT", value_parser = ["text", "md"])]
+        format: Option<String>,
     },
     /// Roll a trained model out from a simulation's initial state: the mean and sampled
     /// trajectories, beside the simulated truth, as CSV.

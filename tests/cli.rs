@@ -456,6 +456,10 @@ fn check_passes_and_fails_with_a_clear_row() {
     assert_eq!(rows.len(), 2);
     assert_eq!((rows[1]["expected"].as_str(), rows[1]["pass"].as_bool(), rows[1]["required"].as_bool()), (Some("≥ 100"), Some(false), Some(true)), "{j}");
     assert!(j["provenance"].is_null(), "no record to compare with: {j}");
+    // For a CI job summary: a Markdown table.
+    let md = text(&p.run(&["check", "--format", "md"]));
+    assert!(md.contains("| expectation | expected | got | tolerance | result |\n|---|---|---|---|---|\n"), "{md}");
+    assert!(md.contains("| ≥ 100 |") && md.contains("| FAIL: outside |"), "{md}");
 }
 
 #[test]

@@ -22,11 +22,11 @@ pub const JSON_SCHEMA: &str = "pipeline-check/1";
 /// With `json`, prints one object `{schema, profile, expectations, provenance}` (each half as
 /// `check_expectations` and `check_provenance` describe) instead of the tables; the exit status
 /// is the same.
-pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool, json: bool) -> Result<(), CliError> {
+pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool, json: bool, md: bool) -> Result<(), CliError> {
     // The record is read and the stages resolved once, for both halves of the check.
     let record = RunRecord::read(reports).map_err(CliError::Failed)?;
     let resolved = resolve(plan, store, &plan.order);
-    let out = Out { json };
+    let out = Out { json, md };
     // A profile without expectations can still be checked against its provenance record.
     let recorded = record.as_ref().is_some_and(|r| r.profile == plan.profile);
     let (expectations, expectations_json) = if plan.expectations.is_empty() && recorded {
@@ -44,9 +44,12 @@ pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool, json: boo
     expectations.and(provenance)
 }
 
-/// Where the human-readable lines go: stdout, or nowhere when the output is JSON.
+/// Where the human-readable lines go: stdout, or nowhere when the output is JSON; `md` writes
+/// the expectations as a Markdown table (a CI job summary) and lists only the stages that part
+/// from the record.
 struct Out {
     json: bool,
+    md: bool,
 }
 
 impl Out {
@@ -95,7 +98,11 @@ fn check_provenance(
             Agreement::NotBuilt(why) => why.clone(),
         };
         let shown = if detail.is_empty() { String::new() } else { format!(" ({detail})") };
-        out.line(format!("{:<width$}  {stage}{shown}", a.word()));
+        if !out.md {
+            out.line(format!("{:<width$}  {stage}{shown}", a.word()));
+        } else if *a != Agreement::Identical {
+            out.line(format!("- {} `{stage}`{shown}", a.word()));
+        }
         stages.push(json!({"stage": stage, "agreement": a.word(), "detail": detail}));
     }
     let identical = agreements.iter().filter(|(_, a)| *a == Agreement::Identical).count();
@@ -158,12 +165,26 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
     let header = ["expectation", "expected", "got", "tolerance", "result"].map(String::from);
     let widths: Vec<usize> = (0..5).map(|c| rows.iter().chain([&header]).map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
     let print = |r: &[String; 5]| {
-        let cells: Vec<String> = r.iter().zip(&widths).map(|(s, w)| format!("{s:<w$}")).collect();
-        out.line(cells.join("  ").trim_end());
+        if out.md {
+            let cells: Vec<String> = r.iter().map(|s| s.replace('|', "\\|")).collect();
+            out.line(format!("| {} |", cells.join(" | ")));
+        } else {
+            let cells: Vec<String> = r.iter().zip(&widths).map(|(s, w)| format!("{s:<w$}")).collect();
+            out.line(cells.join("  ").trim_end());
+        }
     };
+    if out.md {
+        out.line(format!("### `pipeline check --profile {}`\n", plan.profile));
+    }
     print(&header);
+    if out.md {
+        out.line("|---|---|---|---|---|");
+    }
     for r in &rows {
         print(r);
+    }
+    if out.md {
+        out.line("");
     }
     if reported > 0 {
         out.line(format!("{} passed, {failed} failed, {reported} not required and not met", rows.len() - failed - reported));

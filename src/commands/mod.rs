@@ -73,10 +73,10 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plans = all_profiles(&cli.manifest)?;
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
-        Command::Check { profile, reports, strict, json } => {
+        Command::Check { profile, reports, strict, json, format } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
-            check::check(&plan, &store_for(&cli.manifest), &reports, strict, json)
+            check::check(&plan, &store_for(&cli.manifest), &reports, strict, json, format.as_deref() == Some("md"))
         }
         Command::Sample { model, data, sim, steps, samples, seed, profile } => {
             let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
