@@ -54,7 +54,7 @@ impl State {
                 seconds(left),
                 if unknown > 0 { format!(" (+ {unknown} stage(s) never timed)") } else { String::new() }
             ),
-            (false, _) => String::new(),
+            (false, n) => format!(", time left unknown ({n} stage(s) never timed)"),
         };
         format!(
             "progress: {} of {} stage(s) done, {} running{}; {} elapsed{eta}",

@@ -201,7 +201,7 @@ fn without_a_terminal_a_heartbeat_gives_stages_done_elapsed_and_time_left() {
     assert_eq!(code(&out), 0, "{}", text(&out));
     let t = text(&out);
     // Never built before: no estimate yet.
-    assert!(t.lines().any(|l| l.starts_with("progress: 0 of 2 stage(s) done, 1 running (probe/a") && l.contains("elapsed") && !l.contains("left")), "{t}");
+    assert!(t.lines().any(|l| l.starts_with("progress: 0 of 2 stage(s) done, 1 running (probe/a") && l.contains("elapsed") && l.contains("time left unknown (2 stage(s) never timed)")), "{t}");
     // Rebuilt, each stage's last duration gives the estimate.
     let out = p.cmd(&["run", "--force-upstream", "probe/b"]).env("PIPELINE_HEARTBEAT_S", "0.3").output().unwrap();
     let t = text(&out);
