@@ -22,6 +22,9 @@ pub struct RunOptions {
     pub device: String,
     /// Inputs outside the selection, already built (`run --only`): their artifacts.
     pub prebuilt: BTreeMap<usize, ArtifactManifest>,
+    /// Take each fingerprint's own lock while building it (a one-stage run, which shares the
+    /// store with others).
+    pub stage_locks: bool,
 }
 
 #[derive(Default)]
@@ -80,23 +83,20 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                 display.line(&state("skipped", &s.name, &format!("input `{}` failed", plan.stages[*bad].name)));
                 continue;
             }
-            let record = match record_for(plan, i, &digests) {
-                Ok(Some(r)) => r,
-                Ok(None) => unreachable!("inputs are built"),
-                Err(message) => {
-                    pending.remove(pos);
-                    dead.insert(i);
-                    summary.failed.push(i);
-                    progress.finished(i);
-                    display.line(&state("FAILED", &s.name, &message));
-                    continue;
+            // One-stage runs share the store, so each takes its fingerprint's lock: one builder
+            // per artifact, whichever process gets there first; the others then find it complete.
+            // A whole run holds the store alone and needs none.
+            let prepared = match record_for(plan, i, &digests) {
+                Ok(Some(r)) => {
+                    let fp = r.fingerprint();
+                    let held = if opts.stage_locks { lock::stage(&store.root, &fp).map(Some) } else { Ok(None) };
+                    held.map(|l| (r, fp, l))
                 }
+                Ok(None) => unreachable!("inputs are built"),
+                Err(message) => Err(message),
             };
-            let fp = record.fingerprint();
-            // One builder per fingerprint, whichever process (a cluster job, another one-stage
-            // run) gets there first; the others then find it complete.
-            let stage_lock = match lock::stage(&store.root, &fp) {
-                Ok(l) => l,
+            let (record, fp, stage_lock) = match prepared {
+                Ok(p) => p,
                 Err(message) => {
                     pending.remove(pos);
                     dead.insert(i);

@@ -57,7 +57,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     let started = std::time::Instant::now();
     let wall_start = std::time::SystemTime::now();
     let display = Display::new();
-    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt }, &display);
+    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt, stage_locks: opts.only }, &display);
     let total = selection.len();
     if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {
         println!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile);

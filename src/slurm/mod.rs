@@ -133,14 +133,21 @@ pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> 
             commands::scancel(&open).map_err(CliError::Failed)?;
             return Err(CliError::Failed(format!("interrupted: cancelled {} job(s)", open.len())));
         }
+        // One `squeue` per poll for every open job; `scontrol` only for those that left the queue.
+        let open: Vec<u64> = submitted.iter().filter(|(i, _)| !done.contains_key(i)).map(|(_, s)| s.job).collect();
+        let queue = commands::queued(&open).map_err(CliError::Failed)?;
         for (i, sub) in &submitted {
             if done.contains_key(i) {
                 continue;
             }
-            let js = match commands::state(sub.job).map_err(CliError::Failed)? {
-                Some(js) => js,
-                // Forgotten by the controller: the store says whether it built.
-                None => finished_by_store(plan, store, *i),
+            let queued = queue.iter().find(|(id, _)| *id == sub.job);
+            let js = match queued {
+                Some((_, st)) => JobState { state: st.clone(), reason: String::new(), exit_code: String::new() },
+                None => match commands::state(sub.job).map_err(CliError::Failed)? {
+                    Some(js) => js,
+                    // Forgotten by the controller: the store says whether it built.
+                    None => finished_by_store(plan, store, *i),
+                },
             };
             if last.get(&sub.job) != Some(&js.state) {
                 if !js.finished() {

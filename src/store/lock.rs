@@ -9,18 +9,23 @@ pub struct StoreLock {
     _file: File,
 }
 
+/// The lock file at `path`, created if missing (its content, the holder's pid, is kept).
+fn open(path: &Path) -> Result<File, String> {
+    std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(|e| format!("cannot open {}: {e}", path.display()))
+}
+
 /// Takes the exclusive lock; if another run holds it, says so (with its pid) and waits, unless
 /// `wait` is false, in which case it returns an error sentence.
 pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, String> {
     std::fs::create_dir_all(root).map_err(|e| format!("cannot create the store {}: {e}", root.display()))?;
     let path = root.join(".lock");
-    let mut file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(&path)
-        .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    let mut file = open(&path)?;
     let got = match file.try_lock() {
         Ok(()) => true,
         Err(std::fs::TryLockError::WouldBlock) => false,
@@ -48,13 +53,7 @@ pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, String> {
 pub fn shared(root: &Path) -> Result<StoreLock, String> {
     std::fs::create_dir_all(root).map_err(|e| format!("cannot create the store {}: {e}", root.display()))?;
     let path = root.join(".lock");
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(&path)
-        .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    let file = open(&path)?;
     if let Err(std::fs::TryLockError::WouldBlock) = file.try_lock_shared() {
         eprintln!("waiting for a whole pipeline run to release the store {} …", root.display());
         file.lock_shared().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
@@ -68,13 +67,7 @@ pub fn stage(root: &Path, fingerprint: &str) -> Result<StoreLock, String> {
     let dir = root.join(".locks");
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let path = dir.join(fingerprint);
-    let file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(&path)
-        .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    let file = open(&path)?;
     file.lock().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
     Ok(StoreLock { _file: file })
 }
