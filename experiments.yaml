@@ -113,7 +113,8 @@ defaults:
     rest_frames: 12           # frames at rest counted after each trajectory when windows are drawn (2 s: the original's sleep tail), so models learn to stop
     heading_frame: false      # beyond the report: learn in each trajectory's heading frame (v0 on +x, ω0 ≥ 0)
     standardise: false        # beyond the report: step models see and predict each dimension over its RMS
-    integrate_pose: false     # beyond the report: pose integrated from the predicted velocities at inference
+    integrate_pose: false     # beyond the report: pose from the predicted velocities at inference (true | position: yaw still summed)
+    rest_rule: null           # beyond the report: {speed: m/s, omega: rad/s}: a rollout stops at the first predicted state below both
 
   evaluate:
     horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured
@@ -124,7 +125,8 @@ defaults:
     qualitative: 8            # test trajectories whose rollouts are kept for figures
     samples: 1                # sampled rollouts per qualitative trajectory
     batch: 256                # trajectories per model call
-    integrate_pose: null      # step models: override the model's own pose integration (true | false)
+    integrate_pose: null      # step models: override the model's own pose integration (true | position | false)
+    rest_rule: null           # step models: override the model's own rest rule ({speed: 0, omega: 0} = none)
     stop_step: 40             # rollout step at which the predicted motion is read …
     rest_by: 25               # … for simulations at rest by this frame (does the model stop?)
 
@@ -195,19 +197,21 @@ stages:
   - name: "train/cylinders-{variant}"
     matrix:
       variant:
-        - {name: lstm3+, heading: true, standardise: true, warmup: 1, integrate: true}
-        - {name: lstm3-heading, heading: true, standardise: false, warmup: 0, integrate: false}
-        - {name: lstm3-standardise, heading: false, standardise: true, warmup: 0, integrate: false}
-        - {name: lstm3-warmup, heading: false, standardise: false, warmup: 1, integrate: false}
+        - {name: lstm3+, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}}
+        - {name: lstm3-heading, heading: true, standardise: false, warmup: 0, integrate: false, rest: null}
+        - {name: lstm3-standardise, heading: false, standardise: true, warmup: 0, integrate: false, rest: null}
+        - {name: lstm3-warmup, heading: false, standardise: false, warmup: 1, integrate: false, rest: null}
     inputs: {data: simulate/cylinders}
-    params: {heading_frame: "{variant.heading}", standardise: "{variant.standardise}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", seeds: 3}
+    params: {heading_frame: "{variant.heading}", standardise: "{variant.standardise}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", rest_rule: "{variant.rest}", seeds: 3}
+  # The rest rule's thresholds: friction (μ = 0.07) takes 11 cm/s and, for a unit-diagonal
+  # object, about 0.5 rad/s off the motion in one frame, so below half of each it stops anyway.
   - name: "train/{dataset}-lstm3+"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
-    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: true}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}}
   - name: train/combined-lstm3+
     inputs: {data: combine/combined}
-    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: true}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}}
 
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
@@ -233,9 +237,18 @@ stages:
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
     inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
     params: {integrate_pose: true}
-  - name: evaluate/cylinders-lstm3+-summed     # lstm3+'s weights, pose summed from predicted changes
+  - name: evaluate/cylinders-lstm3-rest        # the faithful weights, rollouts brought to rest by lstm3+'s rule
+    inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
+    params: {rest_rule: {speed: 0.05, omega: 0.3}}
+  - name: evaluate/cylinders-lstm3+-summed     # lstm3+'s weights, position summed from predicted changes too
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
     params: {integrate_pose: false}
+  - name: evaluate/cylinders-lstm3+-integrated # lstm3+'s weights, yaw integrated from the yaw rate too
+    inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
+    params: {integrate_pose: true}
+  - name: evaluate/cylinders-lstm3+-free       # lstm3+'s weights, no rest rule
+    inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
+    params: {rest_rule: {speed: 0, omega: 0}}
   - name: "evaluate/{dataset}-lstm3+"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {model: "train/{dataset}-lstm3+", data: "simulate/{dataset}"}
@@ -274,8 +287,8 @@ stages:
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
     params: {table: figure5, rows: [trashcans-long, trashcans-long+, physics]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
-    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed]}
-    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, lstm3+, lstm3+_summed]}
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free]}
+    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free]}
 
 profiles:
   # Seconds: tiny everything, for the tests.

@@ -58,6 +58,10 @@ pub struct ProfileArg {
     /// new fingerprints, so overridden artifacts never replace the manifest's.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Compute device for model stages: `cpu`, or `cuda:N` in builds with the `cuda` feature. It
+    /// joins the fingerprints of the stages whose results depend on it.
+    #[arg(long, default_value = "cpu")]
+    pub device: String,
 }
 
 #[derive(Subcommand)]
@@ -84,9 +88,6 @@ pub enum Command {
         /// With --dry-run: one JSON object (schema `pipeline-dry-run/1`) instead of lines.
         #[arg(long, requires = "dry_run")]
         json: bool,
-        /// Compute device for model stages: `cpu`, or `cuda:N` in builds with the `cuda` feature.
-        #[arg(long, default_value = "cpu")]
-        device: String,
         /// Where report stages' tables and figures are copied [default: `reports/` beside the manifest].
         #[arg(long, value_name = "DIR")]
         reports: Option<PathBuf>,

@@ -13,6 +13,12 @@ pub struct FingerprintRecord {
     pub kind: String,
     /// Digest of the source of the crates that implement the kind.
     pub code: String,
+    /// Digest of what that source is built with: the locked dependency closure of its crates,
+    /// the compiler, target and cargo features (`registry::Registration::deps_digest`).
+    pub deps: String,
+    /// The compute device, for kinds whose results depend on it (`Stage::uses_device`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub device: Option<String>,
     pub params: Value,
     pub seed: u64,
     /// Slot → content digests of the input artifacts, in order.
@@ -35,6 +41,8 @@ impl FingerprintRecord {
 pub enum StaleReason {
     NeverBuilt,
     CodeChanged,
+    DependenciesChanged,
+    DeviceChanged { from: String, to: String },
     SeedChanged,
     ParamChanged { key: String, from: String, to: String },
     ParamsChanged { keys: Vec<String> },
@@ -52,6 +60,8 @@ impl StaleReason {
         match self {
             StaleReason::NeverBuilt => "never built".into(),
             StaleReason::CodeChanged => "its code changed".into(),
+            StaleReason::DependenciesChanged => "its dependencies, compiler or build features changed".into(),
+            StaleReason::DeviceChanged { from, to } => format!("its device changed from {from} to {to}"),
             StaleReason::SeedChanged => "its seed changed".into(),
             StaleReason::ParamChanged { key, from, to } => format!("parameter `{key}` changed from {from} to {to}"),
             StaleReason::ParamsChanged { keys } => {
@@ -82,6 +92,13 @@ pub fn reason(previous: Option<&FingerprintRecord>, current: &FingerprintRecord)
     let Some(prev) = previous else { return StaleReason::NeverBuilt };
     if prev.kind != current.kind || prev.code != current.code {
         return StaleReason::CodeChanged;
+    }
+    if prev.deps != current.deps {
+        return StaleReason::DependenciesChanged;
+    }
+    if prev.device != current.device {
+        let show = |d: &Option<String>| d.clone().unwrap_or_else(|| "none".into());
+        return StaleReason::DeviceChanged { from: show(&prev.device), to: show(&current.device) };
     }
     if prev.params != current.params {
         let empty = serde_json::Map::new();
@@ -115,7 +132,16 @@ mod tests {
     use serde_json::json;
 
     fn record(params: Value) -> FingerprintRecord {
-        FingerprintRecord { kind: "train".into(), code: "c".into(), params, seed: 1, inputs: BTreeMap::new(), external: BTreeMap::new() }
+        FingerprintRecord {
+            kind: "train".into(),
+            code: "c".into(),
+            deps: "d".into(),
+            device: Some("cpu".into()),
+            params,
+            seed: 1,
+            inputs: BTreeMap::new(),
+            external: BTreeMap::new(),
+        }
     }
 
     #[test]
@@ -142,6 +168,23 @@ mod tests {
         let mut other = base.clone();
         other.inputs.insert("data".into(), vec!["x".into()]);
         assert_ne!(base.fingerprint(), other.fingerprint());
+        let mut other = base.clone();
+        other.deps = "e".into();
+        assert_ne!(base.fingerprint(), other.fingerprint());
+        let mut other = base.clone();
+        other.device = Some("cuda:0".into());
+        assert_ne!(base.fingerprint(), other.fingerprint());
         assert_eq!(base.fingerprint(), base.clone().fingerprint());
+    }
+
+    #[test]
+    fn a_dependency_or_device_change_is_named() {
+        let base = record(json!({}));
+        let mut other = base.clone();
+        other.deps = "e".into();
+        assert_eq!(reason(Some(&base), &other).sentence(), "its dependencies, compiler or build features changed");
+        let mut other = base.clone();
+        other.device = Some("cuda:0".into());
+        assert_eq!(reason(Some(&base), &other).sentence(), "its device changed from cpu to cuda:0");
     }
 }

@@ -1,49 +1,167 @@
-//! The stage kinds this binary knows, and the digest of the code behind each.
+//! The stage kinds this binary knows, each registered once with the crates its code comes from;
+//! the table feeds lookup, the code digests and the dependency digests alike.
 
 use stage_api::Stage;
 
-/// Every stage kind with the crates its code comes from.
-pub fn kinds() -> Vec<&'static dyn Stage> {
-    vec![
-        &stage_shapes::ShapesStage,
-        &stage_simulate::SimulateStage,
-        &stage_simulate::CombineStage,
-        &stage_model::TrainStage,
-        &stage_evaluate::EvaluateStage,
-        &stage_evaluate::AnomalyStage,
-        &stage_report::ReportStage,
-        &stage_baseline::BaselineStage,
-        &crate::probe::ProbeStage,
-    ]
+/// A crate whose source and locked dependencies `build.rs` digests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Crate {
+    pub name: &'static str,
+    /// blake3 of its source files (`build.rs`).
+    pub source: &'static str,
+    /// blake3 of its locked dependency closure, the compiler, the target and the build's features.
+    pub deps: &'static str,
+}
+
+/// `crate_digests!(SHAPES)`: the digests `build.rs` wrote for the folder `stages/shapes`.
+macro_rules! digests {
+    ($name:ident) => {
+        Crate {
+            name: stringify!($name),
+            source: env!(concat!("CODE_DIGEST_", stringify!($name))),
+            deps: env!(concat!("DEPS_DIGEST_", stringify!($name))),
+        }
+    };
+}
+
+const API: Crate = digests!(API);
+const SHAPES: Crate = digests!(SHAPES);
+const SIMULATE: Crate = digests!(SIMULATE);
+const MODEL: Crate = digests!(MODEL);
+const EVALUATE: Crate = digests!(EVALUATE);
+const REPORT: Crate = digests!(REPORT);
+const BASELINE: Crate = digests!(BASELINE);
+const PROBE: Crate = digests!(PROBE);
+
+/// One stage kind: its implementation and the crates its outputs depend on (`stage-api` is
+/// always added).
+#[derive(Clone, Copy)]
+pub struct Registration {
+    pub stage: &'static dyn Stage,
+    pub crates: &'static [Crate],
+}
+
+/// Every stage kind. Adding one is a line here (and its crate under `stages/`, which `build.rs`
+/// digests on its own).
+pub const REGISTRY: &[Registration] = &[
+    Registration { stage: &stage_shapes::ShapesStage, crates: &[SHAPES] },
+    Registration { stage: &stage_simulate::SimulateStage, crates: &[SIMULATE] },
+    Registration { stage: &stage_simulate::CombineStage, crates: &[SIMULATE] },
+    Registration { stage: &stage_model::TrainStage, crates: &[MODEL] },
+    Registration { stage: &stage_evaluate::EvaluateStage, crates: &[MODEL, BASELINE, EVALUATE] },
+    Registration { stage: &stage_evaluate::AnomalyStage, crates: &[MODEL, BASELINE, EVALUATE] },
+    Registration { stage: &stage_report::ReportStage, crates: &[REPORT] },
+    Registration { stage: &stage_baseline::BaselineStage, crates: &[BASELINE] },
+    Registration { stage: &crate::probe::ProbeStage, crates: &[PROBE] },
+];
+
+impl Registration {
+    fn crates(&self) -> impl Iterator<Item = &Crate> {
+        std::iter::once(&API).chain(self.crates)
+    }
+
+    /// Digest of the source that produces the kind's outputs: the kind's name, then the shared
+    /// API crate and the kind's own crates. The name makes two kinds of one crate differ.
+    pub fn code_digest(&self) -> String {
+        let mut h = blake3::Hasher::new();
+        h.update(self.stage.kind().as_bytes());
+        for c in self.crates() {
+            h.update(&[0]);
+            h.update(c.source.as_bytes());
+        }
+        h.finalize().to_hex()[..16].to_string()
+    }
+
+    /// Digest of what the kind's code is built from besides its source: every locked dependency
+    /// of its crates (name, version, source, checksum), the compiler, target and features.
+    pub fn deps_digest(&self) -> String {
+        let mut h = blake3::Hasher::new();
+        for c in self.crates() {
+            h.update(c.deps.as_bytes());
+            h.update(&[0]);
+        }
+        h.finalize().to_hex()[..16].to_string()
+    }
+}
+
+/// Looks up a kind's registration by name, in `table`.
+pub fn find<'a>(table: &'a [Registration], name: &str) -> Option<&'a Registration> {
+    table.iter().find(|r| r.stage.kind() == name)
 }
 
 /// Looks up a kind by name.
 pub fn kind(name: &str) -> Option<&'static dyn Stage> {
-    kinds().into_iter().find(|k| k.kind() == name)
+    find(REGISTRY, name).map(|r| r.stage)
 }
 
-/// Digest of the source code that produces a kind's outputs: the shared API crate plus the
-/// kind's own crate(s), digested at build time.
-pub fn code_digest(kind: &str) -> String {
-    let parts: &[&str] = match kind {
-        "shapes" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_SHAPES")],
-        "simulate" | "combine" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_SIMULATE")],
-        "train" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL")],
-        "evaluate" | "anomaly" => {
-            &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_MODEL"), env!("CODE_DIGEST_BASELINE"), env!("CODE_DIGEST_EVALUATE")]
-        }
-        "report" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_REPORT")],
-        "baseline" => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_BASELINE")],
-        _ => &[env!("CODE_DIGEST_API"), env!("CODE_DIGEST_PROBE")],
-    };
-    let mut h = blake3::Hasher::new();
-    for p in parts {
-        h.update(p.as_bytes());
-    }
-    h.finalize().to_hex()[..16].to_string()
+/// The registration of a kind the plan already resolved (so it is registered).
+pub fn registration(name: &str) -> &'static Registration {
+    find(REGISTRY, name).unwrap_or_else(|| panic!("stage kind `{name}` is not registered"))
 }
 
-/// A one-line list of the kinds, for error messages.
+/// The kinds' names, for error messages.
 pub fn kind_names() -> Vec<&'static str> {
-    kinds().iter().map(|k| k.kind()).collect()
+    REGISTRY.iter().map(|r| r.stage.kind()).collect()
+}
+
+/// What compiled this binary (compiler, target, features), for provenance.
+pub const TOOLCHAIN: &str = env!("TOOLCHAIN");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stage_api::{InputSlot, ParamError, StageContext, StageError};
+
+    #[test]
+    fn every_registered_kind_has_its_own_name_and_code_digest() {
+        let mut names: Vec<_> = kind_names();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), REGISTRY.len(), "a kind registered twice");
+        let mut digests: Vec<_> = REGISTRY.iter().map(Registration::code_digest).collect();
+        digests.sort();
+        digests.dedup();
+        assert_eq!(digests.len(), REGISTRY.len(), "two kinds share a code digest");
+        for r in REGISTRY {
+            assert_eq!(r.deps_digest().len(), 16);
+        }
+    }
+
+    #[test]
+    fn kinds_of_one_crate_differ_in_code_but_share_dependencies() {
+        let (sim, comb) = (registration("simulate"), registration("combine"));
+        assert_ne!(sim.code_digest(), comb.code_digest());
+        assert_eq!(sim.deps_digest(), comb.deps_digest());
+        // The model's dependencies (candle, gemm) are not the shapes stage's.
+        assert_ne!(registration("train").deps_digest(), registration("shapes").deps_digest());
+    }
+
+    struct Toy;
+    impl Stage for Toy {
+        fn kind(&self) -> &'static str {
+            "toy"
+        }
+        fn about(&self) -> &'static str {
+            "a stage kind that exists only in this test"
+        }
+        fn inputs(&self) -> &'static [InputSlot] {
+            &[]
+        }
+        fn params(&self, _raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
+            Ok(serde_json::json!({}))
+        }
+        fn run(&self, _ctx: &StageContext) -> Result<(), StageError> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_new_kind_is_one_registration_line() {
+        let mut table = REGISTRY.to_vec();
+        table.push(Registration { stage: &Toy, crates: &[PROBE] });
+        let toy = find(&table, "toy").expect("registered");
+        assert_eq!(toy.stage.about(), Toy.about());
+        assert_ne!(toy.code_digest(), registration("probe").code_digest(), "its own digest, not the probe's");
+        assert!(find(REGISTRY, "toy").is_none());
+    }
 }

@@ -53,9 +53,12 @@ pub fn record_for(plan: &Plan, i: usize, digests: &BTreeMap<usize, String>) -> R
         let d = path_digest(&full).map_err(|e| format!("cannot read `{}`: {e}", p.display()))?;
         external.insert(p.to_string_lossy().to_string(), d);
     }
+    let registration = registry::registration(s.kind.kind());
     Ok(Some(FingerprintRecord {
         kind: s.kind.kind().into(),
-        code: registry::code_digest(s.kind.kind()),
+        code: registration.code_digest(),
+        deps: registration.deps_digest(),
+        device: s.kind.uses_device().then(|| plan.device.clone()),
         params: s.params.clone(),
         seed: s.seed,
         inputs,

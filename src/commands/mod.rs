@@ -23,8 +23,9 @@ use crate::CliError;
 pub fn dispatch(cli: Cli) -> Result<(), CliError> {
     let store_for = |manifest: &Path| Store::new(store_root(&cli.artifacts, manifest));
     match cli.command {
-        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, json, device, reports, no_wait, only, executor, detach, slurm } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+        Command::Run { targets, profile, jobs, force, force_upstream, dry_run, json, reports, no_wait, only, executor, detach, slurm } => {
+            let plan = load_plan(&cli.manifest, &profile)?;
+            let device = profile.device.clone();
             let store = store_for(&cli.manifest);
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
             if jobs == 0 {
@@ -57,15 +58,15 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only })
         }
         Command::Status { profile, json } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+            let plan = load_plan(&cli.manifest, &profile)?;
             status::status(&plan, &store_for(&cli.manifest), json)
         }
         Command::Path { stage, profile } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+            let plan = load_plan(&cli.manifest, &profile)?;
             path::path(&plan, &store_for(&cli.manifest), &stage)
         }
         Command::Dag { dot, profile } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+            let plan = load_plan(&cli.manifest, &profile)?;
             dag::dag(&plan, dot);
             Ok(())
         }
@@ -74,16 +75,16 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
         Command::Check { profile, reports, strict, json, format } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+            let plan = load_plan(&cli.manifest, &profile)?;
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
             check::check(&plan, &store_for(&cli.manifest), &reports, strict, json, format.as_deref() == Some("md"))
         }
         Command::Sample { model, data, sim, steps, samples, seed, profile } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+            let plan = load_plan(&cli.manifest, &profile)?;
             sample::sample(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, steps, samples, seed)
         }
         Command::Score { model, data, sim, profile } => {
-            let plan = manifest::load_with(&cli.manifest, &profile.profile, &profile.set)?;
+            let plan = load_plan(&cli.manifest, &profile)?;
             sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
         }
         Command::Cancel => slurm::cancel(&store_for(&cli.manifest)),
@@ -92,6 +93,14 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Diff { a, b, json } => history::diff(&store_for(&cli.manifest), &a, &b, json),
         Command::Bench(b) => bench::bench(&cli.manifest, &store_for(&cli.manifest), b),
     }
+}
+
+/// The plan of the profile, `--set` and `--device` a command was given.
+fn load_plan(file: &Path, profile: &crate::cli::ProfileArg) -> Result<Plan, CliError> {
+    run::check_device(&profile.device)?;
+    let mut plan = manifest::load_with(file, &profile.profile, &profile.set)?;
+    plan.device = profile.device.clone();
+    Ok(plan)
 }
 
 /// `--artifacts`/`PIPELINE_ARTIFACTS`, else `artifacts/` beside the manifest.

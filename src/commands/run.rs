@@ -173,7 +173,7 @@ fn built_inputs(plan: &Plan, store: &Store, selection: &[usize]) -> Result<BTree
 }
 
 /// The one place that decides which devices this build supports.
-fn check_device(device: &str) -> Result<(), CliError> {
+pub(crate) fn check_device(device: &str) -> Result<(), CliError> {
     if device == "cpu" {
         return Ok(());
     }

@@ -63,6 +63,8 @@ pub struct Plan {
     pub overrides: Vec<Override>,
     /// The profile's `executor` entry (local when it has none).
     pub executor: ExecutorSettings,
+    /// The compute device of model stages (`--device`), part of their fingerprints.
+    pub device: String,
 }
 
 impl Plan {
@@ -371,6 +373,7 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
         expectations: planned_expectations,
         overrides: parsed,
         executor,
+        device: "cpu".into(),
     })
 }
 

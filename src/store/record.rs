@@ -25,6 +25,9 @@ pub struct Provenance {
     pub git_commit: String,
     pub pipeline_version: String,
     pub crate_versions: String,
+    /// The compiler, target and features of the binary that built it.
+    #[serde(default)]
+    pub toolchain: String,
     pub cpu: String,
     pub threads: usize,
     /// UTC, RFC 3339.
@@ -42,6 +45,7 @@ impl Provenance {
             git_commit: git_commit(dir),
             pipeline_version: env!("CARGO_PKG_VERSION").into(),
             crate_versions: env!("TRACKED_VERSIONS").into(),
+            toolchain: crate::registry::TOOLCHAIN.into(),
             cpu: cpu_model(),
             threads,
             started: rfc3339(started),

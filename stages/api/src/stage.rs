@@ -31,6 +31,11 @@ pub trait Stage: Sync {
     fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {
         available.min(1)
     }
+    /// Whether the outputs depend on the compute device (`--device`), which then joins the
+    /// fingerprint: model stages, whose floating-point results differ between devices.
+    fn uses_device(&self) -> bool {
+        false
+    }
     /// Files or folders outside the store whose contents the stage reads (e.g. a folder of meshes),
     /// relative paths being relative to the manifest's folder. Their contents are fingerprinted.
     fn external_inputs(&self, _params: &serde_json::Value) -> Vec<std::path::PathBuf> {

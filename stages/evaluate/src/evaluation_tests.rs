@@ -21,6 +21,7 @@ fn params() -> EvaluateParams {
         samples: 2,
         batch: 1,
         integrate_pose: None,
+        rest_rule: None,
         stop_step: 20,
         rest_by: 12,
     }

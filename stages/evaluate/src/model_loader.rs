@@ -3,22 +3,28 @@
 
 use std::path::Path;
 
-use stage_api::StageError;
+use stage_api::{PoseIntegration, RestRule, StageError};
 
 use crate::dynamics::Dynamics;
 
-/// `integrate_pose`: `Some(on)` overrides how a trained step model gets its pose (the physics
-/// baseline integrates its own).
+/// What evaluation may change in how a trained step model rolls out (`None` = as trained; the
+/// physics baseline integrates its own pose and stops by its own friction).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides {
+    pub integrate_pose: Option<PoseIntegration>,
+    pub rest_rule: Option<RestRule>,
+}
+
 #[cfg(feature = "model")]
-pub fn load(dir: &Path, device: &str, integrate_pose: Option<bool>) -> Result<Box<dyn Dynamics>, StageError> {
+pub fn load(dir: &Path, device: &str, overrides: &Overrides) -> Result<Box<dyn Dynamics>, StageError> {
     if crate::physics::is_baseline(dir) {
         return crate::physics::load(dir);
     }
-    crate::trained::load(dir, device, integrate_pose)
+    crate::trained::load(dir, device, overrides)
 }
 
 #[cfg(not(feature = "model"))]
-pub fn load(dir: &Path, _device: &str, _integrate_pose: Option<bool>) -> Result<Box<dyn Dynamics>, StageError> {
+pub fn load(dir: &Path, _device: &str, _overrides: &Overrides) -> Result<Box<dyn Dynamics>, StageError> {
     if crate::physics::is_baseline(dir) {
         return crate::physics::load(dir);
     }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use stage_api::params::check_range;
-use stage_api::{ParamError, Params};
+use stage_api::{ParamError, Params, PoseIntegration, RestRule};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -28,9 +28,13 @@ pub struct EvaluateParams {
     pub samples: usize,
     /// Trajectories per model call.
     pub batch: usize,
-    /// Step models: integrate position and yaw from the predicted velocities (`true`), sum the
-    /// predicted pose changes (`false`), or as the model was trained to (`null`, default).
-    pub integrate_pose: Option<bool>,
+    /// Step models: integrate position and yaw from the predicted velocities (`true`), position
+    /// only (`position`), sum the predicted pose changes (`false`), or as the model was trained to
+    /// (`null`, default).
+    pub integrate_pose: Option<PoseIntegration>,
+    /// Step models: bring rollouts to rest below `{speed: m/s, omega: rad/s}`, as the model was
+    /// trained to (`null`, default); `{speed: 0, omega: 0}` turns a model's rule off.
+    pub rest_rule: Option<RestRule>,
     /// Rollout step at which the predicted speed and yaw rate are measured for simulations at
     /// rest by frame `rest_by` (does the model stop?).
     pub stop_step: usize,
@@ -50,6 +54,7 @@ impl Default for EvaluateParams {
             samples: 1,
             batch: 256,
             integrate_pose: None,
+            rest_rule: None,
             stop_step: 40,
             rest_by: 25,
         }
@@ -74,6 +79,9 @@ impl Params for EvaluateParams {
         check_range("batch", self.batch, 1, 4096)?;
         check_range("stop_step", self.stop_step, 1, 10_000)?;
         check_range("rest_by", self.rest_by, 1, 10_000)?;
+        if self.rest_rule.is_some_and(|r| !r.is_valid()) {
+            return Err(ParamError::Invalid { key: "rest_rule".into(), reason: "speed and omega must be finite and not negative".into() });
+        }
         Ok(())
     }
 }

@@ -24,6 +24,9 @@ const INPUTS: &[InputSlot] = &[
 ];
 
 impl Stage for EvaluateStage {
+    fn uses_device(&self) -> bool {
+        true
+    }
     fn kind(&self) -> &'static str {
         "evaluate"
     }
@@ -43,7 +46,7 @@ impl Stage for EvaluateStage {
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
         let params: EvaluateParams = ctx.typed_params()?;
-        let model = model_loader::load(ctx.input("model")?, &ctx.device, params.integrate_pose)?;
+        let model = model_loader::load(ctx.input("model")?, &ctx.device, &model_loader::Overrides { integrate_pose: params.integrate_pose, rest_rule: params.rest_rule })?;
         run_with(ctx, model.as_ref())
     }
 }

@@ -5,17 +5,21 @@ use std::path::Path;
 use stage_api::StageError;
 use stage_model::{ModelKind as Kind, TrainedModel};
 
+use crate::model_loader::Overrides;
 use crate::dynamics::{Cloud, Dynamics, DynamicsError, ModelKind, TeacherForced};
 use crate::state::State;
 
 /// Loads the model of a train artifact folder onto `device`.
-pub fn load(dir: &Path, device: &str, integrate_pose: Option<bool>) -> Result<Box<dyn Dynamics>, StageError> {
+pub fn load(dir: &Path, device: &str, overrides: &Overrides) -> Result<Box<dyn Dynamics>, StageError> {
     let mut model = TrainedModel::load(dir, device)
         .map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
-    if let Some(on) = integrate_pose {
+    if let Some(how) = overrides.integrate_pose {
         model
-            .set_integrate_pose(on)
+            .set_integrate_pose(how)
             .map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
+    }
+    if let Some(rule) = overrides.rest_rule {
+        model.set_rest_rule(Some(rule));
     }
     Ok(Box::new(Trained(model)))
 }

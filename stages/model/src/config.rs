@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::{TrainParams, Variant};
+use stage_api::rollout_rules::{PoseIntegration, RestRule};
 
 /// Inputs per step besides the shape feature: normalised [vx, vz, omega].
 pub const VEL_DIMS: usize = 3;
@@ -33,9 +34,12 @@ pub struct ModelConfig {
     /// Trajectories are learnt and predicted in their canonical heading frame (`heading.rs`).
     #[serde(default)]
     pub heading_frame: bool,
-    /// Step models: pose integrated from the predicted velocities at inference.
+    /// Step models: where the rollout's pose comes from (`TrainParams::integrate_pose`).
     #[serde(default)]
-    pub integrate_pose: bool,
+    pub integrate_pose: PoseIntegration,
+    /// Step models: the rule that brings a rollout to rest (`TrainParams::rest_rule`).
+    #[serde(default)]
+    pub rest_rule: Option<RestRule>,
 }
 
 impl ModelConfig {
@@ -52,6 +56,7 @@ impl ModelConfig {
             warmup: if p.model.is_recurrent() { p.warmup } else { 0 },
             heading_frame: p.heading_frame,
             integrate_pose: p.integrate_pose,
+            rest_rule: p.rest_rule,
         }
     }
     /// Size of the shape feature.

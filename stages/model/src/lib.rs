@@ -47,5 +47,6 @@ pub use bench::bench_train;
 pub use error::ModelError;
 pub use params::{TrainParams, Variant};
 pub use process::tune_process;
+pub use stage_api::rollout_rules::{PoseIntegration, RestRule};
 pub use stage::TrainStage;
 pub use trained::{ModelKind, State, TeacherForced, TrainedModel};

@@ -4,6 +4,8 @@ use serde::{Deserialize, Serialize};
 use stage_api::params::check_range;
 use stage_api::{ParamError, Params};
 
+use stage_api::rollout_rules::{PoseIntegration, RestRule};
+
 /// Which temporal module sits between the shape encoder and the Gaussian output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -124,10 +126,15 @@ pub struct TrainParams {
     /// unit scale; the max-based units leave a typical yaw rate at a few hundredths. Default false
     /// (the report's max-based units alone).
     pub standardise: bool,
-    /// Step models at inference: position and yaw integrated from the predicted velocities
-    /// (trapezoid over the frame interval) instead of summed from the predicted pose changes.
-    /// Default false (the report). `evaluate` can override it.
-    pub integrate_pose: bool,
+    /// Step models at inference: `true` = position and yaw integrated from the predicted
+    /// velocities (trapezoid over the frame interval) instead of summed from the predicted pose
+    /// changes; `position` = position integrated, yaw summed. Default false (the report).
+    /// `evaluate` can override it.
+    pub integrate_pose: PoseIntegration,
+    /// Step models at inference: `{speed: m/s, omega: rad/s}` = a rollout comes to rest (velocities
+    /// zero, pose held) at the first predicted state below both (`rollout_rules::RestRule`).
+    /// Default null (the report: no rule). `evaluate` can override it.
+    pub rest_rule: Option<RestRule>,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
@@ -162,7 +169,8 @@ impl Default for TrainParams {
             rest_frames: 12,
             heading_frame: false,
             standardise: false,
-            integrate_pose: false,
+            integrate_pose: PoseIntegration::Summed,
+            rest_rule: None,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
@@ -217,6 +225,9 @@ impl Params for TrainParams {
         check_range("nll_beta", self.nll_beta, 0.0, 1.0)?;
         check_range("warmup", self.warmup, 0, 100)?;
         check_range("rest_frames", self.rest_frames, 0, 1000)?;
+        if self.rest_rule.is_some_and(|r| !r.is_valid()) {
+            return Err(ParamError::Invalid { key: "rest_rule".into(), reason: "speed and omega must be finite and not negative".into() });
+        }
         check_range("decay_samples", self.decay_samples, 1, usize::MAX)?;
         if let Some(n) = self.bn_decay_samples {
             check_range("bn_decay_samples", n, 1, usize::MAX)?;

@@ -15,6 +15,9 @@ static INPUTS: [InputSlot; 1] = [InputSlot {
 }];
 
 impl Stage for TrainStage {
+    fn uses_device(&self) -> bool {
+        true
+    }
     fn kind(&self) -> &'static str {
         "train"
     }

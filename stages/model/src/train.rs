@@ -100,7 +100,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
     if p.standardise && p.model != Variant::NoRnn {
         norm.fit_rms(data.train.iter().map(|s| s.frames.as_slice()));
     }
-    if p.integrate_pose && norm.frame_dt <= 0.0 {
+    if p.integrate_pose.integrates() && norm.frame_dt <= 0.0 {
         return Err(StageError::Input {
             slot: "data".into(),
             reason: "integrate_pose needs the interval between frames, and the trajectories give no `t` column".into(),

@@ -17,6 +17,7 @@ use crate::model_file::{ModelFile, WEIGHTS};
 use crate::network::Network;
 use crate::normalise::Normaliser;
 use crate::params::Variant;
+use stage_api::rollout_rules::{PoseIntegration, RestRule};
 use crate::store::Store;
 use crate::ModelError;
 
@@ -82,27 +83,46 @@ impl TrainedModel {
         }
     }
 
-    /// Overrides whether the pose is integrated from the predicted velocities (evaluation's
-    /// `integrate_pose`).
-    pub fn set_integrate_pose(&mut self, on: bool) -> Result<(), ModelError> {
-        if on && self.file.normaliser.frame_dt <= 0.0 {
+    /// Overrides where the rollout's pose comes from (evaluation's `integrate_pose`).
+    pub fn set_integrate_pose(&mut self, how: PoseIntegration) -> Result<(), ModelError> {
+        if how.integrates() && self.file.normaliser.frame_dt <= 0.0 {
             return Err(ModelError::Input("integrate_pose: the model file records no interval between frames".into()));
         }
-        self.file.config.integrate_pose = on;
+        self.file.config.integrate_pose = how;
         Ok(())
     }
 
-    /// Integrates `s`'s position and yaw from its velocities and those of `prev` (trapezoid over
-    /// one frame interval), both in normalised units, when the model is set to.
+    /// Overrides the rule that brings a rollout to rest (evaluation's `rest_rule`).
+    pub fn set_rest_rule(&mut self, rule: Option<RestRule>) {
+        self.file.config.rest_rule = rule;
+    }
+
+    /// Integrates `s`'s position (and yaw, if set to) from its velocities and those of `prev`
+    /// (trapezoid over one frame interval), both in normalised units.
     fn integrate(&self, prev: &State, s: &mut State) {
         let n = &self.file.normaliser;
-        if !self.file.config.integrate_pose {
+        let pairs = self.file.config.integrate_pose.pairs();
+        if pairs.is_empty() {
             return;
         }
         let k = n.scales();
-        for (p, v) in [(3, 0), (4, 1), (5, 2)] {
+        for &(p, v) in pairs {
             s[p] = prev[p] + n.frame_dt * 0.5 * (prev[v] + s[v]) * k[v] / k[p];
         }
+    }
+
+    /// Applies the rest rule to a rollout's new normalised state: once at rest, the velocities are
+    /// zero and the pose stays where it was when the rule first held.
+    fn come_to_rest(&self, at_rest: &mut bool, prev: &State, s: &mut State) {
+        let Some(rule) = self.file.config.rest_rule else { return };
+        if *at_rest {
+            *s = *prev;
+        } else if rule.at_rest(&self.file.normaliser.to_si(s)) {
+            *at_rest = true;
+        } else {
+            return;
+        }
+        s[..VEL_DIMS].fill(0.0);
     }
 
     /// Per trajectory, the frame it is predicted in: its heading frame, or the world.
@@ -200,6 +220,7 @@ impl TrainedModel {
             let vel0 = Tensor::from_vec(vel0, (rows.len(), VEL_DIMS), &self.device)?;
             let mut states = self.net.initial_states(&shape, &vel0)?;
             let mut traj: Vec<Vec<State>> = cur.iter().map(|s| vec![*s]).collect();
+            let mut resting = vec![false; rows.len()];
             for _ in 0..steps {
                 let vel: Vec<f32> = cur.iter().flat_map(net_vel).collect();
                 let vel = Tensor::from_vec(vel, (rows.len(), VEL_DIMS), &self.device)?;
@@ -215,6 +236,7 @@ impl TrainedModel {
                         s[d] += delta * dout[d];
                     }
                     self.integrate(&prev, s);
+                    self.come_to_rest(&mut resting[r], &prev, s);
                     traj[r].push(*s);
                 }
             }

@@ -213,7 +213,7 @@ fn a_heading_frame_model_turns_with_the_world_and_integrates_its_pose() {
     let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
     TrainStage.run(&ctx).unwrap();
     let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
-    assert!(m.config().heading_frame && m.config().integrate_pose);
+    assert!(m.config().heading_frame && m.config().integrate_pose == stage_model::PoseIntegration::Pose);
     // Standardised: the network's units are the RMS of the training data's, none left at one.
     assert!(m.normaliser().delta_rms.iter().chain(&m.normaliser().input_rms).all(|&k| k != 1.0 && k > 0.0));
     let dt = m.normaliser().frame_dt;
@@ -247,7 +247,48 @@ fn a_heading_frame_model_turns_with_the_world_and_integrates_its_pose() {
     }
     // Without integration the pose is the summed predicted change, which does not follow it.
     let mut summed = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
-    summed.set_integrate_pose(false).unwrap();
+    summed.set_integrate_pose(stage_model::PoseIntegration::Summed).unwrap();
     let r = summed.rollout_mean(&clouds, &init, 5).unwrap();
     assert!(r.iter().zip(&roll).any(|(a, b)| (a[5][3] - b[5][3]).abs() > 1e-6));
+}
+
+#[test]
+fn position_integration_keeps_the_summed_yaw_and_the_rest_rule_holds_a_stopped_rollout() {
+    use stage_model::{PoseIntegration, RestRule};
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let params = common::tiny_params(serde_json::json!({"steps": 10}));
+    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
+    TrainStage.run(&ctx).unwrap();
+    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let sims = &data.train[..3];
+    let load = |how: PoseIntegration, rule: Option<RestRule>| {
+        let mut m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
+        m.set_integrate_pose(how).unwrap();
+        m.set_rest_rule(rule);
+        m
+    };
+    let summed = load(PoseIntegration::Summed, None);
+    let clouds: Vec<_> = sims.iter().map(|s| summed.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
+    let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
+    let roll = |m: &TrainedModel| m.rollout_mean(&clouds, &init, 6).unwrap();
+    let (s, p, q) = (roll(&summed), roll(&load(PoseIntegration::Position, None)), roll(&load(PoseIntegration::Pose, None)));
+    for ((s, p), q) in s.iter().zip(&p).zip(&q) {
+        for k in 0..=6 {
+            assert!((p[k][5] - s[k][5]).abs() < 1e-9, "position-only integration keeps the summed yaw");
+            assert!((p[k][3] - q[k][3]).abs() < 1e-9 && (p[k][4] - q[k][4]).abs() < 1e-9, "and integrates the position");
+        }
+    }
+    // A rule every state meets stops each rollout at its first step: velocities zero after it, the
+    // pose held at that step's; thresholds of zero never stop one.
+    let stopped = roll(&load(PoseIntegration::Summed, Some(RestRule { speed: 1e9, omega: 1e9 })));
+    for (t, free) in stopped.iter().zip(&s) {
+        assert_eq!(t[0], free[0]);
+        assert_eq!(&t[1][3..], &free[1][3..], "the pose of the step at which the rule first holds");
+        for st in &t[1..] {
+            assert_eq!(&st[..3], &[0.0; 3]);
+            assert_eq!(&st[3..], &t[1][3..]);
+        }
+    }
+    assert_eq!(roll(&load(PoseIntegration::Summed, Some(RestRule { speed: 0.0, omega: 0.0 }))), s);
 }

@@ -30,6 +30,9 @@ const INPUTS: &[InputSlot] = &[
 ];
 
 impl Stage for AnomalyStage {
+    fn uses_device(&self) -> bool {
+        true
+    }
     fn kind(&self) -> &'static str {
         "anomaly"
     }
@@ -46,7 +49,7 @@ impl Stage for AnomalyStage {
         available.max(1)
     }
     fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let model = model_loader::load(ctx.input("model")?, &ctx.device, None)?;
+        let model = model_loader::load(ctx.input("model")?, &ctx.device, &model_loader::Overrides::default())?;
         run_with(ctx, model.as_ref())
     }
 }
