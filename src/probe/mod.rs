@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use stage_api::params::{check_range, Params};
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+use stage_api::{ParamError, InputSlot, TypedStage, StageContext, StageError};
 
 pub struct ProbeStage;
 
@@ -40,25 +40,15 @@ impl Params for ProbeParams {
 
 const SLOTS: &[InputSlot] = &[InputSlot { name: "up", many: true, kinds: &["probe"], about: "upstream probes" }];
 
-impl Stage for ProbeStage {
-    fn kind(&self) -> &'static str {
-        "probe"
+impl TypedStage for ProbeStage {
+const KIND: &'static str = "probe";
+const ABOUT: &'static str = "test stage: writes its value and its inputs' values, optionally slowly or failing";
+const INPUTS: &'static [InputSlot] = SLOTS;
+type Params = ProbeParams;
+    fn threads_for(&self, params: &Self::Params, available: usize) -> usize {
+        params.threads.min(available).max(1)
     }
-    fn about(&self) -> &'static str {
-        "test stage: writes its value and its inputs' values, optionally slowly or failing"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        SLOTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<ProbeParams>(raw)
-    }
-    fn threads(&self, params: &serde_json::Value, available: usize) -> usize {
-        let p: ProbeParams = serde_json::from_value(params.clone()).unwrap_or_default();
-        p.threads.min(available).max(1)
-    }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let p: ProbeParams = ctx.typed_params()?;
+    fn produce(&self, ctx: &StageContext, p: &ProbeParams) -> Result<(), StageError> {
         let ticks = p.sleep_ms / 20;
         ctx.progress.set_length(ticks.max(1));
         for _ in 0..ticks {

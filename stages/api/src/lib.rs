@@ -19,5 +19,5 @@ pub use mass::MassProperties;
 pub use params::{normalize_params, ParamError, Params};
 pub use report_table::{ReportCell, ReportTable};
 pub use rollout_rules::{PoseIntegration, RestRule};
-pub use stage::{InputSlot, Stage};
+pub use stage::{InputSlot, Stage, TypedStage};
 pub use table::{Column, ColumnData, Table, TableError};

@@ -1,6 +1,8 @@
 //! The trait every stage kind implements; the runner knows stages only through it.
 
-use crate::{ParamError, StageContext, StageError};
+use std::path::PathBuf;
+
+use crate::{normalize_params, ParamError, Params, StageContext, StageError};
 
 /// One named input of a stage kind, filled in the manifest with other stages' names.
 #[derive(Debug, Clone, Copy)]
@@ -44,4 +46,65 @@ pub trait Stage: Sync {
     /// Produces the outputs in `ctx.out_dir`. Must be deterministic given the parameters, seed and
     /// input contents.
     fn run(&self, ctx: &StageContext) -> Result<(), StageError>;
+}
+
+/// A stage kind written against its own parameter type. Every kind implements this; `Stage`, the
+/// erased form the runner holds, follows from it, so the type a stage's parameters are
+/// normalised and fingerprinted with is the type it runs with.
+pub trait TypedStage: Sync {
+    /// The kind, as written before the `/` of a stage name in the manifest.
+    const KIND: &'static str;
+    /// One sentence for `--help` and `pipeline dag`.
+    const ABOUT: &'static str;
+    /// The inputs the kind takes.
+    const INPUTS: &'static [InputSlot];
+    /// Whether the outputs depend on the compute device (`Stage::uses_device`).
+    const USES_DEVICE: bool = false;
+    /// The parameters: defaults, validation and documentation in one type.
+    type Params: Params;
+    /// Threads the stage keeps busy with these parameters (`Stage::threads`).
+    fn threads_for(&self, _params: &Self::Params, available: usize) -> usize {
+        available.min(1)
+    }
+    /// Files or folders outside the store it reads (`Stage::external_inputs`).
+    fn external_inputs_for(&self, _params: &Self::Params) -> Vec<PathBuf> {
+        Vec::new()
+    }
+    /// Produces the outputs in `ctx.out_dir` (`Stage::run`).
+    fn produce(&self, ctx: &StageContext, params: &Self::Params) -> Result<(), StageError>;
+}
+
+impl<T: TypedStage> Stage for T {
+    fn kind(&self) -> &'static str {
+        T::KIND
+    }
+    fn about(&self) -> &'static str {
+        T::ABOUT
+    }
+    fn inputs(&self) -> &'static [InputSlot] {
+        T::INPUTS
+    }
+    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
+        normalize_params::<T::Params>(raw)
+    }
+    fn threads(&self, params: &serde_json::Value, available: usize) -> usize {
+        // The runner passes only what `params` returned, which always reads back.
+        match serde_json::from_value::<T::Params>(params.clone()) {
+            Ok(p) => self.threads_for(&p, available),
+            Err(_) => available.min(1),
+        }
+    }
+    fn uses_device(&self) -> bool {
+        T::USES_DEVICE
+    }
+    fn external_inputs(&self, params: &serde_json::Value) -> Vec<PathBuf> {
+        match serde_json::from_value::<T::Params>(params.clone()) {
+            Ok(p) => self.external_inputs_for(&p),
+            Err(_) => Vec::new(),
+        }
+    }
+    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
+        let params: T::Params = ctx.typed_params()?;
+        self.produce(ctx, &params)
+    }
 }

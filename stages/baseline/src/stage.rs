@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use stage_api::schema::{TEST, TRAIN};
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+use stage_api::{InputSlot, TypedStage, StageContext, StageError};
 
 use crate::data::{read, Simulation};
 use crate::fit::{fit, one_step_sd, truth_at, Sample};
@@ -66,21 +66,12 @@ pub fn errors(sims: &[(&Simulation, Body)], c: &Coefficients, horizons: &[usize]
         .collect()
 }
 
-impl Stage for BaselineStage {
-    fn kind(&self) -> &'static str {
-        "baseline"
-    }
-    fn about(&self) -> &'static str {
-        "Fits a physics baseline (Coulomb friction at footprint points read off the point cloud) on a dataset's training split"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        &INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<BaselineParams>(raw)
-    }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let p: BaselineParams = ctx.typed_params()?;
+impl TypedStage for BaselineStage {
+const KIND: &'static str = "baseline";
+const ABOUT: &'static str = "Fits a physics baseline (Coulomb friction at footprint points read off the point cloud) on a dataset's training split";
+const INPUTS: &'static [InputSlot] = &INPUTS;
+type Params = BaselineParams;
+    fn produce(&self, ctx: &StageContext, p: &BaselineParams) -> Result<(), StageError> {
         let sims = read(ctx.input("data")?)?;
         let with_body = |split: &str| -> Vec<(&Simulation, Body)> {
             sims.iter().filter(|s| s.split == split && !s.frames.is_empty()).map(|s| (s, Body::from_cloud(&s.cloud, p.support_points))).collect()

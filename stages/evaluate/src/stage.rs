@@ -2,7 +2,7 @@
 
 use stage_api::rng::derive_seed;
 use stage_api::schema::TEST;
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+use stage_api::{InputSlot, TypedStage, StageContext, StageError};
 
 use crate::dataset;
 use crate::dynamics::Dynamics;
@@ -23,29 +23,18 @@ const INPUTS: &[InputSlot] = &[
     },
 ];
 
-impl Stage for EvaluateStage {
-    fn uses_device(&self) -> bool {
-        true
-    }
-    fn kind(&self) -> &'static str {
-        "evaluate"
-    }
-    fn about(&self) -> &'static str {
-        "Single-step, multi-step, final-state and per-step errors of a model on unseen test objects, plus rollouts for figures"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<EvaluateParams>(raw)
-    }
-    fn threads(&self, _params: &serde_json::Value, _available: usize) -> usize {
+impl TypedStage for EvaluateStage {
+const USES_DEVICE: bool = true;
+const KIND: &'static str = "evaluate";
+const ABOUT: &'static str = "Single-step, multi-step, final-state and per-step errors of a model on unseen test objects, plus rollouts for figures";
+const INPUTS: &'static [InputSlot] = INPUTS;
+type Params = EvaluateParams;
+    fn threads_for(&self, _params: &Self::Params, _available: usize) -> usize {
         // One thread each, two evaluations side by side: rollouts of LSTM-3 ran at 622–624
         // trajectories/s on one thread and 892–903 on two (`pipeline bench train`, P = 256).
         1
     }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let params: EvaluateParams = ctx.typed_params()?;
+    fn produce(&self, ctx: &StageContext, params: &EvaluateParams) -> Result<(), StageError> {
         let model = model_loader::load(ctx.input("model")?, &ctx.device, &model_loader::Overrides { integrate_pose: params.integrate_pose, rest_rule: params.rest_rule })?;
         run_with(ctx, model.as_ref())
     }
@@ -103,7 +92,7 @@ mod tests {
         let model =
             OffsetModel::new(ModelKind::Mlp, trajs.iter().map(|t| t.states.clone()).collect(), [0.05, 0.0, 0.0]);
         let params = serde_json::json!({"horizons": [4, 15], "per_step_horizon": 6, "max_trajectories": 2, "qualitative": 1, "samples": 1, "batch": 8});
-        let params = EvaluateStage.params(params.as_object().unwrap()).unwrap();
+        let params = stage_api::Stage::params(&EvaluateStage, params.as_object().unwrap()).unwrap();
         let mut ctx = StageContext::for_test("evaluate/t", params, out.clone());
         ctx.inputs.insert("data".into(), vec![data_dir]);
         run_with(&ctx, &model).unwrap();

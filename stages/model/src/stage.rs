@@ -1,6 +1,6 @@
 //! The `train` stage kind: trains one model on a dataset artifact.
 
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+use stage_api::{InputSlot, TypedStage, StageContext, StageError};
 
 use crate::params::TrainParams;
 use crate::train::train;
@@ -14,31 +14,20 @@ static INPUTS: [InputSlot; 1] = [InputSlot {
     about: "the dataset: its train split is trained on, its val split validated on",
 }];
 
-impl Stage for TrainStage {
-    fn uses_device(&self) -> bool {
-        true
-    }
-    fn kind(&self) -> &'static str {
-        "train"
-    }
-    fn about(&self) -> &'static str {
-        "Trains a PointNet + recurrent Gaussian dynamics model (or a baseline) on a dataset"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        &INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<TrainParams>(raw)
-    }
-    fn threads(&self, _params: &serde_json::Value, _available: usize) -> usize {
+impl TypedStage for TrainStage {
+const USES_DEVICE: bool = true;
+const KIND: &'static str = "train";
+const ABOUT: &'static str = "Trains a PointNet + recurrent Gaussian dynamics model (or a baseline) on a dataset";
+const INPUTS: &'static [InputSlot] = &INPUTS;
+type Params = TrainParams;
+    fn threads_for(&self, _params: &Self::Params, _available: usize) -> usize {
         // One thread each, so that two trainings run side by side: measured on the default
         // widths at 256 points, a step takes 81 ms on two threads and 93–96 ms on one while
         // another training runs beside it (1.7x the throughput; GRU 1.9x). The result is the
         // same at any thread count.
         1
     }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let p: TrainParams = ctx.typed_params()?;
+    fn produce(&self, ctx: &StageContext, p: &TrainParams) -> Result<(), StageError> {
         train(ctx, &p, None).map(|_| ())
     }
 }

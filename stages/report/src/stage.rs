@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stage_api::{normalize_params, InputSlot, ParamError, ReportTable, Stage, StageContext, StageError};
+use stage_api::{InputSlot, ReportTable, TypedStage, StageContext, StageError};
 
 use crate::draw::render;
 use crate::error::ReportError;
@@ -27,21 +27,12 @@ const INPUTS: &[InputSlot] = &[
     },
 ];
 
-impl Stage for ReportStage {
-    fn kind(&self) -> &'static str {
-        "report"
-    }
-    fn about(&self) -> &'static str {
-        "One table or figure of the report, our numbers beside the paper's"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<ReportParams>(raw)
-    }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let p: ReportParams = ctx.typed_params()?;
+impl TypedStage for ReportStage {
+const KIND: &'static str = "report";
+const ABOUT: &'static str = "One table or figure of the report, our numbers beside the paper's";
+const INPUTS: &'static [InputSlot] = INPUTS;
+type Params = ReportParams;
+    fn produce(&self, ctx: &StageContext, p: &ReportParams) -> Result<(), StageError> {
         let evaluations = ctx.inputs_of("evaluations");
         let inputs = p.rows_of(evaluations).map_err(|reason| StageError::Input { slot: "evaluations".into(), reason })?;
         write(&ctx.out_dir, &p, &inputs, ctx.inputs_of("data"))?;

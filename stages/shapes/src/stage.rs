@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError};
+use stage_api::{InputSlot, TypedStage, StageContext, StageError};
 
 use crate::error::{MeshProblem, ShapeError};
 use crate::generators::generate;
@@ -18,40 +18,30 @@ use crate::summary::family_summary;
 /// Makes the objects of one shape family (or imports a folder of meshes).
 pub struct ShapesStage;
 
-impl Stage for ShapesStage {
-    fn kind(&self) -> &'static str {
-        "shapes"
-    }
+impl TypedStage for ShapesStage {
+const KIND: &'static str = "shapes";
+const ABOUT: &'static str = "Generates a shape family (cuboid, cylinders, mugs, trashcans) or imports a folder of meshes: \
+         meshes, mass properties, surface point clouds and an object split";
+const INPUTS: &'static [InputSlot] = &[];
+type Params = ShapesParams;
 
-    fn about(&self) -> &'static str {
-        "Generates a shape family (cuboid, cylinders, mugs, trashcans) or imports a folder of meshes: \
-         meshes, mass properties, surface point clouds and an object split"
-    }
-
-    fn inputs(&self) -> &'static [InputSlot] {
-        &[]
-    }
-
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<ShapesParams>(raw)
-    }
-
-    fn threads(&self, params: &serde_json::Value, available: usize) -> usize {
-        match serde_json::from_value::<ShapesParams>(params.clone()) {
-            Ok(p) if p.family == Family::Cuboid => 1,
-            _ => available.max(1),
+    fn threads_for(&self, params: &Self::Params, available: usize) -> usize {
+        if params.family == Family::Cuboid {
+            1
+        } else {
+            available.max(1)
         }
     }
 
-    fn external_inputs(&self, params: &serde_json::Value) -> Vec<PathBuf> {
-        match serde_json::from_value::<ShapesParams>(params.clone()) {
-            Ok(p) if p.family == Family::MeshDir => vec![PathBuf::from(p.mesh_dir)],
-            _ => Vec::new(),
+    fn external_inputs_for(&self, params: &Self::Params) -> Vec<PathBuf> {
+        if params.family == Family::MeshDir {
+            vec![PathBuf::from(&params.mesh_dir)]
+        } else {
+            Vec::new()
         }
     }
 
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let params: ShapesParams = ctx.typed_params()?;
+    fn produce(&self, ctx: &StageContext, params: &ShapesParams) -> Result<(), StageError> {
         let (label, objects, skipped) = match params.family {
             Family::MeshDir => import_folder(ctx, &params)?,
             _ => {

@@ -5,7 +5,7 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use stage_api::schema;
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError, Table};
+use stage_api::{InputSlot, TypedStage, StageContext, StageError, Table};
 
 use crate::combine::combine;
 use crate::dataset::{generate, splits, Counters};
@@ -37,24 +37,15 @@ static COMBINE_INPUTS: [InputSlot; 1] = [InputSlot {
     about: "the datasets to concatenate, in order",
 }];
 
-impl Stage for SimulateStage {
-    fn kind(&self) -> &'static str {
-        "simulate"
-    }
-    fn about(&self) -> &'static str {
-        "simulates objects pushed once on a plane until they come to rest (rapier3d, 60 Hz), recording every 10th step"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        &SIMULATE_INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<SimulateParams>(raw)
-    }
-    fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {
+impl TypedStage for SimulateStage {
+const KIND: &'static str = "simulate";
+const ABOUT: &'static str = "simulates objects pushed once on a plane until they come to rest (rapier3d, 60 Hz), recording every 10th step";
+const INPUTS: &'static [InputSlot] = &SIMULATE_INPUTS;
+type Params = SimulateParams;
+    fn threads_for(&self, _params: &Self::Params, available: usize) -> usize {
         available.max(1)
     }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let p: SimulateParams = ctx.typed_params()?;
+    fn produce(&self, ctx: &StageContext, p: &SimulateParams) -> Result<(), StageError> {
         let shapes_dir = ctx.input("shapes")?;
         let objects = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0])?;
         ctx.log(format!("{} objects from {}", objects.len(), shapes_dir.display()));
@@ -95,21 +86,12 @@ impl Stage for SimulateStage {
     }
 }
 
-impl Stage for CombineStage {
-    fn kind(&self) -> &'static str {
-        "combine"
-    }
-    fn about(&self) -> &'static str {
-        "concatenates datasets: simulations renumbered in input order, objects and splits kept"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        &COMBINE_INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<CombineParams>(raw)
-    }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
-        let p: CombineParams = ctx.typed_params()?;
+impl TypedStage for CombineStage {
+const KIND: &'static str = "combine";
+const ABOUT: &'static str = "concatenates datasets: simulations renumbered in input order, objects and splits kept";
+const INPUTS: &'static [InputSlot] = &COMBINE_INPUTS;
+type Params = CombineParams;
+    fn produce(&self, ctx: &StageContext, p: &CombineParams) -> Result<(), StageError> {
         let dirs = ctx.inputs_of("datasets");
         let c = combine(dirs)?;
         ctx.log(format!("combined {} datasets: {} simulations", dirs.len(), c.simulations.rows()));

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 use stage_api::schema::{TEST, VAL};
-use stage_api::{normalize_params, InputSlot, ParamError, Stage, StageContext, StageError, Table};
+use stage_api::{InputSlot, TypedStage, StageContext, StageError, Table};
 
 use super::classify::{best_threshold, Confusion, ConfusionPct};
 use super::params::AnomalyParams;
@@ -29,26 +29,16 @@ const INPUTS: &[InputSlot] = &[
     },
 ];
 
-impl Stage for AnomalyStage {
-    fn uses_device(&self) -> bool {
-        true
-    }
-    fn kind(&self) -> &'static str {
-        "anomaly"
-    }
-    fn about(&self) -> &'static str {
-        "Classifies real and perturbed trajectories by model likelihood: threshold on validation, confusion and ROC on test"
-    }
-    fn inputs(&self) -> &'static [InputSlot] {
-        INPUTS
-    }
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError> {
-        normalize_params::<AnomalyParams>(raw)
-    }
-    fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {
+impl TypedStage for AnomalyStage {
+const USES_DEVICE: bool = true;
+const KIND: &'static str = "anomaly";
+const ABOUT: &'static str = "Classifies real and perturbed trajectories by model likelihood: threshold on validation, confusion and ROC on test";
+const INPUTS: &'static [InputSlot] = INPUTS;
+type Params = AnomalyParams;
+    fn threads_for(&self, _params: &Self::Params, available: usize) -> usize {
         available.max(1)
     }
-    fn run(&self, ctx: &StageContext) -> Result<(), StageError> {
+    fn produce(&self, ctx: &StageContext, _params: &AnomalyParams) -> Result<(), StageError> {
         let model = model_loader::load(ctx.input("model")?, &ctx.device, &model_loader::Overrides::default())?;
         run_with(ctx, model.as_ref())
     }
