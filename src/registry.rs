@@ -31,6 +31,7 @@ const MODEL: Crate = digests!(MODEL);
 const EVALUATE: Crate = digests!(EVALUATE);
 const REPORT: Crate = digests!(REPORT);
 const BASELINE: Crate = digests!(BASELINE);
+const PLOT: Crate = digests!(PLOT);
 const PROBE: Crate = digests!(PROBE);
 
 /// One stage kind: its implementation and the crates its outputs depend on (`stage-api` is
@@ -44,13 +45,13 @@ pub struct Registration {
 /// Every stage kind. Adding one is a line here (and its crate under `stages/`, which `build.rs`
 /// digests on its own).
 pub const REGISTRY: &[Registration] = &[
-    Registration { stage: &stage_shapes::ShapesStage, crates: &[SHAPES] },
-    Registration { stage: &stage_simulate::SimulateStage, crates: &[SIMULATE] },
-    Registration { stage: &stage_simulate::CombineStage, crates: &[SIMULATE] },
-    Registration { stage: &stage_model::TrainStage, crates: &[MODEL] },
-    Registration { stage: &stage_evaluate::EvaluateStage, crates: &[MODEL, BASELINE, EVALUATE] },
-    Registration { stage: &stage_evaluate::AnomalyStage, crates: &[MODEL, BASELINE, EVALUATE] },
-    Registration { stage: &stage_report::ReportStage, crates: &[REPORT] },
+    Registration { stage: &stage_shapes::ShapesStage, crates: &[SHAPES, PLOT] },
+    Registration { stage: &stage_simulate::SimulateStage, crates: &[SIMULATE, PLOT] },
+    Registration { stage: &stage_simulate::CombineStage, crates: &[SIMULATE, PLOT] },
+    Registration { stage: &stage_model::TrainStage, crates: &[MODEL, PLOT] },
+    Registration { stage: &stage_evaluate::EvaluateStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE] },
+    Registration { stage: &stage_evaluate::AnomalyStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE] },
+    Registration { stage: &stage_report::ReportStage, crates: &[REPORT, PLOT] },
     Registration { stage: &stage_baseline::BaselineStage, crates: &[BASELINE] },
     Registration { stage: &crate::probe::ProbeStage, crates: &[PROBE] },
 ];

@@ -4,6 +4,7 @@
 
 pub mod context;
 pub mod error;
+pub mod geometry;
 pub mod mass;
 pub mod params;
 pub mod report_table;

@@ -2,6 +2,8 @@
 //! the support points of its footprint — the convex hull of its lowest points, sampled evenly
 //! along the hull's outline — and its radius of gyration about the vertical axis.
 
+use stage_api::geometry::convex_hull;
+
 /// Points within this fraction of the object's height above its lowest point are its footprint.
 const FOOTPRINT_BAND: f64 = 0.02;
 
@@ -23,32 +25,8 @@ impl Body {
         let band = lo + FOOTPRINT_BAND * (hi - lo).max(1e-6);
         let low: Vec<[f64; 2]> = cloud.iter().filter(|p| p[1] <= band).map(|p| [p[0], p[2]]).collect();
         let rho2 = cloud.iter().map(|p| p[0] * p[0] + p[2] * p[2]).sum::<f64>() / cloud.len() as f64;
-        Body { support: along_outline(&hull(low), k), rho2 }
+        Body { support: along_outline(&convex_hull(low, 0.0), k), rho2 }
     }
-}
-
-/// The convex hull of 2-D points, counter-clockwise (Andrew's monotone chain); fewer than three
-/// distinct points give themselves.
-pub fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut out: Vec<[f64; 2]> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = out.len();
-        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while out.len() >= start + 2 && cross(out[out.len() - 2], out[out.len() - 1], p) <= 0.0 {
-                out.pop();
-            }
-            out.push(p);
-        }
-        out.pop();
-    }
-    out
 }
 
 /// `k` points evenly spaced along the closed outline `poly` (by arc length, from its first vertex).
@@ -83,17 +61,6 @@ pub fn along_outline(poly: &[[f64; 2]], k: usize) -> Vec<[f64; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_hull_of_a_square_with_inner_points_is_its_corners() {
-        let mut pts = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-        pts.extend([[0.5, 0.5], [0.2, 0.7], [0.5, 0.0]]);
-        let h = hull(pts);
-        assert_eq!(h.len(), 4, "{h:?}");
-        for c in [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] {
-            assert!(h.contains(&c), "{h:?}");
-        }
-    }
 
     #[test]
     fn outline_points_are_evenly_spaced() {

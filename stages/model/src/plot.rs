@@ -2,22 +2,12 @@
 //! computed), with text drawn in the bundled DejaVu Sans.
 
 use std::path::Path;
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use stage_api::StageError;
 
 use crate::history::LossRow;
-
-static FONT: Once = Once::new();
-
-fn register_font() {
-    FONT.call_once(|| {
-        // Errors only for invalid font bytes, which the bundled font is not.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-    });
-}
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, rows: &[LossRow], title: &str) -> Result<(), String>
 where
@@ -73,7 +63,7 @@ where
 
 /// Writes the curve to `<stem>.svg` and `<stem>.png` in `dir`.
 pub fn plot_losses(rows: &[LossRow], title: &str, dir: &Path, stem: &str) -> Result<(), StageError> {
-    register_font();
+    stage_plot::register_fonts();
     let svg = dir.join(format!("{stem}.svg"));
     draw(SVGBackend::new(&svg, (900, 540)).into_drawing_area(), rows, title)
         .map_err(|m| StageError::failed(format!("{}: {m}", svg.display())))?;

@@ -2,11 +2,9 @@
 //! SVG and PNG, and a panel of object footprints seen from above.
 
 use std::path::Path;
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
 
 use crate::error::ReportError;
 
@@ -17,18 +15,7 @@ pub const SIMULATED: RGBColor = RGBColor(190, 190, 190);
 /// Model-sampled state.
 pub const SAMPLED: RGBColor = RGBColor(215, 25, 28);
 
-pub const FONT: &str = "sans-serif";
-
-/// Bitmaps need a font file; the DejaVu font is compiled in so that figures do not depend on the
-/// fonts of the machine.
-pub fn register_fonts() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // A font that fails to parse is a build defect, not an input problem.
-        assert!(register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok(), "DejaVu Sans parses");
-        assert!(register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok(), "DejaVu Sans Bold parses");
-    });
-}
+pub use stage_plot::{register_fonts, FONT};
 
 /// Turns any displayable drawing error into a message.
 pub trait OrMessage<T> {

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use stage_api::schema::MESH_VERTICES;
+use stage_api::geometry::convex_hull;
 use stage_api::{Table, TableError};
 
 use crate::draw::Outline;
@@ -42,34 +43,7 @@ pub fn load(data_dirs: &[PathBuf], objects: &[String]) -> Result<BTreeMap<String
             dirs.join(", ")
         )));
     }
-    Ok(points.into_iter().map(|(k, p)| (k, convex_hull(p))).collect())
-}
-
-fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-}
-
-/// Convex hull by the monotone chain, counter-clockwise, without collinear points.
-pub fn convex_hull(mut p: Vec<[f64; 2]>) -> Hull {
-    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    p.dedup();
-    if p.len() < 3 {
-        return p;
-    }
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
-            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
-        for &q in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(q);
-        }
-        hull.pop();
-    }
-    hull
+    Ok(points.into_iter().map(|(k, p)| (k, convex_hull(p, 0.0))).collect())
 }
 
 /// The hull at a pose, in plot coordinates (x, −z): the view from above with x to the right.
@@ -88,12 +62,6 @@ pub fn place(hull: &Hull, scale: [f64; 3], pose: Pose) -> Outline {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn hull_of_a_square_with_inner_points() {
-        let h = convex_hull(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5], [0.5, 0.0], [0.2, 0.7]]);
-        assert_eq!(h, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
-    }
 
     #[test]
     fn placing_scales_turns_and_moves() {

@@ -2,7 +2,6 @@
 //! scale, coloured by split, so a person can see what was generated.
 
 use std::path::Path;
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -21,16 +20,7 @@ const CELL_H: usize = VIEW + 40;
 const TITLE_H: usize = 44;
 /// Brightness levels; quantising keeps the SVG to a few rectangles per row.
 const LEVELS: f32 = 8.0;
-const FONT: &str = "sans-serif";
-
-static FONT_ONCE: Once = Once::new();
-
-fn register_font() {
-    FONT_ONCE.call_once(|| {
-        // DejaVu ships inside the binary, so text renders the same on every machine.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-    });
-}
+use stage_plot::FONT;
 
 /// Which objects are shown: up to [`MAX_SHOWN`], evenly spread over the list.
 pub fn shown(n: usize) -> Vec<usize> {
@@ -56,7 +46,7 @@ struct Cell {
 
 /// Writes both preview files into `dir`.
 pub fn write_previews(dir: &Path, title: &str, objects: &[ShapeObject], splits: &[&str]) -> Result<(), ShapeError> {
-    register_font();
+    stage_plot::register_fonts();
     let picks = shown(objects.len());
     // One scale for all views, so sizes can be compared across objects.
     let largest = picks

@@ -19,7 +19,7 @@ pub fn tipping_angle(mesh: &TriMesh, centre_of_mass: Vec3) -> f64 {
     let tol = 1e-6 * b.diagonal();
     let base: Vec<[f64; 2]> =
         mesh.vertices.iter().filter(|v| v[1] <= b.min[1] + tol).map(|v| [v[0], v[2]]).collect();
-    let hull = convex_hull(base);
+    let hull = stage_api::geometry::convex_hull(base, 0.0);
     if hull.len() < 3 {
         return 0.0;
     }
@@ -38,30 +38,6 @@ pub fn tipping_angle(mesh: &TriMesh, centre_of_mass: Vec3) -> f64 {
         return 0.0;
     }
     d.atan2(centre_of_mass[1] - b.min[1])
-}
-
-/// Convex hull by Andrew's monotone chain, counter-clockwise, without collinear points.
-fn convex_hull(mut p: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    p.sort_by(|a, b| a.partial_cmp(b).expect("finite coordinates"));
-    p.dedup();
-    if p.len() < 3 {
-        return p;
-    }
-    let turn = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let points: Box<dyn Iterator<Item = &[f64; 2]>> =
-            if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
-        for &q in points {
-            while hull.len() >= start + 2 && turn(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(q);
-        }
-        hull.pop();
-    }
-    hull
 }
 
 #[cfg(test)]

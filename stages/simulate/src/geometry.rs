@@ -3,34 +3,17 @@
 
 use stage_api::MassProperties;
 
-pub type P2 = [f64; 2];
+/// The convex hull the simulation's footprints use: counter-clockwise, points that rounding leaves
+/// within 1e-15 of an edge dropped.
+pub fn convex_hull_2d(points: &[P2]) -> Vec<P2> {
+    stage_api::geometry::convex_hull(points.to_vec(), 1e-15)
+}
+
+pub use stage_api::geometry::P2;
 pub type P3 = [f64; 3];
 
 fn cross2(o: P2, a: P2, b: P2) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-}
-
-/// Convex hull (counter-clockwise, no collinear points) by Andrew's monotone chain.
-pub fn convex_hull_2d(points: &[P2]) -> Vec<P2> {
-    let mut p: Vec<P2> = points.to_vec();
-    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    p.dedup();
-    if p.len() < 3 {
-        return p;
-    }
-    let mut hull: Vec<P2> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &P2>> = if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
-        for &q in iter {
-            while hull.len() >= start + 2 && cross2(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 1e-15 {
-                hull.pop();
-            }
-            hull.push(q);
-        }
-        hull.pop();
-    }
-    hull
 }
 
 /// Signed area (positive for counter-clockwise) and area centroid of a simple polygon.

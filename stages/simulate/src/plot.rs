@@ -2,7 +2,6 @@
 //! above, with a tick per frame showing the object's heading.
 
 use std::path::Path;
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -11,7 +10,6 @@ use stage_api::Table;
 use crate::error::SimError;
 
 const SIZE: (u32, u32) = (900, 800);
-static FONT: Once = Once::new();
 
 /// One trajectory to draw: label and per-frame (x, z, yaw).
 pub struct Track {
@@ -38,10 +36,7 @@ pub fn tracks(traj: &Table, n: usize) -> Result<Vec<Track>, SimError> {
 
 /// Writes `<stem>.svg` and `<stem>.png` into `dir`.
 pub fn write_plots(dir: &Path, stem: &str, title: &str, tracks: &[Track]) -> Result<(), SimError> {
-    FONT.call_once(|| {
-        // A font must be registered for text: the ab_glyph backend has no system fonts.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-    });
+    stage_plot::register_fonts();
     let svg = dir.join(format!("{stem}.svg"));
     draw(SVGBackend::new(&svg, SIZE).into_drawing_area(), title, tracks)?;
     let png = dir.join(format!("{stem}.png"));
