@@ -3,7 +3,7 @@
 
 mod cli;
 mod commands;
-mod display;
+mod console;
 mod fingerprint;
 mod manifest;
 mod probe;

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::ProgressBar;
 
-use crate::display::Display;
+use crate::console::Console;
 use crate::scheduler::seconds;
 
 /// What is known of a stage before it runs: its last build's duration, if any, and its threads.
@@ -80,7 +80,7 @@ fn interval() -> Duration {
 
 impl Progress {
     /// Starts the heartbeat (or the overall bar) for `total` stages, `waiting` the ones that may run.
-    pub fn start(display: &Display, total: usize, budget: usize, waiting: BTreeMap<usize, Expected>) -> Progress {
+    pub fn start(display: &Console, total: usize, budget: usize, waiting: BTreeMap<usize, Expected>) -> Progress {
         let state = Arc::new(Mutex::new(State { total, done: 0, started: Instant::now(), budget, waiting, running: BTreeMap::new() }));
         let stop = Arc::new(AtomicBool::new(false));
         let (s, st, d) = (state.clone(), stop.clone(), display.clone());
@@ -144,7 +144,7 @@ mod tests {
 
     #[test]
     fn the_estimate_weighs_threads_over_the_budget_and_counts_what_was_never_timed() {
-        let d = Display::hidden();
+        let d = Console::hidden();
         let waiting = BTreeMap::from([
             (0, Expected { seconds: Some(100.0), threads: 2 }),
             (1, Expected { seconds: Some(60.0), threads: 1 }),

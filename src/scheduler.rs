@@ -8,7 +8,7 @@ use std::time::{Instant, SystemTime};
 
 use stage_api::StageContext;
 
-use crate::display::{state, Display};
+use crate::console::{state, Console};
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::progress::{Expected, Progress};
@@ -43,7 +43,7 @@ enum Outcome {
 }
 
 /// Runs `selection` (in dependency order). The caller holds the store lock.
-pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, display: &Display) -> RunSummary {
+pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, display: &Console) -> RunSummary {
     let mut summary = RunSummary::default();
     let mut digests: BTreeMap<usize, String> = BTreeMap::new();
     let mut pending: Vec<usize> = selection.to_vec();
@@ -218,7 +218,7 @@ struct Job<'a> {
 }
 
 impl Job<'_> {
-    fn execute(self, display: &Display) -> Outcome {
+    fn execute(self, display: &Console) -> Outcome {
         let s = &self.plan.stages[self.i];
         let started = SystemTime::now();
         let clock = Instant::now();

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use crate::cli::BenchCommand;
-use crate::display::Display;
+use crate::console::Console;
 use crate::manifest;
 use crate::scheduler::{self, RunOptions};
 use crate::store::{lock, Store};
@@ -24,7 +24,7 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             let selection = plan.select(&[plan.stages[shapes].name.clone()]).map_err(CliError::Usage)?;
             let summary = {
                 let _lock = lock::acquire(&store.root, true).map_err(CliError::Failed)?;
-                scheduler::run(&plan, store, &selection, &RunOptions { jobs: 2, force: Default::default(), device: "cpu".into(), prebuilt: Default::default(), stage_locks: false }, &Display::new())
+                scheduler::run(&plan, store, &selection, &RunOptions { jobs: 2, force: Default::default(), device: "cpu".into(), prebuilt: Default::default(), stage_locks: false }, &Console::new())
             };
             let built = summary.built.get(&shapes).ok_or_else(|| CliError::Failed("the shapes stage failed".into()))?;
             let dir = store.artifact_dir("shapes", &built.fingerprint);

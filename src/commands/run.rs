@@ -3,7 +3,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
-use crate::display::{state, Display};
+use crate::console::{state, Console};
 use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
 use crate::scheduler::{self, seconds, RunOptions};
@@ -56,7 +56,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     }
     let started = std::time::Instant::now();
     let wall_start = std::time::SystemTime::now();
-    let display = Display::new();
+    let display = Console::new();
     let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt, stage_locks: opts.only }, &display);
     let total = selection.len();
     if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use crate::display::state;
+use crate::console::state;
 use crate::manifest::executor::ExecutorSettings;
 use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};

@@ -12,6 +12,7 @@ pub mod rng;
 pub mod rollout_rules;
 pub mod schema;
 pub mod stage;
+pub mod state;
 pub mod table;
 
 pub use context::StageContext;
@@ -21,4 +22,5 @@ pub use params::{normalize_params, ParamError, Params};
 pub use report_table::{ReportCell, ReportTable};
 pub use rollout_rules::{PoseIntegration, RestRule};
 pub use stage::{InputSlot, Stage, TypedStage};
+pub use state::State;
 pub use table::{Column, ColumnData, Table, TableError};

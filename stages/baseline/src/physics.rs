@@ -4,8 +4,7 @@
 
 use crate::footprint::Body;
 
-/// `[vx, vz, omega, x, z, yaw]`: m/s, m/s, rad/s, m, m, rad (y up, yaw about +y).
-pub type State = [f64; 6];
+pub use stage_api::State;
 
 pub const G: f64 = 9.81;
 /// Seconds between recorded frames (every 10th step at 60 Hz).

@@ -45,7 +45,7 @@ impl Trajectory {
 /// The trajectories of some splits of a dataset (sorted by `sim_id`) and the canonical clouds of
 /// their objects.
 #[derive(Debug, Clone, Default)]
-pub struct Dataset {
+pub struct TrajectorySet {
     pub trajectories: Vec<Trajectory>,
     pub clouds: BTreeMap<String, Vec<[f32; 3]>>,
 }
@@ -58,7 +58,7 @@ struct SimRecord {
 }
 
 /// Loads the trajectories whose split is one of `splits`.
-pub fn load(dir: &Path, splits: &[&str]) -> Result<Dataset, DataError> {
+pub fn load(dir: &Path, splits: &[&str]) -> Result<TrajectorySet, DataError> {
     let sims = read_simulations(&dir.join(SIMULATIONS))?;
     let path = dir.join(TRAJECTORIES);
     let t = Table::read_parquet(&path)?;
@@ -107,7 +107,7 @@ pub fn load(dir: &Path, splits: &[&str]) -> Result<Dataset, DataError> {
             reason: format!("no points for object `{}`", missing.object_id),
         });
     }
-    Ok(Dataset { trajectories, clouds })
+    Ok(TrajectorySet { trajectories, clouds })
 }
 
 fn read_simulations(path: &Path) -> Result<BTreeMap<i64, SimRecord>, DataError> {

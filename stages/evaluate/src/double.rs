@@ -3,12 +3,12 @@
 
 use std::cell::Cell;
 
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, ModelKind, TeacherForced};
+use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use crate::metrics::speed;
 use crate::state::{padded, State, OMEGA, X, YAW, Z};
 
 pub struct OffsetModel {
-    pub kind: ModelKind,
+    pub kind: DynamicsKind,
     /// The true trajectories; a trajectory is recognised by its initial state.
     pub truths: Vec<Vec<State>>,
     /// Added to x (m), z (m) and yaw (rad) of every predicted state after the initial one.
@@ -18,7 +18,7 @@ pub struct OffsetModel {
 }
 
 impl OffsetModel {
-    pub fn new(kind: ModelKind, truths: Vec<Vec<State>>, offset: [f64; 3]) -> Self {
+    pub fn new(kind: DynamicsKind, truths: Vec<Vec<State>>, offset: [f64; 3]) -> Self {
         OffsetModel { kind, truths, offset, largest_batch: Cell::new(0) }
     }
 
@@ -45,7 +45,7 @@ impl OffsetModel {
 }
 
 impl Dynamics for OffsetModel {
-    fn kind(&self) -> ModelKind {
+    fn kind(&self) -> DynamicsKind {
         self.kind
     }
 

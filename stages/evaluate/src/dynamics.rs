@@ -9,7 +9,7 @@ pub type Cloud = Vec<[f32; 3]>;
 /// Which family of model is being evaluated; it decides which evaluations apply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum ModelKind {
+pub enum DynamicsKind {
     /// Recurrent module (RNN, GRU, LSTM): every evaluation.
     Recurrent,
     /// Memory-less MLP module: rolled out like the recurrent models.
@@ -18,10 +18,10 @@ pub enum ModelKind {
     NoRnn,
 }
 
-impl ModelKind {
+impl DynamicsKind {
     /// Whether the model predicts step by step (and so has single, multi and per-step errors).
     pub fn steps(self) -> bool {
-        !matches!(self, ModelKind::NoRnn)
+        !matches!(self, DynamicsKind::NoRnn)
     }
 }
 
@@ -40,7 +40,7 @@ pub struct DynamicsError(pub String);
 
 /// The calls the evaluation makes. Batches are slices of equal length (one cloud per trajectory).
 pub trait Dynamics {
-    fn kind(&self) -> ModelKind;
+    fn kind(&self) -> DynamicsKind;
     /// The model's input cloud for an object's canonical cloud at a per-axis scale.
     fn prepare_cloud(&self, canonical: &[[f32; 3]], scale: [f64; 3]) -> Cloud;
     /// The most likely trajectory from each initial state: `steps + 1` states, the first being

@@ -2,8 +2,8 @@
 //! (teacher-forced), multi-step (mean rollout) at each horizon, the final rest state, the error at
 //! every step of a long rollout, and the rollouts kept for figures.
 
-use crate::dataset::{Dataset, Trajectory};
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, ModelKind};
+use crate::dataset::{TrajectorySet, Trajectory};
+use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
 use crate::metrics::{average_errors, final_errors, rest_errors, single_errors, state_errors};
 use crate::params::EvaluateParams;
 use crate::state::{at_rest, padded, State};
@@ -99,7 +99,7 @@ pub struct Rollout {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
-    pub kind: ModelKind,
+    pub kind: DynamicsKind,
     pub trajectories: usize,
     pub horizons: Vec<HorizonRow>,
     pub finals: Vec<FinalRow>,
@@ -119,7 +119,7 @@ pub fn final_steps(trajs: &[Trajectory], cap: usize) -> usize {
 /// told how many trajectories each finished batch held.
 pub fn evaluate(
     model: &dyn Dynamics,
-    data: &Dataset,
+    data: &TrajectorySet,
     p: &EvaluateParams,
     seed: u64,
     progress: &dyn Fn(usize),
@@ -153,7 +153,7 @@ pub fn evaluate(
     Ok(ev)
 }
 
-fn clouds_of(model: &dyn Dynamics, data: &Dataset, trajs: &[Trajectory]) -> Vec<Cloud> {
+fn clouds_of(model: &dyn Dynamics, data: &TrajectorySet, trajs: &[Trajectory]) -> Vec<Cloud> {
     trajs.iter().map(|t| model.prepare_cloud(&data.clouds[&t.object_id], t.scale)).collect()
 }
 

@@ -31,7 +31,7 @@ fn params() -> EvaluateParams {
 fn a_known_offset_gives_known_errors_at_every_horizon_and_step() {
     let data = dataset(vec![sliding(1, 10, 1.0), sliding(2, 30, 1.5)]);
     let model = OffsetModel::new(
-        ModelKind::Recurrent,
+        DynamicsKind::Recurrent,
         data.trajectories.iter().map(|t| t.states.clone()).collect(),
         [0.03, 0.04, 0.1],
     );
@@ -69,7 +69,7 @@ fn a_known_offset_gives_known_errors_at_every_horizon_and_step() {
 #[test]
 fn the_final_state_is_compared_with_the_rest_state_not_the_frame_at_the_cap() {
     let data = dataset(vec![sliding(1, 30, 1.0)]);
-    let model = OffsetModel::new(ModelKind::Recurrent, vec![data.trajectories[0].states.clone()], [0.0, 0.0, 0.0]);
+    let model = OffsetModel::new(DynamicsKind::Recurrent, vec![data.trajectories[0].states.clone()], [0.0, 0.0, 0.0]);
     let p = EvaluateParams { final_max_steps: 10, ..params() };
     let ev = evaluate(&model, &data, &p, 3, &|_| ()).unwrap();
     // Stopped by the cap at frame 10, the exact model is still short of where the object rests.
@@ -82,7 +82,7 @@ fn the_final_state_is_compared_with_the_rest_state_not_the_frame_at_the_cap() {
 fn qualitative_rollouts_hold_truth_mean_and_samples_covering_the_whole_trajectory() {
     let data = dataset(vec![sliding(1, 30, 1.0), sliding(2, 10, 1.5)]);
     let model = OffsetModel::new(
-        ModelKind::Recurrent,
+        DynamicsKind::Recurrent,
         data.trajectories.iter().map(|t| t.states.clone()).collect(),
         [0.03, 0.0, 0.0],
     );
@@ -100,7 +100,7 @@ fn qualitative_rollouts_hold_truth_mean_and_samples_covering_the_whole_trajector
 fn the_direct_baseline_gets_only_the_final_state() {
     let data = dataset(vec![sliding(1, 10, 1.0), sliding(2, 12, 1.5)]);
     let model = OffsetModel::new(
-        ModelKind::NoRnn,
+        DynamicsKind::NoRnn,
         data.trajectories.iter().map(|t| t.states.clone()).collect(),
         [0.0, 0.06, -0.1],
     );

@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::Serialize;
 use stage_api::{StageError, Table};
 
-use crate::dynamics::ModelKind;
+use crate::dynamics::DynamicsKind;
 use crate::evaluation::{Evaluation, FinalRow, HorizonRow, Rollout, StepRow, StopRow};
 use crate::metrics::frame_time_s;
 
@@ -99,7 +99,7 @@ fn rollout_table(rollouts: &[Rollout]) -> Table {
 
 #[derive(Debug, Serialize)]
 pub struct Summary {
-    pub model_kind: ModelKind,
+    pub model_kind: DynamicsKind,
     pub test_trajectories: usize,
     pub horizons: Vec<HorizonMeans>,
     pub final_state: Option<FinalMeans>,
@@ -282,7 +282,7 @@ mod tests {
     fn written_tables_read_back() {
         let dir = tempfile::tempdir().unwrap();
         let ev = Evaluation {
-            kind: ModelKind::Recurrent,
+            kind: DynamicsKind::Recurrent,
             trajectories: 1,
             horizons: vec![row(4, 15, 20, 1.5)],
             finals: vec![],

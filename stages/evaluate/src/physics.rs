@@ -6,7 +6,7 @@ use std::path::Path;
 use stage_api::StageError;
 use stage_baseline::Physics;
 
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, ModelKind, TeacherForced};
+use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use crate::state::State;
 
 /// Whether `dir` is a baseline artifact.
@@ -22,8 +22,8 @@ pub fn load(dir: &Path) -> Result<Box<dyn Dynamics>, StageError> {
 struct Baseline(Physics);
 
 impl Dynamics for Baseline {
-    fn kind(&self) -> ModelKind {
-        ModelKind::Recurrent
+    fn kind(&self) -> DynamicsKind {
+        DynamicsKind::Recurrent
     }
 
     fn prepare_cloud(&self, canonical: &[[f32; 3]], scale: [f64; 3]) -> Cloud {
@@ -93,7 +93,7 @@ mod tests {
         let dir = baseline_dir();
         assert!(is_baseline(dir.path()));
         let m = load(dir.path()).unwrap();
-        assert_eq!(m.kind(), ModelKind::Recurrent);
+        assert_eq!(m.kind(), DynamicsKind::Recurrent);
         let cloud = m.prepare_cloud(&cube(), [1.0, 1.0, 1.0]);
         let init = [1.2, 0.3, 2.0, 0.0, 0.0, 0.0];
         let roll = m.rollout_mean(&[cloud.clone()], &[init], 10).unwrap();

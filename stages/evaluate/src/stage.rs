@@ -72,7 +72,7 @@ mod tests {
     use super::*;
     use crate::dataset::{fixture, Trajectory};
     use crate::double::OffsetModel;
-    use crate::dynamics::ModelKind;
+    use crate::dynamics::DynamicsKind;
     use crate::testdata::sliding;
     use stage_api::Table;
 
@@ -90,7 +90,7 @@ mod tests {
         ];
         fixture::write(&data_dir, &trajs);
         let model =
-            OffsetModel::new(ModelKind::Mlp, trajs.iter().map(|t| t.states.clone()).collect(), [0.05, 0.0, 0.0]);
+            OffsetModel::new(DynamicsKind::Mlp, trajs.iter().map(|t| t.states.clone()).collect(), [0.05, 0.0, 0.0]);
         let params = serde_json::json!({"horizons": [4, 15], "per_step_horizon": 6, "max_trajectories": 2, "qualitative": 1, "samples": 1, "batch": 8});
         let params = stage_api::Stage::params(&EvaluateStage, params.as_object().unwrap()).unwrap();
         let mut ctx = StageContext::for_test("evaluate/t", params, out.clone());

@@ -1,14 +1,6 @@
 //! The planar state of an object and how a trajectory is cut or padded to a fixed length.
 
-/// `[vx, vz, omega, x, z, yaw]`: m/s, m/s, rad/s, m, m, rad (yaw unwrapped).
-pub type State = [f64; 6];
-
-pub const VX: usize = 0;
-pub const VZ: usize = 1;
-pub const OMEGA: usize = 2;
-pub const X: usize = 3;
-pub const Z: usize = 4;
-pub const YAW: usize = 5;
+pub use stage_api::state::{State, OMEGA, VX, VZ, X, YAW, Z};
 
 /// The state at rest where `s` is: same pose, no motion.
 pub fn at_rest(s: &State) -> State {

@@ -3,10 +3,11 @@
 use std::path::Path;
 
 use stage_api::StageError;
-use stage_model::{ModelKind as Kind, TrainedModel};
+use stage_model::trained::ModelKind as Kind;
+use stage_model::TrainedModel;
 
 use crate::model_loader::Overrides;
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, ModelKind, TeacherForced};
+use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use crate::state::State;
 
 /// Loads the model of a train artifact folder onto `device`.
@@ -31,11 +32,11 @@ fn err(e: impl std::fmt::Display) -> DynamicsError {
 }
 
 impl Dynamics for Trained {
-    fn kind(&self) -> ModelKind {
+    fn kind(&self) -> DynamicsKind {
         match self.0.kind() {
-            Kind::Recurrent => ModelKind::Recurrent,
-            Kind::Mlp => ModelKind::Mlp,
-            Kind::NoRnn => ModelKind::NoRnn,
+            Kind::Recurrent => DynamicsKind::Recurrent,
+            Kind::Mlp => DynamicsKind::Mlp,
+            Kind::NoRnn => DynamicsKind::NoRnn,
         }
     }
 

@@ -10,7 +10,7 @@ use candle_core::Tensor;
 use crate::config::ModelConfig;
 use crate::layers::{BatchNorm, Linear, Mode};
 use crate::ops::point_trunk::{trunk, TrunkLayer};
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 pub struct Encoder {

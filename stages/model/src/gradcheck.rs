@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use crate::cells::Recurrent;
 use crate::ops::{bn_relu, lstm_cell, max_pool};
 use crate::params::Variant;
-use crate::store::Store;
+use crate::param_store::ParamStore;
 
 fn random(shape: &[usize], seed: u64) -> Tensor {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -71,7 +71,7 @@ fn lstm_cell_kernel_matches_finite_differences_and_the_plain_ops() {
 #[test]
 fn recurrent_stacks_match_finite_differences_in_inputs_and_weights() {
     for (variant, layers) in [(Variant::Rnn, 2), (Variant::Gru, 2), (Variant::Lstm, 2)] {
-        let store = Store::new(DType::F64, &Device::Cpu);
+        let store = ParamStore::new(DType::F64, &Device::Cpu);
         let rnn = Recurrent::new(variant, layers, 3, 4, store.root()).unwrap();
         store.initialise(11).unwrap();
         // Non-zero biases, so the checks do not sit at a special point.

@@ -6,7 +6,7 @@ use candle_core::{Tensor, Var};
 
 use crate::init::Init;
 use crate::ops::linear_bn;
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
 use crate::ModelError;
 

@@ -39,7 +39,7 @@ pub mod plot;
 pub mod process;
 pub mod schedule;
 pub mod stage;
-pub mod store;
+pub mod param_store;
 pub mod train;
 pub mod trained;
 

@@ -4,7 +4,7 @@
 use candle_core::Tensor;
 
 use crate::layers::{BatchNorm, Linear, Mode};
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 pub struct Mlp {

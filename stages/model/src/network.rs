@@ -13,7 +13,7 @@ use crate::init::Init;
 use crate::layers::{Linear, Mode};
 use crate::mlp::Mlp;
 use crate::params::Variant;
-use crate::store::{Store, Vb};
+use crate::param_store::{ParamStore, Vb};
 use crate::ModelError;
 
 pub enum Body {
@@ -28,11 +28,11 @@ pub struct Network {
     /// H → 12 (means, log σ), or H → 3 for `no_rnn`. Its bias starts at zero, or Xavier-random as
     /// in the original (`ModelConfig::xavier_output_bias`).
     pub out: Linear,
-    pub store: Arc<Store>,
+    pub store: Arc<ParamStore>,
 }
 
 impl Network {
-    pub fn new(cfg: &ModelConfig, vb: Vb, store: Arc<Store>) -> Result<Self, ModelError> {
+    pub fn new(cfg: &ModelConfig, vb: Vb, store: Arc<ParamStore>) -> Result<Self, ModelError> {
         let encoder = Encoder::new(cfg, vb.pp("encoder"))?;
         let input = cfg.step_input();
         let body = if cfg.variant.is_recurrent() {
@@ -48,7 +48,7 @@ impl Network {
 
     /// A fresh network with seeded Xavier initialisation.
     pub fn init(cfg: &ModelConfig, seed: u64, dtype: DType, device: &Device) -> Result<Self, ModelError> {
-        let store = Store::new(dtype, device);
+        let store = ParamStore::new(dtype, device);
         let net = Network::new(cfg, store.root(), store.clone())?;
         store.initialise(seed)?;
         Ok(net)

@@ -13,7 +13,7 @@ use stage_api::{StageContext, StageError};
 use crate::checkpoint::{self, Checkpoint};
 use crate::config::ModelConfig;
 use crate::data::batch::BatchMaker;
-use crate::data::dataset::{Dataset, Sim};
+use crate::data::dataset::{TrainingSet, Sim};
 use crate::data::sampler::Sampler;
 use crate::data::windows::random_start;
 use crate::device::device;
@@ -38,7 +38,7 @@ pub enum Outcome {
 }
 
 /// The normalisation constants of a dataset's training split.
-pub fn fit_normaliser(data: &Dataset) -> Normaliser {
+pub fn fit_normaliser(data: &TrainingSet) -> Normaliser {
     let mut objects: Vec<usize> = data.train.iter().map(|s| s.cloud).collect();
     objects.sort_unstable();
     objects.dedup();
@@ -57,7 +57,7 @@ struct Validation<'a> {
 }
 
 impl<'a> Validation<'a> {
-    fn new(data: &'a Dataset, p: &TrainParams, seed: u64) -> Self {
+    fn new(data: &'a TrainingSet, p: &TrainParams, seed: u64) -> Self {
         let mut sims: Vec<&Sim> = data.val.iter().collect();
         sims.shuffle(&mut stream(seed, "val", 0));
         sims.truncate(p.val_windows);
@@ -91,7 +91,7 @@ impl<'a> Validation<'a> {
 /// checkpoint and writes no outputs (how an interrupted training is reproduced in tests).
 pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> Result<Outcome, StageError> {
     let dev = device(&ctx.device)?;
-    let mut data = Dataset::load(ctx.input("data")?)?;
+    let mut data = TrainingSet::load(ctx.input("data")?)?;
     if p.heading_frame {
         data.to_heading_frames();
     }
@@ -207,7 +207,7 @@ fn write_outputs(
     p: &TrainParams,
     net: &Network,
     norm: Normaliser,
-    data: &Dataset,
+    data: &TrainingSet,
     history: &[LossRow],
 ) -> Result<(), StageError> {
     let tensors: HashMap<String, Tensor> = net.store.tensors().into_iter().collect();

@@ -18,11 +18,10 @@ use crate::network::Network;
 use crate::normalise::Normaliser;
 use crate::params::Variant;
 use stage_api::rollout_rules::{PoseIntegration, RestRule};
-use crate::store::Store;
+use crate::param_store::ParamStore;
 use crate::ModelError;
 
-/// [vx, vz, omega, x, z, yaw]: m/s, m/s, rad/s, m, m, rad.
-pub type State = [f64; 6];
+pub use stage_api::State;
 
 /// Clouds per encoder pass at inference (bounds the (1024, N·P) activations to ~128 MB).
 const CLOUD_CHUNK: usize = 32;
@@ -63,7 +62,7 @@ impl TrainedModel {
         let file = ModelFile::read(dir)?;
         let path = dir.join(WEIGHTS);
         let tensors = candle_core::safetensors::load(&path, &Device::Cpu).map_err(|e| ModelError::io(&path, e))?;
-        let store = Store::from_tensors(tensors, DType::F32, &dev);
+        let store = ParamStore::from_tensors(tensors, DType::F32, &dev);
         let net = Network::new(&file.config, store.root(), store.clone())?;
         store.finish_loading()?;
         Ok(TrainedModel { net, file, device: dev })

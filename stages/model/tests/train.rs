@@ -36,7 +36,7 @@ fn a_tiny_lstm_fits_a_tiny_dataset_and_its_api_is_consistent() {
 
     let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
     assert_eq!(m.kind(), ModelKind::Recurrent);
-    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let sims = &data.train[..3];
     let clouds: Vec<_> = sims.iter().map(|s| m.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
     let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
@@ -166,7 +166,7 @@ fn the_no_rnn_baseline_regresses_the_rest_pose() {
     assert!(factor > 5.0, "{l:?}");
     let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
     assert_eq!(m.kind(), ModelKind::NoRnn);
-    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let s = &data.train[0];
     let cloud = m.prepare_cloud(&data.clouds[s.cloud], s.scale);
     let pred = m.predict_final(&[cloud.clone()], &[s.frames[0]]).unwrap();
@@ -188,7 +188,7 @@ fn warm_up_steps_run_alike_in_teacher_forcing_and_rollouts() {
     };
     let (warm, cold) = (run(2, "warm"), run(0, "cold"));
     assert_eq!(warm.config().warmup, 2);
-    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let sims = &data.train[..3];
     let clouds: Vec<_> = sims.iter().map(|s| warm.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
     let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
@@ -218,7 +218,7 @@ fn a_heading_frame_model_turns_with_the_world_and_integrates_its_pose() {
     assert!(m.normaliser().delta_rms.iter().chain(&m.normaliser().input_rms).all(|&k| k != 1.0 && k > 0.0));
     let dt = m.normaliser().frame_dt;
     assert!((dt - 1.0 / 6.0).abs() < 1e-12, "frame interval {dt}");
-    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let sims = &data.train[..3];
     let clouds: Vec<_> = sims.iter().map(|s| m.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
     let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
@@ -260,7 +260,7 @@ fn position_integration_keeps_the_summed_yaw_and_the_rest_rule_holds_a_stopped_r
     let params = common::tiny_params(serde_json::json!({"steps": 10}));
     let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
     TrainStage.run(&ctx).unwrap();
-    let data = stage_model::data::dataset::Dataset::load(&tmp.path().join("data")).unwrap();
+    let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let sims = &data.train[..3];
     let load = |how: PoseIntegration, rule: Option<RestRule>| {
         let mut m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();

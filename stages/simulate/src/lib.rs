@@ -27,5 +27,5 @@ pub mod tables;
 pub use bench::{bench, bench_objects, BenchReport, BenchRun};
 pub use error::SimError;
 pub use params::{CombineParams, FrictionModelParam, SimulateParams};
-pub use shapes::{ShapeObject, ShapeSet};
+pub use shapes::{ShapeRecord, ShapeSet};
 pub use stage::{CombineStage, SimulateStage};

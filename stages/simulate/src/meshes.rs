@@ -2,7 +2,7 @@
 //! their centre of mass with exact mass properties: for tests and benchmarks without a shapes stage.
 
 use crate::geometry::{cross, dot, mesh_mass_properties, sub, P3};
-use crate::shapes::ShapeObject;
+use crate::shapes::ShapeRecord;
 
 /// A mesh under construction: one or more closed shells.
 #[derive(Default)]
@@ -25,13 +25,13 @@ impl Mesh {
         self.triangles.extend(triangles.into_iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
     }
 
-    fn into_object(mut self, id: &str) -> ShapeObject {
+    fn into_object(mut self, id: &str) -> ShapeRecord {
         let (mass, com) = mesh_mass_properties(&self.vertices, &self.triangles);
         for v in &mut self.vertices {
             *v = sub(*v, com);
         }
         let family = id.split('/').next().unwrap_or(id).to_string();
-        ShapeObject {
+        ShapeRecord {
             id: id.into(),
             family,
             split: "any".into(),
@@ -107,7 +107,7 @@ fn box_shell(min: P3, size: P3) -> (Vec<P3>, Vec<[u32; 3]>) {
 }
 
 /// A solid box of the given edge lengths (x, y, z).
-pub fn cuboid(id: &str, size: [f64; 3]) -> ShapeObject {
+pub fn cuboid(id: &str, size: [f64; 3]) -> ShapeRecord {
     let mut m = Mesh::default();
     let (v, t) = box_shell([-size[0] / 2.0, -size[1] / 2.0, -size[2] / 2.0], size);
     m.add_shell(v, t);
@@ -115,7 +115,7 @@ pub fn cuboid(id: &str, size: [f64; 3]) -> ShapeObject {
 }
 
 /// A closed solid cylinder standing on one of its faces.
-pub fn cylinder(id: &str, radius: f64, height: f64, segments: usize) -> ShapeObject {
+pub fn cylinder(id: &str, radius: f64, height: f64, segments: usize) -> ShapeRecord {
     let mut m = Mesh::default();
     let (v, t) = lathe(&[(0.0, 0.0), (radius, 0.0), (radius, height), (0.0, height)], false, segments);
     m.add_shell(v, t);
@@ -134,7 +134,7 @@ fn cup_profile(radius: f64, height: f64, wall: f64, base: f64, y0: f64) -> Vec<(
 }
 
 /// An open cup: a cylindrical wall of thickness `wall` on a closed base of thickness `base`.
-pub fn cup(id: &str, radius: f64, height: f64, wall: f64, base: f64, segments: usize) -> ShapeObject {
+pub fn cup(id: &str, radius: f64, height: f64, wall: f64, base: f64, segments: usize) -> ShapeRecord {
     let mut m = Mesh::default();
     let (v, t) = lathe(&cup_profile(radius, height, wall, base, 0.0), false, segments);
     m.add_shell(v, t);
@@ -143,7 +143,7 @@ pub fn cup(id: &str, radius: f64, height: f64, wall: f64, base: f64, segments: u
 
 /// A cup with a box handle on its +x side: the centre of mass is off the axis of the footprint
 /// and the inertia tensor has products.
-pub fn mug(id: &str, radius: f64, height: f64, wall: f64, base: f64, segments: usize) -> ShapeObject {
+pub fn mug(id: &str, radius: f64, height: f64, wall: f64, base: f64, segments: usize) -> ShapeRecord {
     let mut m = Mesh::default();
     let (v, t) = lathe(&cup_profile(radius, height, wall, base, 0.0), false, segments);
     m.add_shell(v, t);
@@ -165,7 +165,7 @@ pub fn bin_on_foot(
     foot_inner: f64,
     foot_height: f64,
     segments: usize,
-) -> ShapeObject {
+) -> ShapeRecord {
     let mut m = Mesh::default();
     let ring = [(foot_inner, 0.0), (foot_outer, 0.0), (foot_outer, foot_height), (foot_inner, foot_height)];
     let (v, t) = lathe(&ring, true, segments);
@@ -177,7 +177,7 @@ pub fn bin_on_foot(
 
 /// Points spread over the surface (the triangle centroids and vertices), for a `points` table in
 /// tests; not an area-uniform sample.
-pub fn surface_points(obj: &ShapeObject, n: usize) -> Vec<[f64; 3]> {
+pub fn surface_points(obj: &ShapeRecord, n: usize) -> Vec<[f64; 3]> {
     let mut pts: Vec<[f64; 3]> = obj
         .triangles
         .iter()

@@ -9,12 +9,12 @@ use crate::error::SimError;
 use crate::footprint::{FootKind, FootShape, Footprint};
 use crate::geometry::{points_above, P3};
 use crate::scene::LIFT;
-use crate::shapes::ShapeObject;
+use crate::shapes::ShapeRecord;
 
 /// A shape object with its unit-scale footprint and the convex hull of the rest of it.
 #[derive(Clone)]
 pub struct Prepared {
-    pub obj: ShapeObject,
+    pub obj: ShapeRecord,
     pub footprint: Footprint,
     /// Hull of the part of the mesh at least `LIFT / min_scale` above its bottom (unit scale),
     /// so that at any y scale ≥ `min_scale` it stays ≥ `LIFT` clear of the ground while upright.
@@ -31,7 +31,7 @@ impl std::fmt::Debug for Prepared {
 impl Prepared {
     /// Fails, naming the object, if it cannot stand upright on the plane. `min_scale` is the
     /// smallest y scale factor it will be simulated at.
-    pub fn new(obj: ShapeObject, min_scale: f64) -> Result<Prepared, SimError> {
+    pub fn new(obj: ShapeRecord, min_scale: f64) -> Result<Prepared, SimError> {
         let footprint = Footprint::detect(&obj.vertices, obj.mass.volume)
             .map_err(|reason| SimError::CannotStand { object: obj.id.clone(), reason })?;
         // A box is one native cuboid at full height whatever its scale; anything else may need
@@ -61,7 +61,7 @@ impl Prepared {
     }
 }
 
-fn rest_hull(obj: &ShapeObject, footprint: &Footprint, min_scale: f64) -> Option<ConvexPolyhedron> {
+fn rest_hull(obj: &ShapeRecord, footprint: &Footprint, min_scale: f64) -> Option<ConvexPolyhedron> {
     let y0 = footprint.min_y + LIFT / min_scale;
     let pts: Vec<Vector> = points_above(&obj.vertices, &obj.triangles, y0)
         .into_iter()

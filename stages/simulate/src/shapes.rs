@@ -12,7 +12,7 @@ use crate::error::SimError;
 /// One object: identity, split, mass properties at density 1 and the surface mesh (metres,
 /// centre-of-mass frame, y up, unscaled).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ShapeObject {
+pub struct ShapeRecord {
     pub id: String,
     pub family: String,
     /// `train`, `val`, `test` or `any` (split by simulation).
@@ -26,7 +26,7 @@ pub struct ShapeObject {
 /// The objects of a shapes artifact, in the order of `objects.parquet`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ShapeSet {
-    pub objects: Vec<ShapeObject>,
+    pub objects: Vec<ShapeRecord>,
 }
 
 impl ShapeSet {
@@ -47,7 +47,7 @@ impl ShapeSet {
             if index.insert(ids[i].clone(), i).is_some() {
                 return Err(SimError::Shapes(format!("object `{}` appears twice in {}", ids[i], schema::OBJECTS)));
             }
-            out.push(ShapeObject {
+            out.push(ShapeRecord {
                 id: ids[i].clone(),
                 family: family[i].clone(),
                 split: split[i].clone(),
@@ -110,9 +110,9 @@ impl ShapeSet {
     /// shapes in memory).
     pub fn write(&self, dir: &Path, points: &[Vec<[f64; 3]>]) -> Result<(), SimError> {
         let n = self.objects.len();
-        let col = |f: &dyn Fn(&ShapeObject) -> f64| self.objects.iter().map(f).collect::<Vec<f64>>();
+        let col = |f: &dyn Fn(&ShapeRecord) -> f64| self.objects.iter().map(f).collect::<Vec<f64>>();
         let bbox = |axis: usize, max: bool| {
-            col(&|o: &ShapeObject| {
+            col(&|o: &ShapeRecord| {
                 let it = o.vertices.iter().map(|v| v[axis]);
                 if max {
                     it.fold(f64::MIN, f64::max)
@@ -121,12 +121,12 @@ impl ShapeSet {
                 }
             })
         };
-        let s = |i: usize, j: usize| col(&|o: &ShapeObject| o.mass.second_moments[i][j]);
+        let s = |i: usize, j: usize| col(&|o: &ShapeRecord| o.mass.second_moments[i][j]);
         Table::new()
             .str("object_id", self.objects.iter().map(|o| o.id.clone()).collect())
             .str("family", self.objects.iter().map(|o| o.family.clone()).collect())
             .str("split", self.objects.iter().map(|o| o.split.clone()).collect())
-            .f64("volume", col(&|o: &ShapeObject| o.mass.volume))
+            .f64("volume", col(&|o: &ShapeRecord| o.mass.volume))
             .f64("sxx", s(0, 0))
             .f64("syy", s(1, 1))
             .f64("szz", s(2, 2))

@@ -9,9 +9,9 @@ use stage_simulate::run::{run, Kick, Outcome};
 use stage_simulate::stage::prepare;
 use stage_simulate::summary::Summary;
 use stage_simulate::tables::dataset_tables;
-use stage_simulate::{meshes, ShapeObject, ShapeSet};
+use stage_simulate::{meshes, ShapeRecord, ShapeSet};
 
-fn summary_of(objects: Vec<ShapeObject>, params: serde_json::Value, seed: u64) -> Summary {
+fn summary_of(objects: Vec<ShapeRecord>, params: serde_json::Value, seed: u64) -> Summary {
     let p = common::typed(params);
     let prepared = prepare(&ShapeSet { objects }, 0.5).unwrap();
     let records = generate(&prepared, &p, seed, &Counters::default(), &|_| {}).unwrap();

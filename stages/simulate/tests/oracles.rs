@@ -5,12 +5,12 @@ use stage_simulate::footprint::FootShape;
 use stage_simulate::meshes;
 use stage_simulate::object::{Prepared, ScaledObject};
 use stage_simulate::scene::{PhysicsConfig, Scene, DT, GRAVITY};
-use stage_simulate::ShapeObject;
+use stage_simulate::ShapeRecord;
 
 const MU: f64 = 0.07;
 const DENSITY: f64 = 25.0;
 
-fn objects() -> Vec<ShapeObject> {
+fn objects() -> Vec<ShapeRecord> {
     vec![
         meshes::cuboid("cuboids/000", [0.6, 0.6, 0.6]),
         meshes::cylinder("cylinders/000", 0.3, 0.6, 48),

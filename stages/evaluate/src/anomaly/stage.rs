@@ -8,7 +8,7 @@ use stage_api::{InputSlot, TypedStage, StageContext, StageError, Table};
 use super::classify::{best_threshold, Confusion, ConfusionPct};
 use super::params::AnomalyParams;
 use super::roc::{auc, roc, RocPoint};
-use crate::dataset::{self, Dataset, Trajectory};
+use crate::dataset::{self, TrajectorySet, Trajectory};
 use crate::dynamics::Dynamics;
 use crate::model_loader;
 use crate::state::{padded, State};
@@ -52,7 +52,7 @@ struct Scored<'a> {
 }
 
 /// The real and fake trajectories of a split, at most `max` of each, lowest sim_ids first.
-fn pick<'a>(data: &'a Dataset, split: &str, max: usize) -> (Vec<&'a Trajectory>, Vec<&'a Trajectory>) {
+fn pick<'a>(data: &'a TrajectorySet, split: &str, max: usize) -> (Vec<&'a Trajectory>, Vec<&'a Trajectory>) {
     let of = |fake: bool| -> Vec<&Trajectory> {
         data.trajectories.iter().filter(|t| t.split == split && (t.perturbed_frame >= 0) == fake).take(max).collect()
     };
@@ -61,7 +61,7 @@ fn pick<'a>(data: &'a Dataset, split: &str, max: usize) -> (Vec<&'a Trajectory>,
 
 fn score<'a>(
     model: &dyn Dynamics,
-    data: &Dataset,
+    data: &TrajectorySet,
     trajs: &[&'a Trajectory],
     p: &AnomalyParams,
     progress: &dyn Fn(usize),
@@ -227,7 +227,7 @@ mod tests {
     use super::*;
     use crate::dataset::fixture;
     use crate::double::OffsetModel;
-    use crate::dynamics::ModelKind;
+    use crate::dynamics::DynamicsKind;
     use crate::testdata::{kicked, sliding};
 
     #[test]
@@ -247,7 +247,7 @@ mod tests {
         }
         fixture::write(&data_dir, &trajs);
         let truths = trajs.iter().map(|t| t.states.clone()).collect();
-        let model = OffsetModel::new(ModelKind::Recurrent, truths, [0.0; 3]);
+        let model = OffsetModel::new(DynamicsKind::Recurrent, truths, [0.0; 3]);
         let mut ctx = StageContext::for_test(
             "anomaly/t",
             serde_json::json!({"window": 26, "max_per_class": 10, "batch": 2}),
@@ -294,7 +294,7 @@ mod tests {
             kicked(Trajectory { split: "test".into(), ..sliding(3, 10, 1.2) }, 2, 0.2),
         ];
         fixture::write(&data_dir, &trajs);
-        let model = OffsetModel::new(ModelKind::Recurrent, trajs.iter().map(|t| t.states.clone()).collect(), [0.0; 3]);
+        let model = OffsetModel::new(DynamicsKind::Recurrent, trajs.iter().map(|t| t.states.clone()).collect(), [0.0; 3]);
         let mut ctx = StageContext::for_test(
             "anomaly/t",
             serde_json::json!({"window": 26, "max_per_class": 10, "batch": 2}),

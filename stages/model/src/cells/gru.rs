@@ -6,7 +6,7 @@ use candle_nn::ops::sigmoid;
 
 use super::CellState;
 use crate::init::Init;
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
 use crate::ModelError;
 

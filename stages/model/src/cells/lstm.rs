@@ -7,7 +7,7 @@ use super::CellState;
 use crate::init::Init;
 use crate::ops::lstm_cell::lstm_cell;
 use crate::ops::lstm_layer::lstm_layer;
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
 use crate::ModelError;
 

@@ -9,7 +9,7 @@ pub mod rnn;
 use candle_core::Tensor;
 
 use crate::params::Variant;
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 /// A cell's state between steps.

@@ -4,7 +4,7 @@ use candle_core::Tensor;
 
 use super::CellState;
 use crate::init::Init;
-use crate::store::Vb;
+use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
 use crate::ModelError;
 

@@ -7,7 +7,7 @@ use rand::seq::index::sample;
 use rand::Rng;
 
 use super::cloud::prepare_cloud;
-use super::dataset::{Dataset, Sim};
+use super::dataset::{TrainingSet, Sim};
 use super::windows::cut;
 use crate::heading::Heading;
 use crate::config::{FINAL_DIMS, STATE_DIMS, VEL_DIMS};
@@ -37,7 +37,7 @@ pub struct FinalBatch {
 }
 
 pub struct BatchMaker<'a> {
-    pub data: &'a Dataset,
+    pub data: &'a TrainingSet,
     pub norm: Normaliser,
     /// Points per prepared cloud.
     pub points: usize,

@@ -12,11 +12,11 @@ use crate::State;
 
 pub struct Sim {
     pub id: i64,
-    /// Index into `Dataset::clouds`.
+    /// Index into `TrainingSet::clouds`.
     pub cloud: usize,
     pub scale: [f64; 3],
     /// [vx, vz, omega, x, z, yaw] per recorded frame, SI (in the canonical heading frame once
-    /// `Dataset::to_heading_frames` has run).
+    /// `TrainingSet::to_heading_frames` has run).
     pub frames: Vec<State>,
     /// The frame the cloud is seen in: identity, or the trajectory's heading frame.
     pub heading: Heading,
@@ -24,7 +24,7 @@ pub struct Sim {
     pub yaw0: f64,
 }
 
-pub struct Dataset {
+pub struct TrainingSet {
     pub train: Vec<Sim>,
     pub val: Vec<Sim>,
     /// Canonical (unscaled) clouds by object, in `object_ids` order.
@@ -52,8 +52,8 @@ fn numbers(t: &Table, name: &str) -> Result<Vec<f64>, StageError> {
     })
 }
 
-impl Dataset {
-    pub fn load(dir: &Path) -> Result<Dataset, StageError> {
+impl TrainingSet {
+    pub fn load(dir: &Path) -> Result<TrainingSet, StageError> {
         let sims = Table::read_parquet(&dir.join(SIMULATIONS))?;
         let traj = Table::read_parquet(&dir.join(TRAJECTORIES))?;
         let pts = Table::read_parquet(&dir.join(POINTS))?;
@@ -130,7 +130,7 @@ impl Dataset {
         }
         gaps.sort_by(f64::total_cmp);
         let frame_dt = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
-        Ok(Dataset { train, val, clouds, object_ids, frame_dt })
+        Ok(TrainingSet { train, val, clouds, object_ids, frame_dt })
     }
 
     /// Turns every simulation into its canonical heading frame (`heading.rs`).

@@ -5,20 +5,20 @@
 use std::path::{Path, PathBuf};
 
 use stage_api::{normalize_params, Stage, StageContext};
-use stage_simulate::{meshes, ShapeObject, ShapeSet, SimulateParams, SimulateStage};
+use stage_simulate::{meshes, ShapeRecord, ShapeSet, SimulateParams, SimulateStage};
 
 /// Writes a shapes artifact with these objects into `dir`.
-pub fn write_shapes(dir: &Path, objects: Vec<ShapeObject>) {
+pub fn write_shapes(dir: &Path, objects: Vec<ShapeRecord>) {
     std::fs::create_dir_all(dir).unwrap();
     let points: Vec<Vec<[f64; 3]>> = objects.iter().map(|o| meshes::surface_points(o, 64)).collect();
     ShapeSet { objects }.write(dir, &points).unwrap();
 }
 
-pub fn cube() -> Vec<ShapeObject> {
+pub fn cube() -> Vec<ShapeRecord> {
     vec![meshes::cuboid("cuboids/000", [0.6, 0.6, 0.6])]
 }
 
-pub fn cylinders() -> Vec<ShapeObject> {
+pub fn cylinders() -> Vec<ShapeRecord> {
     let mut v = Vec::new();
     for (k, (r, h)) in [(0.3, 0.6), (0.2, 0.8), (0.4, 0.3)].into_iter().enumerate() {
         let mut o = meshes::cylinder(&format!("cylinders/{k:03}"), r, h, 48);
@@ -28,7 +28,7 @@ pub fn cylinders() -> Vec<ShapeObject> {
     v
 }
 
-pub fn cups() -> Vec<ShapeObject> {
+pub fn cups() -> Vec<ShapeRecord> {
     let mut a = meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48);
     let mut b = meshes::mug("mugs/001", 0.25, 0.5, 0.02, 0.04, 48);
     a.split = "train".into();
@@ -36,7 +36,7 @@ pub fn cups() -> Vec<ShapeObject> {
     vec![a, b]
 }
 
-pub fn bins() -> Vec<ShapeObject> {
+pub fn bins() -> Vec<ShapeRecord> {
     let mut a = meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48);
     let mut b = meshes::bin_on_foot("trashcans/001", 0.25, 0.6, 0.02, 0.03, 0.24, 0.2, 0.03, 48);
     a.split = "train".into();

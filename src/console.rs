@@ -7,22 +7,22 @@ use std::time::Duration;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 #[derive(Clone)]
-pub struct Display {
+pub struct Console {
     multi: MultiProgress,
     live: bool,
 }
 
-impl Display {
+impl Console {
     pub fn new() -> Self {
         let live = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
         let multi = MultiProgress::with_draw_target(if live { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() });
-        Display { multi, live }
+        Console { multi, live }
     }
 
     /// A display that shows nothing (tests).
     #[cfg(test)]
     pub fn hidden() -> Self {
-        Display { multi: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()), live: false }
+        Console { multi: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()), live: false }
     }
 
     pub fn is_live(&self) -> bool {

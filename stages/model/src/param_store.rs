@@ -17,7 +17,7 @@ pub struct Entry {
     pub trainable: bool,
 }
 
-pub struct Store {
+pub struct ParamStore {
     entries: Mutex<BTreeMap<String, Entry>>,
     /// When loading: the saved tensors, consumed as the layers ask for them.
     source: Mutex<Option<HashMap<String, Tensor>>>,
@@ -25,15 +25,15 @@ pub struct Store {
     pub dtype: DType,
 }
 
-impl Store {
+impl ParamStore {
     /// A store whose tensors start at zero, to be filled by `initialise`.
-    pub fn new(dtype: DType, device: &Device) -> Arc<Store> {
-        Arc::new(Store { entries: Mutex::default(), source: Mutex::new(None), device: device.clone(), dtype })
+    pub fn new(dtype: DType, device: &Device) -> Arc<ParamStore> {
+        Arc::new(ParamStore { entries: Mutex::default(), source: Mutex::new(None), device: device.clone(), dtype })
     }
 
     /// A store whose tensors come from `tensors` (e.g. a safetensors file).
-    pub fn from_tensors(tensors: HashMap<String, Tensor>, dtype: DType, device: &Device) -> Arc<Store> {
-        Arc::new(Store {
+    pub fn from_tensors(tensors: HashMap<String, Tensor>, dtype: DType, device: &Device) -> Arc<ParamStore> {
+        Arc::new(ParamStore {
             entries: Mutex::default(),
             source: Mutex::new(Some(tensors)),
             device: device.clone(),
@@ -123,7 +123,7 @@ impl Store {
 /// A prefix inside a store, handed to layer constructors.
 #[derive(Clone)]
 pub struct Vb {
-    store: Arc<Store>,
+    store: Arc<ParamStore>,
     prefix: String,
 }
 
