@@ -24,6 +24,12 @@
 //!   `duration` (s), `perturbed_frame` (i64, −1 if none), `perturb_dvx perturb_dvz` (m/s),
 //!   `perturb_domega` (rad/s), `redraws_fell redraws_stuck` (i64).
 //! - `summary.json`: dataset statistics and discard counts.
+//!
+//! An `evaluate` artifact holds `per_trajectory.parquet` (errors per test trajectory and horizon),
+//! `final_state.parquet`, `per_step.parquet`, `rollouts.parquet` (truth and predictions of the
+//! qualitative trajectories), `stopping.parquet` and `summary.json` (their means, with the
+//! definitions); their columns are written by evaluate's `outputs.rs`. An `anomaly` artifact
+//! holds `anomaly.json`.
 
 pub const OBJECTS: &str = "objects.parquet";
 pub const POINTS: &str = "points.parquet";
@@ -32,6 +38,17 @@ pub const MESH_TRIANGLES: &str = "mesh_triangles.parquet";
 pub const TRAJECTORIES: &str = "trajectories.parquet";
 pub const SIMULATIONS: &str = "simulations.parquet";
 pub const SUMMARY: &str = "summary.json";
+
+/// The tables of an `evaluate` artifact (its `summary.json` is [`SUMMARY`]).
+pub mod evaluation {
+    pub const PER_TRAJECTORY: &str = "per_trajectory.parquet";
+    pub const FINAL_STATE: &str = "final_state.parquet";
+    pub const PER_STEP: &str = "per_step.parquet";
+    pub const ROLLOUTS: &str = "rollouts.parquet";
+    pub const STOPPING: &str = "stopping.parquet";
+    /// The classification of an `anomaly` artifact.
+    pub const ANOMALY: &str = "anomaly.json";
+}
 
 /// The tables a dataset artifact carries over from its shapes.
 pub const SHAPE_TABLES: [&str; 4] = [OBJECTS, POINTS, MESH_VERTICES, MESH_TRIANGLES];

@@ -145,6 +145,16 @@ impl Table {
             _ => Err(self.wrong(name, "i64")),
         }
     }
+    /// A numeric column as f64, whether it was written as f64, f32 or i64 (readers need not care
+    /// how a writer chose to store a quantity).
+    pub fn get_numbers(&self, name: &str) -> Result<Vec<f64>, TableError> {
+        match self.column(name)? {
+            ColumnData::F64(v) => Ok(v.clone()),
+            ColumnData::F32(v) => Ok(v.iter().map(|&x| x as f64).collect()),
+            ColumnData::I64(v) => Ok(v.iter().map(|&x| x as f64).collect()),
+            _ => Err(self.wrong(name, "f64, f32 or i64")),
+        }
+    }
     pub fn get_bool(&self, name: &str) -> Result<&[bool], TableError> {
         match self.column(name)? {
             ColumnData::Bool(v) => Ok(v),

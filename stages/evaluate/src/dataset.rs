@@ -129,7 +129,7 @@ fn read_simulations(path: &Path) -> Result<BTreeMap<i64, SimRecord>, DataError> 
 fn read_clouds(path: &Path, objects: &[&str]) -> Result<BTreeMap<String, Vec<[f32; 3]>>, DataError> {
     let t = Table::read_parquet(path)?;
     let (obj, point) = (t.get_str("object_id")?, t.get_i64("point")?);
-    let (x, y, z) = (floats(&t, "x")?, floats(&t, "y")?, floats(&t, "z")?);
+    let (x, y, z) = (t.get_numbers("x")?, t.get_numbers("y")?, t.get_numbers("z")?);
     let mut by_obj: BTreeMap<String, Vec<(i64, [f32; 3])>> = BTreeMap::new();
     for i in 0..t.rows() {
         if objects.contains(&obj[i].as_str()) {
@@ -143,14 +143,6 @@ fn read_clouds(path: &Path, objects: &[&str]) -> Result<BTreeMap<String, Vec<[f3
             (k, pts.into_iter().map(|p| p.1).collect())
         })
         .collect())
-}
-
-/// A float column stored as either f32 or f64.
-fn floats(t: &Table, name: &str) -> Result<Vec<f64>, TableError> {
-    match t.get_f64(name) {
-        Ok(v) => Ok(v.to_vec()),
-        Err(_) => Ok(t.get_f32(name)?.iter().map(|&v| v as f64).collect()),
-    }
 }
 
 #[cfg(test)]

@@ -2,6 +2,8 @@
 //! (teacher-forced), multi-step (mean rollout) at each horizon, the final rest state, the error at
 //! every step of a long rollout, and the rollouts kept for figures.
 
+use serde::Serialize;
+
 use crate::dataset::{TrajectorySet, Trajectory};
 use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
 use crate::metrics::{average_errors, final_errors, rest_errors, single_errors, state_errors};
@@ -9,12 +11,10 @@ use crate::params::EvaluateParams;
 use crate::state::{at_rest, padded, State};
 
 /// Errors of one trajectory at one horizon.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HorizonRow {
-    pub sim_id: i64,
-    pub object_id: String,
-    pub frames: usize,
-    pub horizon: usize,
+/// The errors measured at a horizon: of one trajectory, or their means over trajectories. The
+/// one place their names are written (`NAMES` gives the tables' columns and the summary's keys).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HorizonErrors {
     /// Teacher-forced, mean over the `horizon` transitions, Euclidean, cm.
     pub single_pos_cm: f64,
     /// Same, as the original code measured it: mean absolute error per coordinate, cm.
@@ -26,6 +26,45 @@ pub struct HorizonRow {
     /// Mean rollout, error averaged over states 0..=horizon (the original code's number).
     pub multi_avg_pos_cm: f64,
     pub multi_avg_rot_deg: f64,
+}
+
+impl HorizonErrors {
+    /// The errors' names, in the order of `values`.
+    pub const NAMES: [&'static str; 7] = [
+        "single_pos_cm",
+        "single_coord_pos_cm",
+        "single_rot_deg",
+        "multi_pos_cm",
+        "multi_rot_deg",
+        "multi_avg_pos_cm",
+        "multi_avg_rot_deg",
+    ];
+
+    pub fn values(&self) -> [f64; 7] {
+        [
+            self.single_pos_cm,
+            self.single_coord_pos_cm,
+            self.single_rot_deg,
+            self.multi_pos_cm,
+            self.multi_rot_deg,
+            self.multi_avg_pos_cm,
+            self.multi_avg_rot_deg,
+        ]
+    }
+
+    pub fn from_values(v: [f64; 7]) -> Self {
+        let [single_pos_cm, single_coord_pos_cm, single_rot_deg, multi_pos_cm, multi_rot_deg, multi_avg_pos_cm, multi_avg_rot_deg] = v;
+        HorizonErrors { single_pos_cm, single_coord_pos_cm, single_rot_deg, multi_pos_cm, multi_rot_deg, multi_avg_pos_cm, multi_avg_rot_deg }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizonRow {
+    pub sim_id: i64,
+    pub object_id: String,
+    pub frames: usize,
+    pub horizon: usize,
+    pub errors: HorizonErrors,
 }
 
 /// Error of the predicted final state against the simulator's rest state.
@@ -198,13 +237,15 @@ fn step_errors(
                 object_id: t.object_id.clone(),
                 frames: t.frames(),
                 horizon: h,
-                single_pos_cm,
-                single_coord_pos_cm,
-                single_rot_deg,
-                multi_pos_cm,
-                multi_rot_deg,
-                multi_avg_pos_cm,
-                multi_avg_rot_deg,
+                errors: HorizonErrors {
+                    single_pos_cm,
+                    single_coord_pos_cm,
+                    single_rot_deg,
+                    multi_pos_cm,
+                    multi_rot_deg,
+                    multi_avg_pos_cm,
+                    multi_avg_rot_deg,
+                },
             });
         }
         for step in 0..=p.per_step_horizon {

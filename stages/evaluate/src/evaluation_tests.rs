@@ -42,13 +42,13 @@ fn a_known_offset_gives_known_errors_at_every_horizon_and_step() {
     assert_eq!(ev.horizons.len(), 4);
     for r in &ev.horizons {
         let h = r.horizon as f64;
-        assert!(close(r.single_pos_cm, 5.0), "{r:?}");
-        assert!(close(r.single_coord_pos_cm, 3.5), "{r:?}");
-        assert!(close(r.single_rot_deg, DEG_01), "{r:?}");
-        assert!(close(r.multi_pos_cm, 5.0), "{r:?}");
-        assert!(close(r.multi_rot_deg, DEG_01), "{r:?}");
-        assert!(close(r.multi_avg_pos_cm, 5.0 * h / (h + 1.0)), "{r:?}");
-        assert!(close(r.multi_avg_rot_deg, DEG_01 * h / (h + 1.0)), "{r:?}");
+        assert!(close(r.errors.single_pos_cm, 5.0), "{r:?}");
+        assert!(close(r.errors.single_coord_pos_cm, 3.5), "{r:?}");
+        assert!(close(r.errors.single_rot_deg, DEG_01), "{r:?}");
+        assert!(close(r.errors.multi_pos_cm, 5.0), "{r:?}");
+        assert!(close(r.errors.multi_rot_deg, DEG_01), "{r:?}");
+        assert!(close(r.errors.multi_avg_pos_cm, 5.0 * h / (h + 1.0)), "{r:?}");
+        assert!(close(r.errors.multi_avg_rot_deg, DEG_01 * h / (h + 1.0)), "{r:?}");
     }
     assert_eq!(
         (ev.horizons[0].sim_id, ev.horizons[0].horizon, ev.horizons[3].sim_id, ev.horizons[3].horizon),

@@ -6,15 +6,11 @@ use serde::Serialize;
 use stage_api::{StageError, Table};
 
 use crate::dynamics::DynamicsKind;
-use crate::evaluation::{Evaluation, FinalRow, HorizonRow, Rollout, StepRow, StopRow};
+use crate::evaluation::{Evaluation, FinalRow, HorizonErrors, HorizonRow, Rollout, StepRow, StopRow};
 use crate::metrics::frame_time_s;
 
-pub const PER_TRAJECTORY: &str = "per_trajectory.parquet";
-pub const FINAL_STATE: &str = "final_state.parquet";
-pub const PER_STEP: &str = "per_step.parquet";
-pub const ROLLOUTS: &str = "rollouts.parquet";
-pub const STOPPING: &str = "stopping.parquet";
-pub const SUMMARY: &str = "summary.json";
+pub use stage_api::schema::evaluation::{FINAL_STATE, PER_STEP, PER_TRAJECTORY, ROLLOUTS, STOPPING};
+pub use stage_api::schema::SUMMARY;
 
 /// Writes the five tables and `summary.json` into `dir`.
 pub fn write(dir: &Path, ev: &Evaluation) -> Result<(), StageError> {
@@ -33,18 +29,12 @@ fn col<T, U>(rows: &[T], f: impl Fn(&T) -> U) -> Vec<U> {
 }
 
 fn horizon_table(r: &[HorizonRow]) -> Table {
-    Table::new()
+    let table = Table::new()
         .i64("sim_id", col(r, |r| r.sim_id))
         .str("object_id", col(r, |r| r.object_id.clone()))
         .i64("frames", col(r, |r| r.frames as i64))
-        .i64("horizon", col(r, |r| r.horizon as i64))
-        .f64("single_pos_cm", col(r, |r| r.single_pos_cm))
-        .f64("single_coord_pos_cm", col(r, |r| r.single_coord_pos_cm))
-        .f64("single_rot_deg", col(r, |r| r.single_rot_deg))
-        .f64("multi_pos_cm", col(r, |r| r.multi_pos_cm))
-        .f64("multi_rot_deg", col(r, |r| r.multi_rot_deg))
-        .f64("multi_avg_pos_cm", col(r, |r| r.multi_avg_pos_cm))
-        .f64("multi_avg_rot_deg", col(r, |r| r.multi_avg_rot_deg))
+        .i64("horizon", col(r, |r| r.horizon as i64));
+    HorizonErrors::NAMES.iter().enumerate().fold(table, |t, (k, name)| t.f64(name, col(r, |r| r.errors.values()[k])))
 }
 
 fn final_table(r: &[FinalRow]) -> Table {
@@ -115,13 +105,8 @@ pub struct HorizonMeans {
     pub trajectories: usize,
     /// Trajectories with fewer than `horizon + 1` frames, compared with their rest state beyond.
     pub padded: usize,
-    pub single_pos_cm: f64,
-    pub single_coord_pos_cm: f64,
-    pub single_rot_deg: f64,
-    pub multi_pos_cm: f64,
-    pub multi_rot_deg: f64,
-    pub multi_avg_pos_cm: f64,
-    pub multi_avg_rot_deg: f64,
+    #[serde(flatten)]
+    pub errors: HorizonErrors,
 }
 
 #[derive(Debug, Serialize)]
@@ -192,18 +177,11 @@ pub fn horizon_means(rows: &[HorizonRow]) -> Vec<HorizonMeans> {
         .into_iter()
         .map(|h| {
             let of: Vec<&HorizonRow> = rows.iter().filter(|r| r.horizon == h).collect();
-            let m = |f: fn(&HorizonRow) -> f64| mean(of.iter().map(|r| f(r)));
             HorizonMeans {
                 horizon: h,
                 trajectories: of.len(),
                 padded: of.iter().filter(|r| r.frames < h + 1).count(),
-                single_pos_cm: m(|r| r.single_pos_cm),
-                single_coord_pos_cm: m(|r| r.single_coord_pos_cm),
-                single_rot_deg: m(|r| r.single_rot_deg),
-                multi_pos_cm: m(|r| r.multi_pos_cm),
-                multi_rot_deg: m(|r| r.multi_rot_deg),
-                multi_avg_pos_cm: m(|r| r.multi_avg_pos_cm),
-                multi_avg_rot_deg: m(|r| r.multi_avg_rot_deg),
+                errors: HorizonErrors::from_values(std::array::from_fn(|k| mean(of.iter().map(|r| r.errors.values()[k])))),
             }
         })
         .collect()
@@ -260,13 +238,7 @@ mod tests {
             object_id: "o".into(),
             frames,
             horizon,
-            single_pos_cm: pos,
-            single_coord_pos_cm: pos,
-            single_rot_deg: pos,
-            multi_pos_cm: pos,
-            multi_rot_deg: pos,
-            multi_avg_pos_cm: pos,
-            multi_avg_rot_deg: pos,
+            errors: HorizonErrors::from_values([pos; 7]),
         }
     }
 
@@ -274,8 +246,8 @@ mod tests {
     fn means_per_horizon_count_padded_trajectories() {
         let m = horizon_means(&[row(1, 25, 20, 1.0), row(1, 15, 20, 2.0), row(2, 25, 30, 3.0), row(2, 15, 30, 6.0)]);
         assert_eq!(m.len(), 2);
-        assert_eq!((m[0].horizon, m[0].padded, m[0].multi_pos_cm), (15, 0, 4.0));
-        assert_eq!((m[1].horizon, m[1].padded, m[1].multi_pos_cm), (25, 1, 2.0));
+        assert_eq!((m[0].horizon, m[0].padded, m[0].errors.multi_pos_cm), (15, 0, 4.0));
+        assert_eq!((m[1].horizon, m[1].padded, m[1].errors.multi_pos_cm), (25, 1, 2.0));
     }
 
     #[test]

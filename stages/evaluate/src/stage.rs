@@ -61,7 +61,7 @@ pub(crate) fn run_with(ctx: &StageContext, model: &dyn Dynamics) -> Result<(), S
     for h in outputs::horizon_means(&ev.horizons) {
         ctx.log(format!(
             "horizon {}: single {:.4} cm {:.4} deg, multi {:.3} cm {:.3} deg ({} of {} padded)",
-            h.horizon, h.single_pos_cm, h.single_rot_deg, h.multi_pos_cm, h.multi_rot_deg, h.padded, h.trajectories
+            h.horizon, h.errors.single_pos_cm, h.errors.single_rot_deg, h.errors.multi_pos_cm, h.errors.multi_rot_deg, h.padded, h.trajectories
         ));
     }
     outputs::write(&ctx.out_dir, &ev)

@@ -35,8 +35,7 @@ pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> 
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let file = format!("checkpoint-{}.safetensors", ck.step);
     let tmp = dir.join(format!("{file}.tmp"));
-    let map: HashMap<&str, Tensor> = tensors.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
-    candle_core::safetensors::save(&map, &tmp)?;
+    crate::model_file::write_tensors(&tmp, tensors, None)?;
     std::fs::rename(&tmp, dir.join(&file)).map_err(|e| io(&tmp, e))?;
     let hist = format!("checkpoint-{}.history.parquet", ck.step);
     let tmp = dir.join(format!("{hist}.tmp"));

@@ -2,10 +2,9 @@
 //! rate, periodic validation and checkpoints, and the outputs (weights, model description, loss
 //! curve) once the last step is done.
 
-use std::collections::HashMap;
 use std::time::Instant;
 
-use candle_core::{DType, Tensor};
+use candle_core::DType;
 use rand::seq::SliceRandom;
 use stage_api::rng::stream;
 use stage_api::{StageContext, StageError};
@@ -20,7 +19,7 @@ use crate::device::device;
 use crate::history::{self, LossRow};
 use crate::layers::Mode;
 use crate::losses::{final_loss, scalar, sequence_loss};
-use crate::model_file::{ModelFile, FORMAT, LOSS_PARQUET, WEIGHTS};
+use crate::model_file::{ModelFile, FORMAT, LOSS_PARQUET};
 use crate::network::Network;
 use crate::normalise::Normaliser;
 use crate::optim::Adam;
@@ -210,10 +209,9 @@ fn write_outputs(
     data: &TrainingSet,
     history: &[LossRow],
 ) -> Result<(), StageError> {
-    let tensors: HashMap<String, Tensor> = net.store.tensors().into_iter().collect();
-    candle_core::safetensors::save(&tensors, ctx.out(WEIGHTS)).map_err(crate::ModelError::from)?;
+    let tensors = net.store.tensors();
     let last = history.last();
-    ModelFile {
+    let file = ModelFile {
         format: FORMAT,
         config: net.cfg.clone(),
         normaliser: norm,
@@ -226,8 +224,9 @@ fn write_outputs(
         final_val_loss: history.iter().rev().find_map(|r| r.val_loss),
         loss: if p.model == Variant::NoRnn { "mse".into() } else { "gaussian_nll".into() },
         params: p.clone(),
-    }
-    .write(&ctx.out_dir)?;
+    };
+    file.write_weights(&ctx.out_dir, &tensors)?;
+    file.write(&ctx.out_dir)?;
     history::write_parquet(history, &ctx.out(LOSS_PARQUET))?;
     plot_losses(history, &format!("{} — training loss", ctx.name), &ctx.out_dir, "loss")?;
     Ok(())

@@ -292,3 +292,22 @@ fn position_integration_keeps_the_summed_yaw_and_the_rest_rule_holds_a_stopped_r
     }
     assert_eq!(roll(&load(PoseIntegration::Summed, Some(RestRule { speed: 0.0, omega: 0.0 }))), s);
 }
+
+#[test]
+fn the_weights_file_describes_its_model_and_is_readable_like_the_others() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), common::tiny_params(serde_json::json!({"steps": 3})));
+    TrainStage.run(&ctx).unwrap();
+    let mode = |f: &str| std::fs::metadata(ctx.out_dir.join(f)).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode("weights.safetensors"), mode("model.json"));
+    let bytes = std::fs::read(ctx.out_dir.join("weights.safetensors")).unwrap();
+    let (_, meta) = safetensors::SafeTensors::read_metadata(&bytes).unwrap();
+    let text = &meta.metadata().as_ref().expect("a metadata map")["pipeline.model"];
+    let described: serde_json::Value = serde_json::from_str(text).unwrap();
+    let model = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
+    assert_eq!(described["config"], serde_json::to_value(model.config()).unwrap());
+    assert_eq!(described["normaliser"], serde_json::to_value(model.normaliser()).unwrap());
+    assert_eq!(described["format"], 1);
+}

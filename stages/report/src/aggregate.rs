@@ -8,10 +8,7 @@ use polars::prelude::*;
 
 use crate::error::ReportError;
 
-pub const PER_TRAJECTORY: &str = "per_trajectory.parquet";
-pub const FINAL_STATE: &str = "final_state.parquet";
-pub const PER_STEP: &str = "per_step.parquet";
-pub const STOPPING: &str = "stopping.parquet";
+pub use stage_api::schema::evaluation::{FINAL_STATE, PER_STEP, PER_TRAJECTORY, STOPPING};
 
 /// Means of some columns for one value of a key column, in the order the columns were asked for.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use stage_api::schema::MESH_VERTICES;
 use stage_api::geometry::convex_hull;
-use stage_api::{Table, TableError};
+use stage_api::Table;
 
 use crate::draw::Outline;
 use crate::error::ReportError;
@@ -15,13 +15,6 @@ use crate::rollouts::Pose;
 /// Canonical (x, z) outline of an object, counter-clockwise in (x, z).
 pub type Hull = Vec<[f64; 2]>;
 
-fn floats(t: &Table, name: &str) -> Result<Vec<f64>, TableError> {
-    match t.get_f64(name) {
-        Ok(v) => Ok(v.to_vec()),
-        Err(_) => Ok(t.get_f32(name)?.iter().map(|&v| v as f64).collect()),
-    }
-}
-
 /// Hulls of the named objects, looked up in the meshes of every dataset folder given.
 pub fn load(data_dirs: &[PathBuf], objects: &[String]) -> Result<BTreeMap<String, Hull>, ReportError> {
     let mut points: BTreeMap<String, Vec<[f64; 2]>> = BTreeMap::new();
@@ -29,7 +22,7 @@ pub fn load(data_dirs: &[PathBuf], objects: &[String]) -> Result<BTreeMap<String
         let path = dir.join(MESH_VERTICES);
         let t = Table::read_parquet(&path)?;
         let obj = t.get_str("object_id")?;
-        let (x, z) = (floats(&t, "x")?, floats(&t, "z")?);
+        let (x, z) = (t.get_numbers("x")?, t.get_numbers("z")?);
         for i in 0..t.rows() {
             if objects.contains(&obj[i]) {
                 points.entry(obj[i].clone()).or_default().push([x[i], z[i]]);

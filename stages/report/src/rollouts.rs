@@ -9,7 +9,7 @@ use stage_api::Table;
 use crate::aggregate::evaluation_file;
 use crate::error::ReportError;
 
-pub const ROLLOUTS: &str = "rollouts.parquet";
+pub use stage_api::schema::evaluation::ROLLOUTS;
 
 /// Ground-plane pose: m, m, rad.
 #[derive(Debug, Clone, Copy, PartialEq)]

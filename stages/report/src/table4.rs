@@ -10,7 +10,7 @@ use crate::error::ReportError;
 use crate::long_table::cell;
 use crate::paper::paper;
 
-pub const ANOMALY: &str = "anomaly.json";
+pub use stage_api::schema::evaluation::ANOMALY;
 
 /// The part of an anomaly stage's `anomaly.json` the table shows.
 #[derive(Debug, Deserialize)]

@@ -15,7 +15,7 @@ use crate::state::{padded, State};
 
 pub const LIKELIHOODS: &str = "likelihoods.parquet";
 pub const ROC: &str = "roc.parquet";
-pub const ANOMALY: &str = "anomaly.json";
+pub use stage_api::schema::evaluation::ANOMALY;
 
 pub struct AnomalyStage;
 

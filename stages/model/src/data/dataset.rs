@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use stage_api::schema::{POINTS, SIMULATIONS, TRAIN, TRAJECTORIES, VAL};
-use stage_api::{ColumnData, StageError, Table};
+use stage_api::{StageError, Table};
 
 use crate::heading::Heading;
 use crate::State;
@@ -39,19 +39,6 @@ fn bad(slot_reason: String) -> StageError {
     StageError::Input { slot: "data".into(), reason: slot_reason }
 }
 
-/// A numeric column as f64, whether it was written as f64, f32 or i64.
-fn numbers(t: &Table, name: &str) -> Result<Vec<f64>, StageError> {
-    let col = t.columns.iter().find(|c| c.name == name).ok_or_else(|| {
-        bad(format!("{}: column `{name}` is missing", t.source.display()))
-    })?;
-    Ok(match &col.data {
-        ColumnData::F64(v) => v.clone(),
-        ColumnData::F32(v) => v.iter().map(|&x| x as f64).collect(),
-        ColumnData::I64(v) => v.iter().map(|&x| x as f64).collect(),
-        _ => return Err(bad(format!("{}: column `{name}` is not numeric", t.source.display()))),
-    })
-}
-
 impl TrainingSet {
     pub fn load(dir: &Path) -> Result<TrainingSet, StageError> {
         let sims = Table::read_parquet(&dir.join(SIMULATIONS))?;
@@ -61,7 +48,7 @@ impl TrainingSet {
         // Canonical clouds, points in index order.
         let mut by_object: BTreeMap<String, Vec<(i64, [f32; 3])>> = BTreeMap::new();
         let (pid, pidx) = (pts.get_str("object_id")?, pts.get_i64("point")?);
-        let (px, py, pz) = (numbers(&pts, "x")?, numbers(&pts, "y")?, numbers(&pts, "z")?);
+        let (px, py, pz) = (pts.get_numbers("x")?, pts.get_numbers("y")?, pts.get_numbers("z")?);
         for i in 0..pts.rows() {
             by_object.entry(pid[i].clone()).or_default().push((pidx[i], [px[i] as f32, py[i] as f32, pz[i] as f32]));
         }
@@ -79,10 +66,10 @@ impl TrainingSet {
         let tid = traj.get_i64("sim_id")?;
         let tframe = traj.get_i64("frame")?;
         let cols: Vec<Vec<f64>> =
-            ["vx", "vz", "omega", "x", "z", "yaw"].iter().map(|c| numbers(&traj, c)).collect::<Result<_, _>>()?;
+            ["vx", "vz", "omega", "x", "z", "yaw"].iter().map(|c| traj.get_numbers(c)).collect::<Result<_, _>>()?;
         // Frame times give the interval the pose is integrated over; a table without them
         // (hand-made test data) leaves it unknown.
-        let times = if traj.columns.iter().any(|c| c.name == "t") { numbers(&traj, "t")? } else { vec![0.0; traj.rows()] };
+        let times = if traj.columns.iter().any(|c| c.name == "t") { traj.get_numbers("t")? } else { vec![0.0; traj.rows()] };
         let mut frames: HashMap<i64, Vec<(i64, State)>> = HashMap::new();
         let mut first_times: HashMap<i64, Vec<(i64, f64)>> = HashMap::new();
         for i in 0..traj.rows() {
@@ -93,7 +80,7 @@ impl TrainingSet {
         }
 
         let (sid, sobj, ssplit) = (sims.get_i64("sim_id")?, sims.get_str("object_id")?, sims.get_str("split")?);
-        let scales = [numbers(&sims, "scale_x")?, numbers(&sims, "scale_y")?, numbers(&sims, "scale_z")?];
+        let scales = [sims.get_numbers("scale_x")?, sims.get_numbers("scale_y")?, sims.get_numbers("scale_z")?];
         let (mut train, mut val) = (Vec::new(), Vec::new());
         let mut gaps = Vec::new();
         for i in 0..sims.rows() {
