@@ -51,7 +51,18 @@ pub fn path_digest(path: &Path) -> std::io::Result<String> {
     if path.is_dir() {
         Ok(combined(&tree_digests(path, &|_| false)?))
     } else {
+        regular(path)?;
         file_digest(path)
+    }
+}
+
+/// Refuses what is not a regular file (following links): reading a FIFO or a device such as
+/// `/dev/zero` would never end.
+fn regular(path: &Path) -> std::io::Result<()> {
+    if std::fs::metadata(path)?.is_file() {
+        Ok(())
+    } else {
+        Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, format!("{} is not a regular file or a folder", path.display())))
     }
 }
 
@@ -63,8 +74,27 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
         if e.file_type()?.is_dir() {
             walk(&p, out)?;
         } else {
+            regular(&p)?;
             out.push(p);
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn devices_and_links_to_them_are_refused_not_read_forever() {
+        assert!(path_digest(Path::new("/dev/zero")).unwrap_err().to_string().contains("not a regular file"));
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("a.obj"), "v 0 0 0\n").unwrap();
+        let good = path_digest(dir.path()).unwrap();
+        std::os::unix::fs::symlink("/dev/urandom", dir.path().join("b.obj")).unwrap();
+        let e = path_digest(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("b.obj") && e.contains("not a regular file"), "{e}");
+        std::fs::remove_file(dir.path().join("b.obj")).unwrap();
+        assert_eq!(path_digest(dir.path()).unwrap(), good);
+    }
 }

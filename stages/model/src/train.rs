@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use candle_core::DType;
+use candle_core::{DType, Tensor};
 use rand::seq::SliceRandom;
 use stage_api::rng::stream;
 use stage_api::{StageContext, StageError};
@@ -85,11 +85,9 @@ impl<'a> Validation<'a> {
     }
 }
 
-/// Trains as `p` says on the stage's `data` input; resumes from a checkpoint of the same
-/// parameters in `ctx.checkpoint_dir`. With `stop_after = Some(k)`, stops after step k with a
-/// checkpoint and writes no outputs (how an interrupted training is reproduced in tests).
-pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> Result<Outcome, StageError> {
-    let dev = device(&ctx.device)?;
+/// The stage's dataset, in heading frames if asked, and the normaliser fitted on its training
+/// split.
+fn load_data(ctx: &StageContext, p: &TrainParams) -> Result<(TrainingSet, Normaliser), StageError> {
     let mut data = TrainingSet::load(ctx.input("data")?)?;
     if p.heading_frame {
         data.to_heading_frames();
@@ -105,6 +103,42 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
             reason: "integrate_pose needs the interval between frames, and the trajectories give no `t` column".into(),
         });
     }
+    Ok((data, norm))
+}
+
+/// The loss of one training step's batch over `sims` (its points and window starts drawn from
+/// the step's own streams), with the batch's simulation ids.
+fn batch_loss(
+    net: &Network,
+    maker: &BatchMaker,
+    p: &TrainParams,
+    sims: &[&Sim],
+    mode: Mode,
+    seed: u64,
+    step: usize,
+) -> Result<(Tensor, Vec<i64>), StageError> {
+    let mut prng = stream(seed, "points", step as u64);
+    let sub = Some((p.train_points(), &mut prng));
+    if p.model == Variant::NoRnn {
+        let b = maker.finals(sims, sub)?;
+        return Ok((final_loss(net, &b, mode)?, b.sim_ids));
+    }
+    let k = p.windows_per_cloud();
+    let mut wrng = stream(seed, "windows", step as u64);
+    let starts: Vec<Vec<usize>> = sims
+        .iter()
+        .map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect())
+        .collect();
+    let b = maker.sequences(sims, &starts, sub)?;
+    Ok((sequence_loss(net, &b, mode, p.nll_beta)?, b.sim_ids))
+}
+
+/// Trains as `p` says on the stage's `data` input; resumes from a checkpoint of the same
+/// parameters in `ctx.checkpoint_dir`. With `stop_after = Some(k)`, stops after step k with a
+/// checkpoint and writes no outputs (how an interrupted training is reproduced in tests).
+pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> Result<Outcome, StageError> {
+    let dev = device(&ctx.device)?;
+    let (data, norm) = load_data(ctx, p)?;
     let cfg = ModelConfig::from_params(p);
     let net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
     let mut adam = Adam::new(net.store.trainable())?;
@@ -147,20 +181,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
         let lr = learning_rate(p, step);
         let mode = Mode::Train { bn_decay: bn_decay(p, step) };
         let sims: Vec<&Sim> = sampler.sims_for_step(step).iter().map(|&i| &data.train[i]).collect();
-        let mut prng = stream(ctx.seed, "points", step as u64);
-        let sub = Some((p.train_points(), &mut prng));
-        let (loss, ids) = if p.model == Variant::NoRnn {
-            let b = maker.finals(&sims, sub)?;
-            (final_loss(&net, &b, mode)?, b.sim_ids)
-        } else {
-            let mut wrng = stream(ctx.seed, "windows", step as u64);
-            let starts: Vec<Vec<usize>> = sims
-                .iter()
-                .map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect())
-                .collect();
-            let b = maker.sequences(&sims, &starts, sub)?;
-            (sequence_loss(&net, &b, mode, p.nll_beta)?, b.sim_ids)
-        };
+        let (loss, ids) = batch_loss(&net, &maker, p, &sims, mode, ctx.seed, step)?;
         let value = scalar(&loss)?;
         if !value.is_finite() {
             let mut ids = ids;

@@ -9,6 +9,8 @@ pub enum MeshProblem {
     Parse(String),
     #[error("has no triangles")]
     NoTriangles,
+    #[error("is {bytes} bytes, more than the limit of {limit}")]
+    TooLarge { bytes: u64, limit: u64 },
     #[error("vertex {vertex} has a non-finite coordinate {value:?}")]
     NonFinite { vertex: usize, value: [f64; 3] },
     #[error("triangle {triangle} refers to vertex {index}, but there are only {vertices} vertices")]
@@ -34,6 +36,8 @@ pub enum ShapeError {
         #[source]
         source: std::io::Error,
     },
+    #[error("{path}: is not a regular file (a FIFO, a device, or a link to one); mesh files must be")]
+    NotAFile { path: PathBuf },
     #[error("{dir}: contains no .obj, .stl or .ply files")]
     NoMeshFiles { dir: PathBuf },
     #[error("{dir}: none of the {bad} mesh files could be used (`on_bad_mesh: skip` skipped them all)")]

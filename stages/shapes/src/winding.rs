@@ -46,11 +46,13 @@ pub fn voxel_solid(mesh: &TriMesh, voxel_size: f64) -> Result<Solid, MeshProblem
     // the centre then falls between voxel centres, never on one (where the winding number is ½).
     // (The relative tolerance absorbs single-precision noise in file coordinates.)
     let n: Vec<usize> = (0..3).map(|k| ((b.max[k] - b.min[k]) / h * (1.0 - 1e-6)).ceil() as usize + 2).collect();
-    let cells = n.iter().map(|&k| k as u64).product::<u64>();
+    // Saturating: a huge box (a file in millimetres read as metres, or a stray vertex) must fail
+    // the limit, not wrap past it.
+    let cells = n.iter().fold(1u64, |acc, &k| acc.saturating_mul(k as u64));
     if cells > MAX_VOXELS {
         return Err(MeshProblem::VoxelGridTooLarge { cells, limit: MAX_VOXELS, voxel_size });
     }
-    let terms = cells * mesh.triangles.len() as u64;
+    let terms = cells.saturating_mul(mesh.triangles.len() as u64);
     if terms > MAX_TERMS {
         return Err(MeshProblem::VoxelWorkTooLarge { cells, triangles: mesh.triangles.len(), voxel_size });
     }
@@ -134,6 +136,16 @@ mod tests {
         let m = cuboid([1.0, 1.0, 1.0]);
         assert!((winding_number(&m, [0.1, 0.4, -0.2]) - 1.0).abs() < 1e-9);
         assert!(winding_number(&m, [2.0, 0.4, 0.0]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_kilometre_wide_mesh_fails_the_grid_limit_instead_of_wrapping_past_it() {
+        // 1e5 m at 5 mm voxels: 2e7 cells per axis, 8e21 in all, beyond u64.
+        let m = TriMesh::new(vec![[0.0; 3], [1e5, 0.0, 0.0], [0.0, 1e5, 0.0], [0.0, 0.0, 1e5]], vec![[0, 1, 2], [0, 2, 3]]);
+        match voxel_solid(&m, 0.005) {
+            Err(MeshProblem::VoxelGridTooLarge { cells, .. }) => assert_eq!(cells, u64::MAX),
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

@@ -12,8 +12,13 @@ use crate::mesh::TriMesh;
 /// The mesh formats the importer reads, by (lower-case) extension.
 pub const EXTENSIONS: [&str; 3] = ["obj", "stl", "ply"];
 
+/// Mesh files larger than this are refused before they are read (1 GiB: far beyond any object
+/// a simulation can use, and well within memory).
+pub const MAX_MESH_BYTES: u64 = 1 << 30;
+
 /// All mesh files under `dir` (recursively), sorted by path so the object order never depends
-/// on the file system.
+/// on the file system. A mesh name that is not a regular file (a FIFO, a device, or a link to
+/// one) is an error, not something to read from forever.
 pub fn mesh_files(dir: &Path) -> Result<Vec<PathBuf>, ShapeError> {
     let mut out = Vec::new();
     let mut pending = vec![dir.to_path_buf()];
@@ -26,6 +31,10 @@ pub fn mesh_files(dir: &Path) -> Result<Vec<PathBuf>, ShapeError> {
             if kind.is_dir() {
                 pending.push(path);
             } else if extension(&path).is_some_and(|x| EXTENSIONS.contains(&x.as_str())) {
+                let meta = std::fs::metadata(&path).map_err(|source| ShapeError::Io { path: path.clone(), source })?;
+                if !meta.is_file() {
+                    return Err(ShapeError::NotAFile { path });
+                }
                 out.push(path);
             }
         }
@@ -41,6 +50,10 @@ fn extension(path: &Path) -> Option<String> {
 /// Reads one mesh file. A file that cannot be read at all is an I/O error; one whose contents
 /// are not a usable mesh is a [`MeshProblem`].
 pub fn read_mesh(path: &Path) -> Result<Result<TriMesh, MeshProblem>, ShapeError> {
+    let size = std::fs::metadata(path).map_err(|source| ShapeError::Io { path: path.into(), source })?.len();
+    if size > MAX_MESH_BYTES {
+        return Ok(Err(MeshProblem::TooLarge { bytes: size, limit: MAX_MESH_BYTES }));
+    }
     let bytes = std::fs::read(path).map_err(|source| ShapeError::Io { path: path.into(), source })?;
     let parsed = match extension(path).as_deref() {
         Some("obj") => obj::parse(&bytes),
@@ -89,6 +102,16 @@ pub fn folder_name(dir: &Path) -> Option<String> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_mesh_name_that_is_not_a_regular_file_is_refused_not_read() {
+        let dir = tempfile::tempdir().unwrap();
+        std::os::unix::fs::symlink("/dev/zero", dir.path().join("endless.obj")).unwrap();
+        match mesh_files(dir.path()) {
+            Err(ShapeError::NotAFile { path }) => assert!(path.ends_with("endless.obj")),
+            other => panic!("{other:?}"),
+        }
+    }
+
     use super::*;
 
     #[test]
