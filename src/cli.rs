@@ -108,6 +108,30 @@ pub enum Command {
         #[command(flatten)]
         slurm: SlurmArgs,
     },
+    /// Run the targets once per combination of swept values (each combination a layer of `--set`
+    /// overrides, so its own artifacts; the manifest's stay), then print the chosen report cells
+    /// side by side, one row per combination. `reports/` is not written.
+    Sweep {
+        /// `all`, stage names, kinds or name prefixes, as for `run`.
+        #[arg(default_value = "all")]
+        targets: Vec<String>,
+        #[command(flatten)]
+        profile: ProfileArg,
+        /// `KEY=V1,V2,…` (repeatable; the runs are the cartesian product, the first key slowest):
+        /// keys as for `--set`, values in YAML; commas inside `[…]` or `{…}` belong to a value.
+        #[arg(long, value_name = "KEY=V1,V2", required = true)]
+        sweep: Vec<String>,
+        /// A cell to tabulate, `"STAGE ROW COLUMN"` (repeatable) [default: the cells the profile's
+        /// expectations read, among the targets' report stages].
+        #[arg(long, value_name = "CELL")]
+        cell: Vec<String>,
+        /// Threads in all, as for `run` [default: the number of cores].
+        #[arg(short = 'j', long = "jobs", value_name = "N")]
+        jobs: Option<usize>,
+        /// One JSON object (schema `pipeline-sweep/1`) instead of the Markdown table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Cancel the Slurm jobs the last `run --executor slurm` submitted into the store.
     Cancel,
     /// Check every artifact of the store against its recorded digests, in parallel (exit 1 if any

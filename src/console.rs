@@ -10,19 +10,35 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 pub struct Console {
     multi: MultiProgress,
     live: bool,
+    /// Plain lines go to stderr (when stdout carries machine output, as a JSON sweep's does).
+    to_stderr: bool,
 }
 
 impl Console {
     pub fn new() -> Self {
         let live = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
         let multi = MultiProgress::with_draw_target(if live { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() });
-        Console { multi, live }
+        Console { multi, live, to_stderr: false }
+    }
+
+    /// The same display with its plain lines on stderr.
+    pub fn on_stderr(self) -> Self {
+        Console { to_stderr: true, ..self }
+    }
+
+    /// A line of the run's own (its summary), where this console's plain lines go.
+    pub fn say(&self, text: &str) {
+        if self.to_stderr {
+            eprintln!("{text}");
+        } else {
+            println!("{text}");
+        }
     }
 
     /// A display that shows nothing (tests).
     #[cfg(test)]
     pub fn hidden() -> Self {
-        Console { multi: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()), live: false }
+        Console { multi: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()), live: false, to_stderr: false }
     }
 
     pub fn is_live(&self) -> bool {
@@ -44,7 +60,7 @@ impl Console {
         if self.live {
             self.multi.println(text).ok();
         } else {
-            println!("{text}");
+            self.say(text);
         }
     }
 

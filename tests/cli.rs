@@ -693,3 +693,32 @@ fn replicates_are_their_own_artifacts_and_tables_aggregate_them() {
     assert_eq!(would.len(), 5 + 5 + 1, "{dry}");
     assert!(would.iter().filter(|l| l.contains("train/")).all(|l| l.contains("@2")), "{dry}");
 }
+
+/// A sweep runs the cartesian product of the swept values, each combination its own artifacts,
+/// and tabulates the chosen cell once per combination; the manifest's own artifacts and
+/// `reports/` are left alone.
+#[test]
+fn a_sweep_runs_every_combination_and_tabulates_the_chosen_cell() {
+    let p = Project::new(CHAIN);
+    let out = p.run(&["sweep", "probe/c", "--sweep", "probe/a.value=1,5", "--sweep", "probe/c.value=4,5", "--cell", "probe/c probe value"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let t = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(t.contains("sweep 4 of 4: probe/a.value=5 probe/c.value=5"), "{t}");
+    let table: Vec<&str> = t.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| probe/a.value")).collect();
+    assert_eq!(table, vec!["| 1 | 4 | 4.0000 |", "| 1 | 5 | 5.0000 |", "| 5 | 4 | 4.0000 |", "| 5 | 5 | 5.0000 |"], "{t}");
+    assert!(!p.path().join("reports").exists(), "a sweep writes no reports/");
+    // Rerun: every combination is already built, so nothing runs again.
+    let again = p.run(&["sweep", "probe/c", "--sweep", "probe/a.value=1,5", "--sweep", "probe/c.value=4,5", "--cell", "probe/c probe value", "--json"]);
+    assert_eq!(code(&again), 0, "{}", text(&again));
+    let json: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 4);
+    assert_eq!(json["rows"][3]["values"][0]["mean"], 5.0);
+    // The manifest's own probe/c (value 3) is not among them: it is still to build, while a
+    // combination that restates the manifest's values is the manifest's artifact.
+    let status = text(&p.run(&["status"]));
+    assert!(status.lines().any(|l| l.starts_with("stale") && l.contains("probe/c")), "{status}");
+    // A key the manifest does not know is a usage error before anything runs.
+    let bad = p.run(&["sweep", "--sweep", "probe.valu=1,2", "--cell", "probe/c probe value"]);
+    assert_eq!(code(&bad), 2, "{}", text(&bad));
+    assert!(text(&bad).contains("unknown parameter `valu` (did you mean `value`?)"), "{}", text(&bad));
+}

@@ -201,7 +201,7 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
 }
 
 /// Stage name → the tables in its current artifact (none if the stage is not built).
-fn load_tables(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>) -> BTreeMap<String, Vec<ReportTable>> {
+pub(crate) fn load_tables(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>) -> BTreeMap<String, Vec<ReportTable>> {
     let mut out = BTreeMap::new();
     for (&i, r) in resolved {
         if let Resolved::Fresh { fingerprint, manifest } = r {
@@ -220,7 +220,7 @@ fn load_tables(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>)
 }
 
 /// The cell a reference names: its mean and its replicates.
-fn lookup<'a>(cell: &CellRef, tables: &'a BTreeMap<String, Vec<ReportTable>>) -> Result<&'a ReportCell, String> {
+pub(crate) fn lookup<'a>(cell: &CellRef, tables: &'a BTreeMap<String, Vec<ReportTable>>) -> Result<&'a ReportCell, String> {
     let ts = tables.get(&cell.stage).ok_or_else(|| format!("`{}` is not built", cell.stage))?;
     let c = ts.iter().find_map(|t| t.cell(&cell.row, &cell.column)).ok_or_else(|| format!("no cell {} {}", cell.row, cell.column))?;
     if c.ours.is_none() {
@@ -248,7 +248,7 @@ fn fmt(v: f64) -> String {
 
 /// "38.8000 ± 2.1000 (n = 3)", or the value alone for one replicate: the mean and spread the
 /// report stage stored in the cell.
-fn fmt_cell(c: &ReportCell) -> String {
+pub(crate) fn fmt_cell(c: &ReportCell) -> String {
     let m = c.ours.unwrap_or(f64::NAN);
     match c.sd {
         Some(sd) => format!("{} ± {} (n = {})", fmt(m), fmt(sd), c.n()),

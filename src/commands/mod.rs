@@ -9,6 +9,7 @@ mod path;
 mod run;
 mod sample;
 mod status;
+mod sweep;
 mod verify;
 
 use std::path::{Path, PathBuf};
@@ -55,7 +56,14 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
                 let opts = slurm::SlurmRun { manifest, settings, device, jobs, detach, reports, targets: &targets };
                 return slurm::run(&plan, &store, &opts);
             }
-            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only })
+            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only, quiet: false })
+        }
+        Command::Sweep { targets, profile, sweep: axes, cell, jobs, json } => {
+            let axes = axes.iter().map(|a| sweep::parse_axis(a)).collect::<Result<Vec<_>, _>>().map_err(CliError::Usage)?;
+            run::check_device(&profile.device)?;
+            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+            let store = store_for(&cli.manifest);
+            sweep::sweep(&store, sweep::SweepOptions { manifest: &cli.manifest, profile: &profile, axes, cells: cell, targets: &targets, jobs, json })
         }
         Command::Status { profile, json } => {
             let plan = load_plan(&cli.manifest, &profile)?;

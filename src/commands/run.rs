@@ -27,6 +27,8 @@ pub struct Options {
     /// Run exactly the named stages, their inputs already built (`--only`; what a cluster job
     /// runs), under a shared store lock so several can write the store at once.
     pub only: bool,
+    /// Send the run's lines to stderr, leaving stdout to a caller's machine output.
+    pub quiet: bool,
 }
 
 pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Result<(), CliError> {
@@ -56,13 +58,13 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     }
     let started = std::time::Instant::now();
     let wall_start = std::time::SystemTime::now();
-    let display = Console::new();
+    let display = if opts.quiet { Console::new().on_stderr() } else { Console::new() };
     let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt, stage_locks: opts.only }, &display);
     let total = selection.len();
     if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {
-        println!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile);
+        display.say(&format!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile));
     } else {
-        println!(
+        display.say(&format!(
             "{total} stage(s): {} ran, {} cached, {} failed, {} skipped, in {} (profile `{}`)",
             summary.ran.len(),
             summary.cached.len(),
@@ -70,7 +72,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
             summary.skipped.len(),
             seconds(started.elapsed().as_secs_f64()),
             plan.profile
-        );
+        ));
     }
     // A one-stage run is part of a larger one (a cluster run), which journals and publishes.
     if opts.only {
@@ -98,9 +100,9 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         (Some(dest), false) => {
             publish_reports::publish(plan, store, &summary.built, &reports, dest)
                 .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", dest.display())))?;
-            println!("reports written to {}", dest.display());
+            display.say(&format!("reports written to {}", dest.display()));
         }
-        (None, false) => println!("reports not written: the store is not the default one (give --reports DIR to write them)"),
+        (None, false) => display.say("reports not written: the store is not the default one (give --reports DIR to write them)"),
     }
     finish(plan, &summary)
 }

@@ -1,0 +1,182 @@
+//! `pipeline sweep`: runs the same targets once per combination of swept parameter values (the
+//! cartesian product, each combination a layer of `--set` overrides, so each its own artifacts),
+//! then tabulates chosen report cells side by side, one row per combination.
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+use stage_api::ReportCell;
+
+use crate::commands::check::{fmt_cell, load_tables, lookup};
+use crate::commands::run;
+use crate::manifest::expectations::{parse_cell, CellRef};
+use crate::manifest::{self, Plan};
+use crate::resolve::resolve;
+use crate::store::Store;
+use crate::CliError;
+
+/// One swept key and its values, as given: `train.steps=1000,2500`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub key: String,
+    pub values: Vec<String>,
+}
+
+/// Parses `KEY=V1,V2,…`. Commas inside brackets or braces belong to a value (`[0.1,0.2]`).
+pub fn parse_axis(spec: &str) -> Result<Axis, String> {
+    let (key, rest) = spec.split_once('=').ok_or_else(|| format!("--sweep `{spec}`: expected KEY=V1,V2,…"))?;
+    let (mut values, mut depth, mut current) = (Vec::new(), 0i32, String::new());
+    for ch in rest.chars() {
+        match ch {
+            '[' | '{' => depth += 1,
+            ']' | '}' => depth -= 1,
+            ',' if depth == 0 => {
+                values.push(std::mem::take(&mut current).trim().to_string());
+                continue;
+            }
+            _ => {}
+        }
+        current.push(ch);
+    }
+    values.push(current.trim().to_string());
+    if key.trim().is_empty() || values.iter().any(String::is_empty) {
+        return Err(format!("--sweep `{spec}`: expected KEY=V1,V2,… with no empty value"));
+    }
+    Ok(Axis { key: key.trim().to_string(), values })
+}
+
+/// Every combination of the axes' values, the first axis slowest: one `KEY=VALUE` list each.
+pub fn combinations(axes: &[Axis]) -> Vec<Vec<String>> {
+    axes.iter().fold(vec![Vec::new()], |acc, axis| {
+        acc.iter().flat_map(|done| axis.values.iter().map(move |v| [done.clone(), vec![format!("{}={v}", axis.key)]].concat())).collect()
+    })
+}
+
+pub struct SweepOptions<'a> {
+    pub manifest: &'a Path,
+    pub profile: &'a crate::cli::ProfileArg,
+    pub axes: Vec<Axis>,
+    pub cells: Vec<String>,
+    pub targets: &'a [String],
+    pub jobs: usize,
+    pub json: bool,
+}
+
+/// Plans every combination first (so a bad key or value fails before anything runs), runs each,
+/// then prints the table.
+pub fn sweep(store: &Store, o: SweepOptions) -> Result<(), CliError> {
+    let combos = combinations(&o.axes);
+    let mut plans: Vec<(Vec<String>, Plan)> = Vec::new();
+    for combo in &combos {
+        let sets: Vec<String> = o.profile.set.iter().cloned().chain(combo.iter().cloned()).collect();
+        let mut plan = manifest::load_with(o.manifest, &o.profile.profile, &sets)?;
+        plan.device = o.profile.device.clone();
+        plans.push((combo.clone(), plan));
+    }
+    let cells = chosen_cells(&plans[0].1, &o.cells, o.targets)?;
+    for (i, (combo, plan)) in plans.iter().enumerate() {
+        if !o.json {
+            println!("sweep {} of {}: {}", i + 1, plans.len(), combo.join(" "));
+        }
+        let opts = run::Options {
+            jobs: o.jobs,
+            force: false,
+            force_upstream: false,
+            dry_run: false,
+            json: false,
+            device: o.profile.device.clone(),
+            reports: None,
+            wait: true,
+            only: false,
+            quiet: o.json,
+        };
+        run::run(plan, store, o.targets, opts)?;
+    }
+    let rows: Vec<(Vec<String>, Vec<Option<ReportCell>>)> = plans
+        .iter()
+        .map(|(combo, plan)| {
+            let tables = load_tables(plan, store, &resolve(plan, store, &plan.order));
+            (combo.clone(), cells.iter().map(|c| lookup(c, &tables).ok().cloned()).collect())
+        })
+        .collect();
+    if o.json {
+        let out = json!({
+            "schema": "pipeline-sweep/1",
+            "profile": o.profile.profile,
+            "keys": o.axes.iter().map(|a| a.key.clone()).collect::<Vec<_>>(),
+            "cells": cells.iter().map(ToString::to_string).collect::<Vec<_>>(),
+            "rows": rows.iter().map(|(combo, vals)| json!({
+                "set": combo,
+                "values": vals.iter().map(|v| v.as_ref().map_or(Value::Null, |c| json!({"mean": c.ours, "sd": c.sd, "replicates": c.replicates}))).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&out).expect("JSON serialises"));
+    } else {
+        print!("{}", markdown(&o.axes, &cells, &rows));
+    }
+    Ok(())
+}
+
+/// The cells to tabulate: those given, else those the profile's expectations read (each once).
+fn chosen_cells(plan: &Plan, given: &[String], targets: &[String]) -> Result<Vec<CellRef>, CliError> {
+    let cells: Vec<CellRef> = if given.is_empty() {
+        let mut seen = Vec::new();
+        for e in &plan.expectations {
+            for c in e.expectation.cells() {
+                if !seen.contains(c) {
+                    seen.push(c.clone());
+                }
+            }
+        }
+        seen
+    } else {
+        given.iter().map(|s| parse_cell(s)).collect::<Result<_, _>>().map_err(|e| CliError::Usage(format!("--cell: {e}")))?
+    };
+    let selected = plan.select(targets).map_err(CliError::Usage)?;
+    let names: Vec<&str> = selected.iter().map(|&i| plan.stages[i].name.as_str()).collect();
+    let kept: Vec<CellRef> = cells.into_iter().filter(|c| names.contains(&c.stage.as_str())).collect();
+    if kept.is_empty() {
+        return Err(CliError::Usage(
+            "no cell to tabulate: name one with --cell \"STAGE ROW COLUMN\" whose report stage the targets build".into(),
+        ));
+    }
+    Ok(kept)
+}
+
+fn markdown(axes: &[Axis], cells: &[CellRef], rows: &[(Vec<String>, Vec<Option<ReportCell>>)]) -> String {
+    let mut head: Vec<String> = axes.iter().map(|a| a.key.clone()).collect();
+    head.extend(cells.iter().map(ToString::to_string));
+    let mut out = format!("\n| {} |\n|{}\n", head.join(" | "), "---|".repeat(head.len()));
+    for (combo, vals) in rows {
+        let mut line: Vec<String> = combo.iter().map(|kv| kv.split_once('=').map_or(kv.clone(), |(_, v)| v.to_string())).collect();
+        line.extend(vals.iter().map(|v| v.as_ref().map_or("—".to_string(), |c| fmt_cell(c))));
+        out.push_str(&format!("| {} |\n", line.join(" | ")));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_split_at_top_level_commas_only() {
+        let a = parse_axis("shapes.cylinder.radius=[0.1,0.2],[0.2, 0.3]").unwrap();
+        assert_eq!(a.key, "shapes.cylinder.radius");
+        assert_eq!(a.values, vec!["[0.1,0.2]", "[0.2, 0.3]"]);
+        assert!(parse_axis("train.steps").is_err());
+        assert!(parse_axis("train.steps=1,,2").is_err());
+    }
+
+    #[test]
+    fn combinations_are_the_cartesian_product_first_axis_slowest() {
+        let axes = [
+            Axis { key: "a".into(), values: vec!["1".into(), "2".into()] },
+            Axis { key: "b".into(), values: vec!["x".into(), "y".into(), "z".into()] },
+        ];
+        let c = combinations(&axes);
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[0], vec!["a=1", "b=x"]);
+        assert_eq!(c[5], vec!["a=2", "b=z"]);
+    }
+}
