@@ -211,14 +211,20 @@ pub enum Command {
     },
     /// The log-likelihood a trained model gives a simulation's recorded trajectory.
     Score {
+        /// A train stage, e.g. `train/cylinders-lstm3`.
         #[arg(long)]
         model: String,
+        /// The dataset stage to take the simulation from [default: the one the model was trained on].
         #[arg(long)]
         data: Option<String>,
+        /// The simulation's `sim_id`.
         #[arg(long)]
         sim: i64,
         #[command(flatten)]
         profile: ProfileArg,
+        /// One JSON object (schema `pipeline-score/1`) instead of the sentence.
+        #[arg(long)]
+        json: bool,
     },
     /// The store's runs, newest last: when, profile, outcome, what was asked (from the journal
     /// every `run` appends to); with a stage, the runs that built it and whether its fingerprint

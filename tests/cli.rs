@@ -636,6 +636,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert_eq!(csv.lines().filter(|l| l.starts_with("sample,1,")).count(), 6, "{csv}");
     let scored = text(&p.run(&["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke"]));
     assert!(scored.contains("simulation 0:") && scored.contains("log-likelihood"), "{scored}");
+    let scored = p.run(&["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke", "--json"]);
+    let json: serde_json::Value = serde_json::from_slice(&scored.stdout).unwrap();
+    assert_eq!(json["schema"], "pipeline-score/1");
+    assert!(json["log_likelihood"].as_f64().unwrap().is_finite() && json["transitions"].as_u64().unwrap() > 0, "{json}");
+    let missing = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "999999", "--profile", "smoke"]);
+    assert_eq!(code(&missing), 2, "{}", text(&missing));
+    assert!(text(&missing).contains("has no simulation 999999"), "{}", text(&missing));
     let start = Instant::now();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     let took = start.elapsed();

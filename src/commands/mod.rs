@@ -91,9 +91,9 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plan = load_plan(&cli.manifest, &profile)?;
             sample::sample(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, steps, samples, seed)
         }
-        Command::Score { model, data, sim, profile } => {
+        Command::Score { model, data, sim, profile, json } => {
             let plan = load_plan(&cli.manifest, &profile)?;
-            sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim)
+            sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, json)
         }
         Command::Cancel => slurm::cancel(&store_for(&cli.manifest)),
         Command::Verify => verify::run(&store_for(&cli.manifest)),

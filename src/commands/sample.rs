@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stage_api::{schema, Table};
+use stage_api::schema;
 use stage_model::{State, TrainedModel};
 
 use super::path::{built_dir, stage_index};
@@ -33,22 +33,22 @@ fn model_and_data(plan: &Plan, store: &Store, model: &str, data: Option<&str>) -
     Ok((m, built_dir(plan, store, &data)?))
 }
 
+/// One simulation of a dataset, read through the evaluation's dataset reader: frames in order,
+/// its object's cloud; a simulation the dataset lacks, or one without frames, is an error.
 fn read_simulation(dir: &Path, sim: i64) -> Result<Simulation, CliError> {
-    let fail = |e: stage_api::TableError| CliError::Failed(e.to_string());
-    let sims = Table::read_parquet(&dir.join(schema::SIMULATIONS)).map_err(fail)?;
-    let row = sims.get_i64("sim_id").map_err(fail)?.iter().position(|&s| s == sim)
-        .ok_or_else(|| CliError::Usage(format!("the dataset has no simulation {sim}")))?;
-    let object = sims.get_str("object_id").map_err(fail)?[row].clone();
-    let scale = [sims.get_f64("scale_x").map_err(fail)?[row], sims.get_f64("scale_y").map_err(fail)?[row], sims.get_f64("scale_z").map_err(fail)?[row]];
-    let traj = Table::read_parquet(&dir.join(schema::TRAJECTORIES)).map_err(fail)?;
-    let ids = traj.get_i64("sim_id").map_err(fail)?;
-    let cols: Vec<&[f64]> = ["vx", "vz", "omega", "x", "z", "yaw"].iter().map(|c| traj.get_f64(c)).collect::<Result<_, _>>().map_err(fail)?;
-    let states = (0..ids.len()).filter(|&r| ids[r] == sim).map(|r| std::array::from_fn(|k| cols[k][r])).collect();
-    let points = Table::read_parquet(&dir.join(schema::POINTS)).map_err(fail)?;
-    let owner = points.get_str("object_id").map_err(fail)?;
-    let (px, py, pz) = (points.get_f64("x").map_err(fail)?, points.get_f64("y").map_err(fail)?, points.get_f64("z").map_err(fail)?);
-    let canonical = (0..owner.len()).filter(|&r| owner[r] == object).map(|r| [px[r] as f32, py[r] as f32, pz[r] as f32]).collect();
-    Ok(Simulation { states, canonical, scale })
+    let set = stage_evaluate::dataset::load(dir, &[schema::TRAIN, schema::VAL, schema::TEST])
+        .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+    let t = set
+        .trajectories
+        .into_iter()
+        .find(|t| t.sim_id == sim)
+        .ok_or_else(|| CliError::Usage(format!("the dataset in {} has no simulation {sim} with frames", dir.display())))?;
+    let canonical = set
+        .clouds
+        .get(&t.object_id)
+        .cloned()
+        .ok_or_else(|| CliError::Failed(format!("{}: object `{}` of simulation {sim} has no points", dir.display(), t.object_id)))?;
+    Ok(Simulation { states: t.states, canonical, scale: t.scale })
 }
 
 /// Prints the mean rollout and `samples` sampled rollouts as CSV, beside the simulated truth.
@@ -90,11 +90,25 @@ pub fn sample(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: 
 }
 
 /// Prints the log-likelihood the model gives the simulation's recorded trajectory.
-pub fn score(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: i64) -> Result<(), CliError> {
+pub fn score(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: i64, json: bool) -> Result<(), CliError> {
     let (m, dir) = model_and_data(plan, store, model, data)?;
     let s = read_simulation(&dir, sim)?;
     let cloud = vec![m.prepare_cloud(&s.canonical, s.scale)];
     let tf = m.teacher_forced(&cloud, &[s.states.clone()]).map_err(|e| CliError::Failed(e.to_string()))?;
-    println!("simulation {sim}: {} transitions, log-likelihood {:.4} (normalised units, summed over steps and dimensions)", s.states.len() - 1, tf.log_likelihood[0]);
+    let (transitions, ll) = (s.states.len() - 1, tf.log_likelihood[0]);
+    if json {
+        let si = m.log_likelihood_to_si(ll, transitions);
+        let out = serde_json::json!({
+            "schema": "pipeline-score/1",
+            "model": model,
+            "sim": sim,
+            "transitions": transitions,
+            "log_likelihood": ll,
+            "log_likelihood_si": si,
+        });
+        println!("{}", serde_json::to_string_pretty(&out).expect("JSON serialises"));
+    } else {
+        println!("simulation {sim}: {transitions} transitions, log-likelihood {ll:.4} (normalised units, summed over steps and dimensions)");
+    }
     Ok(())
 }
