@@ -396,6 +396,13 @@ fn gc_removes_only_unreferenced_artifacts() {
     assert!(out.contains("removed 1 artifact(s)"), "{out}");
     assert!(!old.exists());
     assert!(p.artifact("probe/side").exists() && p.artifact("probe/c").exists());
+    // A one-stage run leaves a lock file per fingerprint it built; gc clears them.
+    p.write(&CHAIN.replace("params: {value: 9}", "params: {value: 11}"));
+    assert_eq!(code(&p.run(&["run", "probe/side", "--only"])), 0);
+    assert!(p.path().join("artifacts/.locks").read_dir().unwrap().count() > 0);
+    let out = text(&p.run(&["gc"]));
+    assert!(out.contains("lock file(s) of finished one-stage runs"), "{out}");
+    assert!(!p.path().join("artifacts/.locks").exists());
 }
 
 #[test]

@@ -52,6 +52,18 @@ pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> 
             std::fs::remove_dir_all(&partial).ok();
         }
     }
+    // Per-fingerprint lock files of one-stage runs: such runs hold the store's lock shared, so
+    // while gc holds it exclusively none is running and every one of these files is free.
+    let locks = store.root.join(".locks");
+    if std::fs::symlink_metadata(&locks).map(|m| m.is_dir()).unwrap_or(false) {
+        let n = std::fs::read_dir(&locks).map(|d| d.count()).unwrap_or(0);
+        if n > 0 {
+            println!("{} {n} lock file(s) of finished one-stage runs", if dry_run { "would remove" } else { "removed" });
+        }
+        if !dry_run {
+            std::fs::remove_dir_all(&locks).map_err(|e| CliError::Failed(format!("cannot remove {}: {e}", locks.display())))?;
+        }
+    }
     // Checkpoints belong to trainings that have not finished (a finished one removes its own):
     // kept, so that the training resumes.
     let checkpoints = tree_size(&store.root.join(".checkpoints"));
