@@ -160,19 +160,67 @@ pub fn parse_with(file: &Path, text: &str, profile: &str, overrides: &[String]) 
     Ok(plan)
 }
 
+/// The manifest's text and where it came from: what every validation step reports against.
+struct Source<'a> {
+    file: &'a Path,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn err(&self, line: Option<usize>, message: String) -> ManifestError {
+        ManifestError::new(self.file, line, message)
+    }
+}
+
 fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
-    let err = |line: Option<usize>, msg: String| ManifestError::new(file, line, msg);
-    limits::check_text(text).map_err(|(line, m)| err(line, m))?;
+    let src = Source { file, text };
+    let raw = read_raw(&src)?;
+    let profiles = profile_names(&src, &raw, profile)?;
+    let expanded = expand_stages(&src, &raw)?;
+    let names: BTreeSet<String> = expanded.iter().map(|s| s.name.clone()).collect();
+    let kinds = stage_kinds(&src, &expanded)?;
+    let (overlay, executor) = overlay_of(&src, &raw, profile, &names)?;
+    let parsed = parse_overrides(&src, overrides, &names)?;
+    let units = merge_params(&src, &raw, &overlay, &expanded, &kinds, &parsed)?;
+    let index: BTreeMap<&str, usize> = units.iter().enumerate().map(|(i, u)| (u.name.as_str(), i)).collect();
+    let stages = plan_stages(&src, &raw, &overlay, &expanded, &units, &index, &parsed)?;
+    let order = topological_order(&stages).map_err(|cycle| {
+        let line = locate::stage_line(text, &expanded[units[cycle[0]].origin].written_name);
+        let names: Vec<&str> = cycle.iter().map(|&i| stages[i].name.as_str()).collect();
+        src.err(line, format!("the stages form a cycle: {} → {}", names.join(" → "), names[0]))
+    })?;
+    let expectations = plan_expectations(&src, &raw, &profiles, profile, &index)?;
+    Ok(Plan {
+        dir: file.parent().map(Path::to_path_buf).filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| PathBuf::from(".")),
+        profile: profile.into(),
+        profiles,
+        stages,
+        order,
+        expectations,
+        overrides: parsed,
+        executor,
+        device: "cpu".into(),
+    })
+}
+
+/// The text within its limits, parsed into the raw mirror of the manifest.
+fn read_raw(src: &Source) -> Result<RawManifest, ManifestError> {
+    let (file, text) = (src.file, src.text);
+    limits::check_text(text).map_err(|(line, m)| src.err(line, m))?;
     let raw: RawManifest = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
     let doc: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
-    limits::check_values(text, &doc).map_err(|(line, m)| err(line, m))?;
+    limits::check_values(text, &doc).map_err(|(line, m)| src.err(line, m))?;
     if raw.stages.is_empty() {
-        return Err(err(None, "the manifest declares no stages".into()));
+        return Err(src.err(None, "the manifest declares no stages".into()));
     }
+    Ok(raw)
+}
 
+/// Every profile the manifest declares, plus `default`; `profile` must be one of them.
+fn profile_names(src: &Source, raw: &RawManifest, profile: &str) -> Result<Vec<String>, ManifestError> {
     for p in raw.profiles.keys() {
         if let Some(bad) = unsafe_name(p) {
-            return Err(err(locate::section_key_line(text, "profiles", p), format!("profile name `{p}`: {bad}")));
+            return Err(src.err(locate::section_key_line(src.text, "profiles", p), format!("profile name `{p}`: {bad}")));
         }
     }
     let mut profiles: Vec<String> = raw.profiles.keys().cloned().collect();
@@ -182,117 +230,154 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
     }
     if !profiles.iter().any(|p| p == profile) {
         let hint = nearest(profile, profiles.iter().map(String::as_str)).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
-        return Err(err(None, format!("unknown profile `{profile}` (the manifest declares: {}){hint}", profiles.join(", "))));
+        return Err(src.err(None, format!("unknown profile `{profile}` (the manifest declares: {}){hint}", profiles.join(", "))));
     }
+    Ok(profiles)
+}
 
-    // Expand matrices, check names.
+/// The stages with their matrices expanded, each name declared once.
+fn expand_stages(src: &Source, raw: &RawManifest) -> Result<Vec<ExpandedStage>, ManifestError> {
     let mut expanded: Vec<ExpandedStage> = Vec::new();
     for s in &raw.stages {
-        let line = locate::stage_line(text, &s.name);
-        expanded.extend(expand(s).map_err(|m| err(line, m))?);
+        let line = locate::stage_line(src.text, &s.name);
+        expanded.extend(expand(s).map_err(|m| src.err(line, m))?);
     }
-    let mut seen = BTreeMap::new();
+    let mut seen = BTreeSet::new();
     for s in &expanded {
-        if seen.insert(s.name.clone(), ()).is_some() {
-            let lines = locate::stage_lines(text, &s.written_name);
+        if !seen.insert(s.name.clone()) {
+            let lines = locate::stage_lines(src.text, &s.written_name);
             let first = lines.first().map(|l| format!(" (first declared at line {l})")).unwrap_or_default();
-            return Err(err(lines.get(1).or(lines.first()).copied(), format!("duplicate stage name `{}`{first}", s.name)));
+            return Err(src.err(lines.get(1).or(lines.first()).copied(), format!("duplicate stage name `{}`{first}", s.name)));
         }
     }
+    Ok(expanded)
+}
 
-    let kinds: Vec<&'static dyn Stage> = expanded
+/// Each stage's kind, from the `KIND/` of its name, which must be a registered kind and a safe name.
+fn stage_kinds(src: &Source, expanded: &[ExpandedStage]) -> Result<Vec<&'static dyn Stage>, ManifestError> {
+    expanded
         .iter()
         .map(|s| {
-            let line = locate::stage_line(text, &s.written_name);
+            let line = locate::stage_line(src.text, &s.written_name);
             let (kind, rest) = s.name.split_once('/').ok_or_else(|| {
-                err(line, format!("stage name `{}` must be `KIND/NAME` (kinds: {})", s.name, registry::kind_names().join(", ")))
+                src.err(line, format!("stage name `{}` must be `KIND/NAME` (kinds: {})", s.name, registry::kind_names().join(", ")))
             })?;
             if rest.is_empty() {
-                return Err(err(line, format!("stage name `{}` has an empty name after `{kind}/`", s.name)));
+                return Err(src.err(line, format!("stage name `{}` has an empty name after `{kind}/`", s.name)));
             }
             if rest.contains('@') {
-                return Err(err(line, format!("stage name `{}`: `@` is reserved for replicates (`NAME@1` is made by `seeds`)", s.name)));
+                return Err(src.err(line, format!("stage name `{}`: `@` is reserved for replicates (`NAME@1` is made by `seeds`)", s.name)));
             }
             if let Some(bad) = unsafe_name(rest) {
-                return Err(err(line, format!("stage name `{}`: {bad}", s.name)));
+                return Err(src.err(line, format!("stage name `{}`: {bad}", s.name)));
             }
             registry::kind(kind).ok_or_else(|| {
                 let hint = nearest(kind, registry::kind_names().into_iter()).map(|k| format!("; did you mean `{k}`?")).unwrap_or_default();
-                err(line, format!("unknown stage kind `{kind}` in `{}` (kinds: {}){hint}", s.name, registry::kind_names().join(", ")))
+                src.err(line, format!("unknown stage kind `{kind}` in `{}` (kinds: {}){hint}", s.name, registry::kind_names().join(", ")))
             })
         })
-        .collect::<Result<_, _>>()?;
+        .collect()
+}
 
-    // Defaults and profile overlays must name known kinds or stages.
+/// The selected profile's overlay (without its `executor` entry) and its executor settings,
+/// after checking that `defaults` and every profile's overlay name known kinds or stages.
+fn overlay_of(
+    src: &Source,
+    raw: &RawManifest,
+    profile: &str,
+    names: &BTreeSet<String>,
+) -> Result<(BTreeMap<String, serde_yaml::Mapping>, ExecutorSettings), ManifestError> {
+    let text = src.text;
     for k in raw.defaults.keys() {
         if registry::kind(k).is_none() {
             let hint = nearest(k, registry::kind_names().into_iter()).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
-            return Err(err(locate::section_key_line(text, "defaults", k), format!("`defaults` names unknown stage kind `{k}`{hint}")));
+            return Err(src.err(locate::section_key_line(text, "defaults", k), format!("`defaults` names unknown stage kind `{k}`{hint}")));
         }
     }
     let mut overlay = raw.profiles.get(profile).cloned().unwrap_or_default();
     let executor = match overlay.remove(executor::KEY) {
-        Some(m) => executor::parse(&m).map_err(|e| err(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`: {e}")))?,
+        Some(m) => executor::parse(&m).map_err(|e| src.err(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`: {e}")))?,
         None => ExecutorSettings::default(),
     };
     for (p, entries) in &raw.profiles {
         for key in entries.keys().filter(|k| *k != executor::KEY) {
-            if registry::kind(key).is_none() && !seen.contains_key(key) {
-                let candidates = registry::kind_names().into_iter().chain(seen.keys().map(String::as_str));
+            if registry::kind(key).is_none() && !names.contains(key) {
+                let candidates = registry::kind_names().into_iter().chain(names.iter().map(String::as_str));
                 let hint = nearest(key, candidates).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
-                return Err(err(
+                return Err(src.err(
                     locate::section_key_line(text, "profiles", key),
                     format!("profile `{p}` sets parameters of `{key}`, which is neither a stage kind nor a stage{hint}"),
                 ));
             }
         }
     }
+    Ok((overlay, executor))
+}
 
-    // Command-line overrides, parsed against the kinds and the expanded stage names.
+/// The command line's `--set` overrides, against the kinds and the expanded stage names; kind-wide
+/// ones first.
+fn parse_overrides(src: &Source, overrides: &[String], names: &BTreeSet<String>) -> Result<Vec<Override>, ManifestError> {
     let kind_names = registry::kind_names();
-    let stage_names: Vec<&str> = seen.keys().map(String::as_str).collect();
+    let stage_names: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut parsed: Vec<Override> =
-        overrides.iter().map(|o| overrides::parse(o, &kind_names, &stage_names)).collect::<Result<_, _>>().map_err(|m| err(None, m))?;
+        overrides.iter().map(|o| overrides::parse(o, &kind_names, &stage_names)).collect::<Result<_, _>>().map_err(|m| src.err(None, m))?;
     parsed.sort_by_key(|o| !o.is_kind());
     for o in parsed.iter().filter(|o| o.is_kind()) {
         if registry::kind(&o.scope).is_none() {
-            return Err(err(None, format!("`--set {}`: unknown stage kind `{}`", o.text, o.scope)));
+            return Err(src.err(None, format!("`--set {}`: unknown stage kind `{}`", o.text, o.scope)));
         }
     }
+    Ok(parsed)
+}
 
-    // Parameters: kind defaults < stage < profile kind overlay < profile stage overlay < --set.
+/// Each stage's raw parameters, layered: kind defaults < stage < profile kind overlay < profile
+/// stage overlay < `--set`; then its replicates.
+fn merge_params(
+    src: &Source,
+    raw: &RawManifest,
+    overlay: &BTreeMap<String, serde_yaml::Mapping>,
+    expanded: &[ExpandedStage],
+    kinds: &[&'static dyn Stage],
+    parsed: &[Override],
+) -> Result<Vec<Unit>, ManifestError> {
     let mut units = Vec::new();
     for (i, s) in expanded.iter().enumerate() {
         let kind = kinds[i];
         let mut merged = Map::new();
-        let layers = [
-            raw.defaults.get(kind.kind()).cloned(),
-            None,
-            overlay.get(kind.kind()).cloned(),
-            overlay.get(&s.name).cloned(),
-        ];
+        let layers = [raw.defaults.get(kind.kind()).cloned(), None, overlay.get(kind.kind()).cloned(), overlay.get(&s.name).cloned()];
         for (li, layer) in layers.iter().enumerate() {
             let m = if li == 1 {
                 s.params.clone()
             } else {
                 match layer {
                     None => continue,
-                    Some(m) => to_json_map(m).map_err(|e| err(None, format!("stage `{}`: {e}", s.name)))?,
+                    Some(m) => to_json_map(m).map_err(|e| src.err(None, format!("stage `{}`: {e}", s.name)))?,
                 }
             };
             merged.extend(m);
         }
         for o in parsed.iter().filter(|o| o.scope == kind.kind() || o.scope == s.name) {
-            overrides::apply(o, &mut merged).map_err(|m| err(None, m))?;
+            overrides::apply(o, &mut merged).map_err(|m| src.err(None, m))?;
         }
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
-    let units = replicate(units).map_err(|(o, m)| err(locate::stage_line(text, &expanded[o].written_name), m))?;
+    replicate(units).map_err(|(o, m)| src.err(locate::stage_line(src.text, &expanded[o].written_name), m))
+}
 
-    // Resolve inputs.
-    let index: BTreeMap<&str, usize> = units.iter().enumerate().map(|(i, u)| (u.name.as_str(), i)).collect();
+/// The planned stages: inputs resolved to stage indices and checked against the kinds' slots,
+/// parameters normalised by their kind, seeds derived from the manifest's.
+fn plan_stages(
+    src: &Source,
+    raw: &RawManifest,
+    overlay: &BTreeMap<String, serde_yaml::Mapping>,
+    expanded: &[ExpandedStage],
+    units: &[Unit],
+    index: &BTreeMap<&str, usize>,
+    parsed: &[Override],
+) -> Result<Vec<PlannedStage>, ManifestError> {
+    let text = src.text;
     let mut stages = Vec::new();
-    for u in &units {
+    for u in units {
         let (kind, s) = (u.kind, &expanded[u.origin]);
         let mut inputs = BTreeMap::new();
         for (slot, names) in &u.inputs {
@@ -300,20 +385,20 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
             let spec = kind.inputs().iter().find(|x| x.name == slot).ok_or_else(|| {
                 let valid: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
                 let hint = nearest(slot, valid.iter().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
-                err(line, format!("stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}", u.name, kind.kind(), if valid.is_empty() { "none".into() } else { valid.join(", ") }))
+                src.err(line, format!("stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}", u.name, kind.kind(), if valid.is_empty() { "none".into() } else { valid.join(", ") }))
             })?;
             if !spec.many && names.len() != 1 {
-                return Err(err(line, format!("stage `{}`: input `{slot}` takes exactly one stage, got {}", u.name, names.len())));
+                return Err(src.err(line, format!("stage `{}`: input `{slot}` takes exactly one stage, got {}", u.name, names.len())));
             }
             let mut idx = Vec::new();
             for n in names {
                 let j = *index.get(n.as_str()).ok_or_else(|| {
                     let hint = nearest(n, index.keys().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
-                    err(line, format!("stage `{}`: input `{slot}` refers to unknown stage `{n}`{hint}", u.name))
+                    src.err(line, format!("stage `{}`: input `{slot}` refers to unknown stage `{n}`{hint}", u.name))
                 })?;
                 let up_kind = units[j].kind.kind();
                 if !spec.kinds.is_empty() && !spec.kinds.contains(&up_kind) {
-                    return Err(err(line, format!("stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage", u.name, spec.kinds.join(" or "))));
+                    return Err(src.err(line, format!("stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage", u.name, spec.kinds.join(" or "))));
                 }
                 idx.push(j);
             }
@@ -322,59 +407,48 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
         let params = kind.params(&u.params).map_err(|e| {
             let from_cli = parsed.iter().find(|o| o.key() == e.key() && (o.scope == kind.kind() || u.name.starts_with(&o.scope)));
             if let Some(o) = from_cli {
-                return err(None, format!("`--set {}`: stage `{}`: {e}", o.text, u.name));
+                return src.err(None, format!("`--set {}`: stage `{}`: {e}", o.text, u.name));
             }
             let line = locate::key_line(text, &s.written_name, e.key())
                 .filter(|_| s.params.contains_key(e.key()))
                 .or_else(|| locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key()))))
                 .or_else(|| locate::section_key_line(text, "defaults", e.key()))
                 .or_else(|| locate::stage_line(text, &s.written_name));
-            err(line, format!("stage `{}`: {e}", u.name))
+            src.err(line, format!("stage `{}`: {e}", u.name))
         })?;
-        stages.push(PlannedStage {
-            name: u.name.clone(),
-            kind,
-            params,
-            inputs,
-            seed: stage_api::rng::derive_seed(raw.seed, &u.name),
-        });
+        stages.push(PlannedStage { name: u.name.clone(), kind, params, inputs, seed: stage_api::rng::derive_seed(raw.seed, &u.name) });
     }
+    Ok(stages)
+}
 
-    let order = topological_order(&stages).map_err(|cycle| {
-        let line = locate::stage_line(text, &expanded[units[cycle[0]].origin].written_name);
-        let names: Vec<&str> = cycle.iter().map(|&i| stages[i].name.as_str()).collect();
-        err(line, format!("the stages form a cycle: {} → {}", names.join(" → "), names[0]))
-    })?;
-
-    let mut planned_expectations = Vec::new();
+/// Every profile's expectations checked (known profile, valid shape, known stages); the selected
+/// profile's returned.
+fn plan_expectations(
+    src: &Source,
+    raw: &RawManifest,
+    profiles: &[String],
+    profile: &str,
+    index: &BTreeMap<&str, usize>,
+) -> Result<Vec<PlannedExpectation>, ManifestError> {
+    let text = src.text;
+    let mut planned = Vec::new();
     for (p, list) in &raw.expectations {
         if !profiles.contains(p) {
-            return Err(err(locate::section_key_line(text, "expectations", p), format!("expectations for unknown profile `{p}`")));
+            return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectations for unknown profile `{p}`")));
         }
         for e in list {
-            let ex = expectations::validate(e).map_err(|m| err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`: {m}")))?;
+            let ex = expectations::validate(e).map_err(|m| src.err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`: {m}")))?;
             for c in ex.cells() {
                 if !index.contains_key(c.stage.as_str()) {
-                    return Err(err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}` reads unknown stage `{}`", c.stage)));
+                    return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}` reads unknown stage `{}`", c.stage)));
                 }
             }
             if p == profile {
-                planned_expectations.push(PlannedExpectation { expectation: ex, note: e.note.clone(), required: e.required.unwrap_or(true) });
+                planned.push(PlannedExpectation { expectation: ex, note: e.note.clone(), required: e.required.unwrap_or(true) });
             }
         }
     }
-
-    Ok(Plan {
-        dir: file.parent().map(Path::to_path_buf).filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| PathBuf::from(".")),
-        profile: profile.into(),
-        profiles,
-        stages,
-        order,
-        expectations: planned_expectations,
-        overrides: parsed,
-        executor,
-        device: "cpu".into(),
-    })
+    Ok(planned)
 }
 
 /// Why a name cannot become part of a path in the store (profiles and stage names do), if it
