@@ -75,29 +75,16 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             };
             let i = pending[pos];
             let s = &plan.stages[i];
-            if let Some(bad) = s.inputs.values().flatten().find(|u| dead.contains(u)) {
-                pending.remove(pos);
-                dead.insert(i);
-                summary.skipped.push(i);
-                progress.finished(i);
-                display.line(&state("skipped", &s.name, &format!("input `{}` failed", plan.stages[*bad].name)));
-                continue;
-            }
-            // One-stage runs share the store, so each takes its fingerprint's lock: one builder
-            // per artifact, whichever process gets there first; the others then find it complete.
-            // A whole run holds the store alone and needs none.
-            let prepared = match record_for(plan, i, &digests) {
-                Ok(Some(r)) => {
-                    let fp = r.fingerprint();
-                    let held = if opts.stage_locks { lock::stage(&store.root, &fp).map(Some) } else { Ok(None) };
-                    held.map(|l| (r, fp, l))
+            let (record, fp, stage_lock, why) = match decide(plan, store, opts, i, &digests, &dead) {
+                Decision::Skip(bad) => {
+                    pending.remove(pos);
+                    dead.insert(i);
+                    summary.skipped.push(i);
+                    progress.finished(i);
+                    display.line(&state("skipped", &s.name, &format!("input `{}` failed", plan.stages[bad].name)));
+                    continue;
                 }
-                Ok(None) => unreachable!("inputs are built"),
-                Err(message) => Err(message),
-            };
-            let (record, fp, stage_lock) = match prepared {
-                Ok(p) => p,
-                Err(message) => {
+                Decision::Fail(message) => {
                     pending.remove(pos);
                     dead.insert(i);
                     summary.failed.push(i);
@@ -105,18 +92,8 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                     display.line(&state("FAILED", &s.name, &message));
                     continue;
                 }
-            };
-            let mut damaged = None;
-            if !opts.force.contains(&i) {
-                if let Some(m) = store.complete(&record.kind, &fp).filter(|m| match verify(&store.artifact_dir(&record.kind, &fp), m) {
-                    Ok(()) => true,
-                    Err(why) => {
-                        damaged = Some(why);
-                        false
-                    }
-                }) {
+                Decision::Cached(m) => {
                     pending.remove(pos);
-                    index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint: fp.clone(), record }).ok();
                     digests.insert(i, m.content_digest.clone());
                     summary.cached.push(i);
                     summary.built.insert(i, m);
@@ -124,21 +101,15 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
                     display.line(&state("cached", &s.name, ""));
                     continue;
                 }
-            }
+                Decision::Build { record, fingerprint, lock, why } => (record, fingerprint, lock, why),
+            };
             let threads = s.kind.threads(&s.params, budget).clamp(1, budget);
             if used + threads > budget && !running.is_empty() {
                 drop(stage_lock);
                 break;
             }
             pending.remove(pos);
-            let replace = opts.force.contains(&i) || damaged.is_some();
-            let why = if opts.force.contains(&i) {
-                StaleReason::Forced
-            } else if let Some(reason) = damaged {
-                StaleReason::Damaged { reason }
-            } else {
-                reason(index::last_built(store, &plan.profile, &s.name).as_ref().map(|e| &e.record), &record)
-            };
+            let replace = matches!(why, StaleReason::Forced | StaleReason::Damaged { .. });
             display.line(&state("run", &s.name, &why.sentence()));
             let bar = display.stage_bar(&s.name);
             progress.running(i, &s.name, &bar);
@@ -181,6 +152,62 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
         }
     });
     summary
+}
+
+/// What to do with a stage whose inputs are all settled.
+enum Decision {
+    /// An input failed (its index): the stage cannot run.
+    Skip(usize),
+    /// Its fingerprint cannot be computed or locked.
+    Fail(String),
+    /// A complete, verified artifact under its fingerprint exists: reuse it.
+    Cached(ArtifactManifest),
+    /// Build it, and why; `lock` is its fingerprint's lock in a one-stage run.
+    Build { record: FingerprintRecord, fingerprint: String, lock: Option<lock::StoreLock>, why: StaleReason },
+}
+
+/// Decides stage `i`'s fate: skipped behind a failed input, failed, reused (recorded as the
+/// profile's last build) or to build (forced, damaged, or stale for the reason given).
+fn decide(plan: &Plan, store: &Store, opts: &RunOptions, i: usize, digests: &BTreeMap<usize, String>, dead: &BTreeSet<usize>) -> Decision {
+    let s = &plan.stages[i];
+    if let Some(&bad) = s.inputs.values().flatten().find(|u| dead.contains(u)) {
+        return Decision::Skip(bad);
+    }
+    // One-stage runs share the store, so each takes its fingerprint's lock: one builder per
+    // artifact, whichever process gets there first; the others then find it complete. A whole run
+    // holds the store alone and needs none.
+    let record = match record_for(plan, i, digests) {
+        Ok(Some(r)) => r,
+        Ok(None) => unreachable!("inputs are built"),
+        Err(message) => return Decision::Fail(message),
+    };
+    let fingerprint = record.fingerprint();
+    let lock = if opts.stage_locks {
+        match lock::stage(&store.root, &fingerprint) {
+            Ok(l) => Some(l),
+            Err(message) => return Decision::Fail(message),
+        }
+    } else {
+        None
+    };
+    if opts.force.contains(&i) {
+        return Decision::Build { record, fingerprint, lock, why: StaleReason::Forced };
+    }
+    let mut damaged = None;
+    if let Some(m) = store.complete(&record.kind, &fingerprint) {
+        match verify(&store.artifact_dir(&record.kind, &fingerprint), &m) {
+            Ok(()) => {
+                index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint, record }).ok();
+                return Decision::Cached(m);
+            }
+            Err(reason) => damaged = Some(reason),
+        }
+    }
+    let why = match damaged {
+        Some(reason) => StaleReason::Damaged { reason },
+        None => reason(index::last_built(store, &plan.profile, &s.name).as_ref().map(|e| &e.record), &record),
+    };
+    Decision::Build { record, fingerprint, lock, why }
 }
 
 /// How long stage `i` took when it was last built (its recorded provenance), if it ever was.
