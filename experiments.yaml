@@ -337,7 +337,8 @@ expectations:
     - {cell: report/table1 lstm3 multi_25_pos_cm, value: 44.5, abs: 12}
     - {cell: report/table2 combined multi_25_pos_cm, value: 40.2, abs: 28}
     - {cell: report/table4 all auc, value: 0.72, abs: 0.1}
-    - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 9.4, abs: 3, note: "beyond the report: every measured improvement"}
+    - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 8.06, abs: 2.5, note: "beyond the report: every measured improvement"}
+    - {cell: report/table2 combined+ multi_25_pos_cm, value: 6.46, abs: 3, note: "beyond the report, one seed"}
     # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
     # this scale does not resolve are printed without failing (p as measured).
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], required: false, note: "LSTM-3 beats LSTM-1 (p = 0.24)"}
@@ -354,4 +355,9 @@ expectations:
     - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps (p = 0.002)"}
     - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help (p = 0.20)"}
     - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps (p = 0.12)"}
-    - {order: [report/ablation lstm3+_summed multi_25_rot_deg, report/ablation lstm3+ multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better (p = 0.032)"}
+    - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better (p = 0.036)"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position (p = 0.081)"}
+    - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts (p = 0.10)"}
+    - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts (p = 0.083)"}
+    - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
+    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
