@@ -527,6 +527,14 @@ fn bad_manifests_are_named_with_file_line_and_expectation() {
 }
 
 #[test]
+fn a_stage_without_the_input_it_works_on_is_refused_at_validation() {
+    let p = Project::new("seed: 1\nstages:\n  - name: train/orphan\n    params: {steps: 1}\n");
+    let out = p.run(&["status"]);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(text(&out).contains("experiments.yaml:3: stage `train/orphan`: input `data` is missing"), "{}", text(&out));
+}
+
+#[test]
 fn names_that_would_leave_the_store_are_refused() {
     for (manifest, says) in [
         ("stages:\n  - name: probe/a\nprofiles:\n  ../../esc: {}\n", "profile name `../../esc`"),

@@ -404,6 +404,14 @@ fn plan_stages(
             }
             inputs.insert(slot.clone(), idx);
         }
+        // A single-stage slot is what the stage works on (a dataset, a model): it must be filled.
+        if let Some(missing) = kind.inputs().iter().find(|x| !x.many && !u.inputs.contains_key(x.name)) {
+            let given: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
+            return Err(src.err(
+                locate::stage_line(text, &s.written_name),
+                format!("stage `{}`: input `{}` is missing ({}; kind `{}` takes: {})", u.name, missing.name, missing.about, kind.kind(), given.join(", ")),
+            ));
+        }
         let params = kind.params(&u.params).map_err(|e| {
             let from_cli = parsed.iter().find(|o| o.key() == e.key() && (o.scope == kind.kind() || u.name.starts_with(&o.scope)));
             if let Some(o) = from_cli {
