@@ -60,7 +60,6 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         }
         Command::Sweep { targets, profile, sweep: axes, cell, jobs, json } => {
             let axes = axes.iter().map(|a| sweep::parse_axis(a)).collect::<Result<Vec<_>, _>>().map_err(CliError::Usage)?;
-            run::check_device(&profile.device)?;
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
             let store = store_for(&cli.manifest);
             sweep::sweep(&store, sweep::SweepOptions { manifest: &cli.manifest, profile: &profile, axes, cells: cell, targets: &targets, jobs, json })
@@ -105,8 +104,13 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
 
 /// The plan of the profile, `--set` and `--device` a command was given.
 fn load_plan(file: &Path, profile: &crate::cli::ProfileArg) -> Result<Plan, CliError> {
+    plan_with(file, profile, &profile.set)
+}
+
+/// The same with `sets` in place of the command line's `--set` list (a sweep's combinations).
+fn plan_with(file: &Path, profile: &crate::cli::ProfileArg, sets: &[String]) -> Result<Plan, CliError> {
     run::check_device(&profile.device)?;
-    let mut plan = manifest::load_with(file, &profile.profile, &profile.set)?;
+    let mut plan = manifest::load_with(file, &profile.profile, sets)?;
     plan.device = profile.device.clone();
     Ok(plan)
 }

@@ -10,7 +10,7 @@ use stage_api::ReportCell;
 use crate::commands::check::{fmt_cell, load_tables, lookup};
 use crate::commands::run;
 use crate::manifest::expectations::{parse_cell, CellRef};
-use crate::manifest::{self, Plan};
+use crate::manifest::Plan;
 use crate::resolve::resolve;
 use crate::store::Store;
 use crate::CliError;
@@ -69,9 +69,7 @@ pub fn sweep(store: &Store, o: SweepOptions) -> Result<(), CliError> {
     let mut plans: Vec<(Vec<String>, Plan)> = Vec::new();
     for combo in &combos {
         let sets: Vec<String> = o.profile.set.iter().cloned().chain(combo.iter().cloned()).collect();
-        let mut plan = manifest::load_with(o.manifest, &o.profile.profile, &sets)?;
-        plan.device = o.profile.device.clone();
-        plans.push((combo.clone(), plan));
+        plans.push((combo.clone(), super::plan_with(o.manifest, o.profile, &sets)?));
     }
     let cells = chosen_cells(&plans[0].1, &o.cells, o.targets)?;
     for (i, (combo, plan)) in plans.iter().enumerate() {
