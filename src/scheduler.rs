@@ -269,6 +269,7 @@ impl Job<'_> {
             name: s.name.clone(),
             params: s.params.clone(),
             seed: s.seed,
+            fingerprint: self.fingerprint.clone(),
             inputs: self.inputs.clone(),
             out_dir: partial.clone(),
             checkpoint_dir: checkpoint.clone(),

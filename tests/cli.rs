@@ -260,6 +260,40 @@ fn a_killed_run_leaves_nothing_complete_and_the_rerun_finishes() {
 }
 
 #[test]
+fn a_full_disk_fails_the_stage_cleanly_and_the_rerun_finishes() {
+    use std::os::unix::process::CommandExt;
+    let p = Project::new(&CHAIN.replace("params: {value: 2}", "params: {value: 2, pad_bytes: 1048576}"));
+    // Files may not grow past 256 KiB: a write past it fails with EFBIG, as on a full disk, once
+    // SIGXFSZ (which would kill the process instead) is ignored.
+    let mut cmd = p.cmd(&["run"]);
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let lim = libc::rlimit { rlim_cur: 256 * 1024, rlim_max: 256 * 1024 };
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &lim) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    let full = cmd.output().unwrap();
+    let out = text(&full);
+    assert_eq!(code(&full), 1, "{out}");
+    assert!(!out.contains("panicked"), "{out}");
+    assert!(out.contains("pad.bin") && out.contains("File too large"), "the failure names the file and the cause: {out}");
+    assert!(out.contains("skipped") && out.contains("probe/c"), "{out}");
+    // Nothing half-written is published: b and c are still unbuilt, a and side are built.
+    let status = text(&p.run(&["status"]));
+    assert!(status.contains("stale  probe/b: never built"), "{status}");
+    assert!(status.contains("fresh  probe/a") && status.contains("fresh  probe/side"), "{status}");
+    let again = p.run(&["run"]);
+    assert_eq!(code(&again), 0, "{}", text(&again));
+    assert_eq!(std::fs::read_to_string(p.artifact("probe/c").join("value.txt")).unwrap().trim(), "3 (2 (1))");
+    assert_eq!(std::fs::metadata(p.artifact("probe/b").join("pad.bin")).unwrap().len(), 1 << 20);
+}
+
+#[test]
 fn a_second_concurrent_run_waits_or_refuses() {
     let p = Project::new(&CHAIN.replace("params: {value: 1}", "params: {value: 1, sleep_ms: 1500}"));
     let mut first = p.cmd(&["run"]).stdout(std::process::Stdio::null()).spawn().unwrap();

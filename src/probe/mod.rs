@@ -23,18 +23,21 @@ pub struct ProbeParams {
     /// Also write `probe.json`, a one-cell report table (row `probe`, column `value`), for
     /// exercising `pipeline check`. Default false.
     pub table: bool,
+    /// Also write `pad.bin` of this many bytes (a large output, for full-disk tests). Default 0.
+    pub pad_bytes: u64,
 }
 
 impl Default for ProbeParams {
     fn default() -> Self {
-        ProbeParams { value: 0, sleep_ms: 0, fail: false, panic: false, threads: 1, table: false }
+        ProbeParams { value: 0, sleep_ms: 0, fail: false, panic: false, threads: 1, table: false, pad_bytes: 0 }
     }
 }
 
 impl Params for ProbeParams {
     fn validate(&self) -> Result<(), ParamError> {
         check_range("threads", self.threads, 1, 64)?;
-        check_range("sleep_ms", self.sleep_ms, 0, 600_000)
+        check_range("sleep_ms", self.sleep_ms, 0, 600_000)?;
+        check_range("pad_bytes", self.pad_bytes, 0, 1 << 30)
     }
 }
 
@@ -76,6 +79,10 @@ type Params = ProbeParams;
             };
             let path = ctx.out("probe.json");
             std::fs::write(&path, serde_json::to_vec_pretty(&table).unwrap()).map_err(|e| StageError::io(&path, e))?;
+        }
+        if p.pad_bytes > 0 {
+            let pad = ctx.out("pad.bin");
+            std::fs::write(&pad, vec![7u8; p.pad_bytes as usize]).map_err(|e| StageError::io(&pad, e))?;
         }
         let out = ctx.out("value.txt");
         std::fs::write(&out, text + "\n").map_err(|e| StageError::io(&out, e))

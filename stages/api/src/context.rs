@@ -17,6 +17,9 @@ pub struct StageContext {
     pub params: serde_json::Value,
     /// Seed of this stage, derived from the manifest seed and the stage name.
     pub seed: u64,
+    /// The fingerprint the outputs are published under (code, parameters, inputs): stages that
+    /// write self-describing files record it, so a copied file still names its origin.
+    pub fingerprint: String,
     /// Input slot → artifact folders of the stages named there, in manifest order.
     pub inputs: BTreeMap<String, Vec<PathBuf>>,
     /// Empty folder to write outputs into; published atomically when `run` returns Ok.
@@ -75,6 +78,7 @@ impl StageContext {
             name: name.into(),
             params,
             seed: 7,
+            fingerprint: "test".into(),
             inputs: BTreeMap::new(),
             checkpoint_dir: out_dir.join(".checkpoint"),
             out_dir,

@@ -124,6 +124,8 @@ fn time_rollout(variant: Variant, layers: usize, points: usize) -> Result<f64, M
         final_val_loss: None,
         loss: "gaussian_nll".into(),
         params: TrainParams::default(),
+        stage: "bench".into(),
+        fingerprint: String::new(),
     };
     let model = TrainedModel::from_parts(net, file);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);

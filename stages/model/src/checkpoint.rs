@@ -1,7 +1,8 @@
 //! Checkpoints in the stage's checkpoint folder: the network's tensors and Adam's moments in one
 //! safetensors file, the loss history in a Parquet file (exact values, so a resumed run's curve
 //! equals an uninterrupted one), and the step and Adam's update count in a JSON file that is
-//! renamed into place last, so a crash leaves the previous checkpoint intact.
+//! renamed into place last, so a crash leaves the previous checkpoint intact. One that cannot be
+//! read is set aside beside the folder, kept for inspection, and the training starts over.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -57,6 +58,26 @@ pub fn save(dir: &Path, ck: &Checkpoint, tensors: &BTreeMap<String, Tensor>) -> 
     Ok(())
 }
 
+/// Where an unreadable checkpoint folder is kept: beside it, so the runner's clean-up of the
+/// folder once the stage is published leaves it for inspection.
+pub fn set_aside_path(dir: &Path) -> std::path::PathBuf {
+    let mut name = dir.file_name().unwrap_or_default().to_os_string();
+    name.push(".set-aside");
+    dir.with_file_name(name)
+}
+
+/// Moves the checkpoint folder to its set-aside path (replacing an older one there) and leaves
+/// an empty folder in its place; returns where it went.
+pub fn set_aside(dir: &Path) -> Result<std::path::PathBuf, ModelError> {
+    let aside = set_aside_path(dir);
+    if aside.exists() {
+        std::fs::remove_dir_all(&aside).map_err(|e| io(&aside, e))?;
+    }
+    std::fs::rename(dir, &aside).map_err(|e| io(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    Ok(aside)
+}
+
 /// A checkpoint's record and its tensors by name (weights and optimiser moments).
 pub type Loaded = (Checkpoint, HashMap<String, Tensor>);
 
@@ -68,7 +89,8 @@ pub fn load(dir: &Path, params: &serde_json::Value) -> Result<Option<Loaded>, Mo
     if &ck.params != params {
         return Ok(None);
     }
-    let tensors = candle_core::safetensors::load(dir.join(&ck.tensors_file), &Device::Cpu)?;
+    let tensors_path = dir.join(&ck.tensors_file);
+    let tensors = candle_core::safetensors::load(&tensors_path, &Device::Cpu).map_err(|e| io(&tensors_path, e))?;
     let hist = dir.join(&ck.history_file);
     ck.history = history::read_parquet(&hist).map_err(|e| io(&hist, e))?;
     Ok(Some((ck, tensors)))

@@ -25,6 +25,9 @@ pub const WEIGHTS_METADATA: &str = "pipeline.model";
 #[derive(Serialize)]
 struct WeightsMetadata<'a> {
     format: u32,
+    /// The train stage and the fingerprint it was published under.
+    stage: &'a str,
+    fingerprint: &'a str,
     config: &'a ModelConfig,
     normaliser: &'a Normaliser,
 }
@@ -56,6 +59,11 @@ pub struct ModelFile {
     /// What the loss is: `gaussian_nll` or `mse` (no_rnn).
     pub loss: String,
     pub params: TrainParams,
+    /// The train stage that wrote it, and its artifact's fingerprint.
+    #[serde(default)]
+    pub stage: String,
+    #[serde(default)]
+    pub fingerprint: String,
 }
 
 impl ModelFile {
@@ -72,7 +80,13 @@ impl ModelFile {
 
     /// Writes `weights.safetensors`, the model's description in its metadata.
     pub fn write_weights(&self, dir: &Path, tensors: &BTreeMap<String, Tensor>) -> Result<(), ModelError> {
-        let meta = WeightsMetadata { format: self.format, config: &self.config, normaliser: &self.normaliser };
+        let meta = WeightsMetadata {
+            format: self.format,
+            stage: &self.stage,
+            fingerprint: &self.fingerprint,
+            config: &self.config,
+            normaliser: &self.normaliser,
+        };
         let json = serde_json::to_string(&meta).expect("the model's description serialises");
         write_tensors(&dir.join(WEIGHTS), tensors, Some((WEIGHTS_METADATA, json)))
     }

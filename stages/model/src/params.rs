@@ -135,6 +135,13 @@ pub struct TrainParams {
     /// zero, pose held) at the first predicted state below both (`rollout_rules::RestRule`).
     /// Default null (the report: no rule). `evaluate` can override it.
     pub rest_rule: Option<RestRule>,
+    /// Beyond the report, with `standardise` only: in training, each velocity fed to the model is
+    /// perturbed by uniform noise of this standard deviation, in units of that dimension's
+    /// per-frame change (`delta_rms`), drawn afresh at every step, and the velocity targets are
+    /// measured from the perturbed input. The model so learns to pull a velocity that has drifted
+    /// back to the data's, and one near rest back to rest: in a rollout it is fed its own
+    /// slightly wrong predictions. Default 0 (the report: exact inputs). Validation is noise-free.
+    pub input_noise: f64,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
@@ -171,6 +178,7 @@ impl Default for TrainParams {
             standardise: false,
             integrate_pose: PoseIntegration::Summed,
             rest_rule: None,
+            input_noise: 0.0,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
@@ -225,6 +233,13 @@ impl Params for TrainParams {
         check_range("nll_beta", self.nll_beta, 0.0, 1.0)?;
         check_range("warmup", self.warmup, 0, 100)?;
         check_range("rest_frames", self.rest_frames, 0, 1000)?;
+        check_range("input_noise", self.input_noise, 0.0, 10.0)?;
+        if self.input_noise > 0.0 && !(self.standardise && self.model != Variant::NoRnn) {
+            return Err(ParamError::Invalid {
+                key: "input_noise".into(),
+                reason: "needs a step model with `standardise: true` (the noise is measured in its per-frame units)".into(),
+            });
+        }
         if self.rest_rule.is_some_and(|r| !r.is_valid()) {
             return Err(ParamError::Invalid { key: "rest_rule".into(), reason: "speed and omega must be finite and not negative".into() });
         }

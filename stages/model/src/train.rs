@@ -77,7 +77,7 @@ impl<'a> Validation<'a> {
                 final_loss(net, &maker.finals(chunk, none)?, Mode::Eval)?
             } else {
                 let st: Vec<Vec<usize>> = starts.iter().map(|&s| vec![s]).collect();
-                sequence_loss(net, &maker.sequences(chunk, &st, none)?, Mode::Eval, 0.0)?
+                sequence_loss(net, &maker.sequences(chunk, &st, none, None)?, Mode::Eval, 0.0)?
             };
             total += scalar(&l)? * chunk.len() as f64;
         }
@@ -129,8 +129,19 @@ fn batch_loss(
         .iter()
         .map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect())
         .collect();
-    let b = maker.sequences(sims, &starts, sub)?;
+    let mut nrng = stream(seed, "input_noise", step as u64);
+    let noise = (p.input_noise > 0.0).then_some((p.input_noise, &mut nrng));
+    let b = maker.sequences(sims, &starts, sub, noise)?;
     Ok((sequence_loss(net, &b, mode, p.nll_beta)?, b.sim_ids))
+}
+
+/// The step and loss history of the checkpoint in `ctx.checkpoint_dir` written with these
+/// parameters, restored into `net` and `adam`; `None` if there is none.
+fn resume(ctx: &StageContext, params_json: &serde_json::Value, net: &Network, adam: &mut Adam) -> Result<Option<(usize, Vec<LossRow>)>, crate::ModelError> {
+    let Some((ck, tensors)) = checkpoint::load(&ctx.checkpoint_dir, params_json)? else { return Ok(None) };
+    net.store.restore(&tensors)?;
+    adam.restore(&tensors, ck.adam_t)?;
+    Ok(Some((ck.step, ck.history)))
 }
 
 /// Trains as `p` says on the stage's `data` input; resumes from a checkpoint of the same
@@ -140,7 +151,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
     let dev = device(&ctx.device)?;
     let (data, norm) = load_data(ctx, p)?;
     let cfg = ModelConfig::from_params(p);
-    let net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
+    let mut net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
     let mut adam = Adam::new(net.store.trainable())?;
     let params_json = serde_json::to_value(p).expect("parameters serialise");
     ctx.log(format!(
@@ -154,12 +165,24 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
 
     let mut history: Vec<LossRow> = Vec::new();
     let mut start = 0;
-    if let Some((ck, tensors)) = checkpoint::load(&ctx.checkpoint_dir, &params_json)? {
-        net.store.restore(&tensors)?;
-        adam.restore(&tensors, ck.adam_t)?;
-        history = ck.history;
-        start = ck.step;
-        ctx.log(format!("resuming from the checkpoint after step {start}"));
+    match resume(ctx, &params_json, &net, &mut adam) {
+        Ok(Some((step, hist))) => {
+            history = hist;
+            start = step;
+            ctx.log(format!("resuming from the checkpoint after step {start}"));
+        }
+        Ok(None) => {}
+        Err(e) => {
+            let aside = checkpoint::set_aside(&ctx.checkpoint_dir)?;
+            ctx.log(format!(
+                "warning: the checkpoint in {} cannot be read ({e}); it is kept as {} and the training starts over",
+                ctx.checkpoint_dir.display(),
+                aside.display()
+            ));
+            // A restore that failed half-way may have overwritten some weights: start afresh.
+            net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
+            adam = Adam::new(net.store.trainable())?;
+        }
     }
 
     let maker = BatchMaker { data: &data, norm, points: p.points, window: p.window, device: dev.clone(), dtype: DType::F32 };
@@ -245,6 +268,8 @@ fn write_outputs(
         final_val_loss: history.iter().rev().find_map(|r| r.val_loss),
         loss: if p.model == Variant::NoRnn { "mse".into() } else { "gaussian_nll".into() },
         params: p.clone(),
+        stage: ctx.name.clone(),
+        fingerprint: ctx.fingerprint.clone(),
     };
     file.write_weights(&ctx.out_dir, &tensors)?;
     file.write(&ctx.out_dir)?;

@@ -298,7 +298,8 @@ fn the_weights_file_describes_its_model_and_is_readable_like_the_others() {
     use std::os::unix::fs::PermissionsExt;
     let tmp = tempfile::tempdir().unwrap();
     common::write_dataset(&tmp.path().join("data"), 12);
-    let ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), common::tiny_params(serde_json::json!({"steps": 3})));
+    let mut ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), common::tiny_params(serde_json::json!({"steps": 3})));
+    ctx.fingerprint = "0123abcd".into();
     TrainStage.run(&ctx).unwrap();
     let mode = |f: &str| std::fs::metadata(ctx.out_dir.join(f)).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode("weights.safetensors"), mode("model.json"));
@@ -310,4 +311,104 @@ fn the_weights_file_describes_its_model_and_is_readable_like_the_others() {
     assert_eq!(described["config"], serde_json::to_value(model.config()).unwrap());
     assert_eq!(described["normaliser"], serde_json::to_value(model.normaliser()).unwrap());
     assert_eq!(described["format"], 1);
+    // A copied weights file still names the stage and the artifact it came from.
+    assert_eq!(described["stage"], "train/test");
+    assert_eq!(described["fingerprint"], "0123abcd");
+    assert_eq!(model.model_file().fingerprint, "0123abcd");
+}
+
+#[test]
+fn an_unreadable_checkpoint_is_set_aside_and_the_training_starts_over() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let params = common::tiny_params(serde_json::json!({"model": "gru"}));
+    let p: TrainParams = serde_json::from_value(params.clone()).unwrap();
+    let whole = common::context(&tmp.path().join("data"), tmp.path().join("whole"), params.clone());
+    TrainStage.run(&whole).unwrap();
+    let weights = |ctx: &stage_api::StageContext| std::fs::read(ctx.out("weights.safetensors")).unwrap();
+    let tensors_of = |dir: &std::path::Path| {
+        std::fs::read_dir(dir).unwrap().flatten().map(|e| e.path()).find(|f| f.to_string_lossy().ends_with(".safetensors")).unwrap()
+    };
+    // Three ways a checkpoint breaks: its tensors overwritten, its tensors deleted, its record
+    // truncated. Each time the broken files are kept aside and the result is the uninterrupted one.
+    type Damage = fn(&std::path::Path, &std::path::Path);
+    let damages: [(&str, Damage); 3] = [
+        ("overwritten", |_, t| std::fs::write(t, vec![0xFF; 4096]).unwrap()),
+        ("deleted", |_, t| std::fs::remove_file(t).unwrap()),
+        ("truncated record", |dir, _| std::fs::write(dir.join("checkpoint.json"), b"{\"step\": 1").unwrap()),
+    ];
+    for (what, damage) in damages {
+        let mut parts = common::context(&tmp.path().join("data"), tmp.path().join(format!("parts-{what}")), params.clone());
+        let lines = std::sync::Arc::new(std::sync::Mutex::new(Vec::<String>::new()));
+        let sink = lines.clone();
+        parts.log_sink = std::sync::Arc::new(move |l: &str| sink.lock().unwrap().push(l.to_string()));
+        assert_eq!(train(&parts, &p, Some(15)).unwrap(), Outcome::Stopped(15));
+        damage(&parts.checkpoint_dir, &tensors_of(&parts.checkpoint_dir));
+        assert_eq!(train(&parts, &p, None).unwrap(), Outcome::Finished, "{what}");
+        let log = lines.lock().unwrap().join("\n");
+        let aside = stage_model::checkpoint::set_aside_path(&parts.checkpoint_dir);
+        assert!(log.contains("cannot be read") && log.contains(&aside.display().to_string()), "{what}: {log}");
+        assert!(aside.join("checkpoint.json").exists(), "{what}: the broken checkpoint was not kept");
+        assert!(weights(&whole) == weights(&parts), "{what}: the restarted training differs from an uninterrupted one");
+        assert_eq!(losses(&whole.out_dir), losses(&parts.out_dir), "{what}");
+    }
+}
+
+#[test]
+fn input_noise_perturbs_the_fed_velocities_and_keeps_input_plus_target_on_the_next_frame() {
+    use stage_model::data::batch::BatchMaker;
+    use stage_model::data::dataset::TrainingSet;
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let data = TrainingSet::load(&tmp.path().join("data")).unwrap();
+    let mut norm = stage_model::train::fit_normaliser(&data);
+    norm.fit_rms(data.train.iter().map(|s| s.frames.as_slice()));
+    let maker = BatchMaker { data: &data, norm, points: 16, window: 5, device: candle_core::Device::Cpu, dtype: candle_core::DType::F32 };
+    let sims: Vec<_> = data.train.iter().take(4).collect();
+    let starts: Vec<Vec<usize>> = sims.iter().map(|_| vec![0, 1]).collect();
+    let rng = || stage_api::rng::stream(3, "test", 0);
+    let batch = |noise: Option<f64>| {
+        let (mut r, mut n) = (rng(), rng());
+        let b = maker.sequences(&sims, &starts, Some((8, &mut r)), noise.map(|s| (s, &mut n))).unwrap();
+        (b.vel.to_vec3::<f32>().unwrap(), b.delta.to_vec3::<f32>().unwrap())
+    };
+    let (vel, delta) = batch(None);
+    let (nvel, ndelta) = batch(Some(0.5));
+    let (vin, dout) = (norm.input_rms, norm.delta_rms);
+    let mut dev = Vec::new();
+    for k in 0..vel.len() {
+        for r in 0..vel[k].len() {
+            for d in 0..3 {
+                // Input plus target change is the next frame's velocity, with or without noise.
+                let next = |v: &[Vec<Vec<f32>>], c: &[Vec<Vec<f32>>]| v[k][r][d] as f64 * vin[d] + c[k][r][d] as f64 * dout[d];
+                assert!((next(&vel, &delta) - next(&nvel, &ndelta)).abs() < 1e-5, "step {k} row {r} dim {d}");
+                dev.push((nvel[k][r][d] - vel[k][r][d]) as f64 * vin[d] / dout[d]);
+            }
+            // The pose targets are the data's.
+            assert_eq!(delta[k][r][3..], ndelta[k][r][3..]);
+        }
+    }
+    // Uniform noise of standard deviation 0.5 (in per-frame units): bounded by 0.5·√3, spread.
+    let rms = (dev.iter().map(|x| x * x).sum::<f64>() / dev.len() as f64).sqrt();
+    assert!(dev.iter().all(|x| x.abs() <= 0.5 * 3f64.sqrt() + 1e-4), "{dev:?}");
+    assert!((0.35..0.65).contains(&rms), "noise rms {rms} from {} draws", dev.len());
+    // Same streams, same noise.
+    assert_eq!(batch(Some(0.5)), (nvel, ndelta));
+}
+
+#[test]
+fn input_noise_needs_standardised_step_models() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 12);
+    let bad = serde_json::json!({"input_noise": 0.5}).as_object().unwrap().clone();
+    let err = stage_api::normalize_params::<TrainParams>(&bad).unwrap_err().to_string();
+    assert!(err.contains("input_noise") && err.contains("standardise"), "{err}");
+    // With standardise it trains, and differs from the noise-free training.
+    let run = |noise: f64| {
+        let params = common::tiny_params(serde_json::json!({"input_noise": noise, "standardise": true, "steps": 10}));
+        let ctx = common::context(&tmp.path().join("data"), tmp.path().join(format!("noise-{noise}")), params);
+        TrainStage.run(&ctx).unwrap();
+        losses(&ctx.out_dir)
+    };
+    assert_ne!(run(0.5), run(0.0));
 }

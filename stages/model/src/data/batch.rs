@@ -82,11 +82,16 @@ impl BatchMaker<'_> {
 
     /// Windows starting at `starts[c]` (several per simulation) of each simulation `sims[c]`;
     /// window rows are ordered simulation by simulation.
+    /// Windows of `sims` from `starts`. With `noise = Some((σ, rng))`, each input velocity gets
+    /// uniform noise of standard deviation σ·`delta_rms` (drawn per window, step and dimension in
+    /// that order), and its target change is measured from the perturbed input, so that input plus
+    /// target is still the next frame's velocity (see `TrainParams::input_noise`).
     pub fn sequences<R: Rng>(
         &self,
         sims: &[&Sim],
         starts: &[Vec<usize>],
         subsample: Option<(usize, &mut R)>,
+        mut noise: Option<(f64, &mut R)>,
     ) -> Result<SeqBatch, ModelError> {
         let t = self.window;
         let b: usize = starts.iter().map(Vec::len).sum();
@@ -100,11 +105,19 @@ impl BatchMaker<'_> {
                 let w: Vec<_> = cut(&s.frames, start, t + 1).iter().map(|f| self.norm.to_normalised(f)).collect();
                 let (vin, dout) = (self.norm.input_rms, self.norm.delta_rms);
                 for k in 0..t {
+                    let mut fed = w[k];
+                    if let Some((sigma, rng)) = noise.as_mut() {
+                        // Uniform on [−√3, √3] has unit variance, and needs no transcendental
+                        // function, whose last bit could differ between machines' libm.
+                        for (d, v) in fed.iter_mut().enumerate().take(VEL_DIMS) {
+                            *v += *sigma * dout[d] * 3f64.sqrt() * (2.0 * rng.random::<f64>() - 1.0);
+                        }
+                    }
                     for d in 0..VEL_DIMS {
-                        vel[(k * b + row) * VEL_DIMS + d] = (w[k][d] / vin[d]) as f32;
+                        vel[(k * b + row) * VEL_DIMS + d] = (fed[d] / vin[d]) as f32;
                     }
                     for d in 0..STATE_DIMS {
-                        delta[(k * b + row) * STATE_DIMS + d] = ((w[k + 1][d] - w[k][d]) / dout[d]) as f32;
+                        delta[(k * b + row) * STATE_DIMS + d] = ((w[k + 1][d] - fed[d]) / dout[d]) as f32;
                     }
                 }
                 owner.push(c as u32);
