@@ -696,13 +696,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     let took = start.elapsed();
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 74 stage(s) are fresh"), "{}", text(&second));
+    assert!(text(&second).contains("nothing to run: all 76 stage(s) are fresh"), "{}", text(&second));
     assert!(took < Duration::from_secs(2), "second run took {took:?}");
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("74 of 74 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains("76 of 76 stage(s) identical to the record"), "{}", text(&checked));
     // A record from a machine whose training gave other bytes under the same fingerprint.
     let record_path = p.path().join("reports/provenance.json");
     let mut record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record_path).unwrap()).unwrap();
@@ -715,7 +715,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("73 of 74 stage(s) identical"), "{t}");
+    assert!(t.contains("75 of 76 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
 }
 
