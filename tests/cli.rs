@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+mod json_schema;
+
 /// A throwaway project folder with a manifest; commands run inside it.
 struct Project {
     dir: tempfile::TempDir,
@@ -688,6 +690,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let scored = p.run(&["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke", "--json"]);
     let json: serde_json::Value = serde_json::from_slice(&scored.stdout).unwrap();
     assert_eq!(json["schema"], "pipeline-score/1");
+    json_schema::assert_matches("pipeline-score-1", &json);
     assert!(json["log_likelihood"].as_f64().unwrap().is_finite() && json["transitions"].as_u64().unwrap() > 0, "{json}");
     let missing = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "999999", "--profile", "smoke"]);
     assert_eq!(code(&missing), 2, "{}", text(&missing));
@@ -717,6 +720,11 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
     assert!(t.contains("75 of 76 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
+    // The same in JSON, with the record compared stage by stage.
+    let out = p.run(&["check", "--profile", "smoke", "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    json_schema::assert_matches("pipeline-check-1", &j);
+    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(75), Some(76)), "{j}");
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
@@ -777,4 +785,46 @@ fn a_sweep_runs_every_combination_and_tabulates_the_chosen_cell() {
     let bad = p.run(&["sweep", "--sweep", "probe.valu=1,2", "--cell", "probe/c probe value"]);
     assert_eq!(code(&bad), 2, "{}", text(&bad));
     assert!(text(&bad).contains("unknown parameter `valu` (did you mean `value`?)"), "{}", text(&bad));
+}
+
+#[test]
+fn every_json_output_matches_its_published_schema() {
+    let manifest = format!("{CHAIN}expectations:\n  default:\n    - {{cell: probe/c probe value, value: 3, abs: 0.5}}\n");
+    let p = Project::new(&manifest);
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = p.run(args);
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?} prints JSON alone ({e}): {}", text(&out)))
+    };
+    json_schema::assert_matches("pipeline-status-1", &json(&["status", "--json"]));
+    json_schema::assert_matches("pipeline-dry-run-1", &json(&["run", "--dry-run", "--json"]));
+    assert_eq!(code(&p.run(&["run", "all"])), 0);
+    assert_eq!(code(&p.run(&["run", "all", "--set", "probe/c.value=30"])), 0);
+    let status = json(&["status", "--json"]);
+    json_schema::assert_matches("pipeline-status-1", &status);
+    assert!(status["stages"].as_array().unwrap().iter().all(|s| s["state"] == "stale" || s["state"] == "fresh"));
+    // (With a provenance record to compare against, in the smoke profile's test.)
+    let check = json(&["check", "--json"]);
+    json_schema::assert_matches("pipeline-check-1", &check);
+    assert_eq!(check["expectations"]["passed"], 1, "the manifest's probe/c, not the overridden one: {check}");
+    json_schema::assert_matches("pipeline-history", &json(&["history", "--json"]));
+    let diff = json(&["diff", "1", "2", "--json"]);
+    json_schema::assert_matches("pipeline-diff-1", &diff);
+    assert_eq!(diff["cells"].as_array().map(Vec::len), Some(1), "{diff}");
+    let sweep = json(&["sweep", "probe/c", "--sweep", "probe/b.value=2,4", "--cell", "probe/c probe value", "--json"]);
+    json_schema::assert_matches("pipeline-sweep-1", &sweep);
+
+    // The checker is not vacuous: a missing key, a wrong type and a stray key are each caught.
+    let schema = json_schema::load("pipeline-status-1");
+    let mut broken = status.clone();
+    broken.as_object_mut().unwrap().remove("stages");
+    assert!(json_schema::check(&schema, &broken, "").unwrap_err().contains("missing `stages`"));
+    let mut broken = status.clone();
+    broken["stages"][0]["waits_on"] = serde_json::json!("probe/a");
+    assert!(json_schema::check(&schema, &broken, "").unwrap_err().contains(".stages[0].waits_on"));
+    let mut broken = status;
+    broken["stages"][1]["state"] = serde_json::json!("done");
+    assert!(json_schema::check(&schema, &broken, "").is_err());
+    broken["stages"][1]["state"] = serde_json::json!("fresh");
+    broken["extra"] = serde_json::json!(1);
+    assert!(json_schema::check(&schema, &broken, "").unwrap_err().contains("unexpected key `extra`"));
 }
