@@ -313,7 +313,7 @@ profiles:
     train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
     evaluate: {max_trajectories: 200, qualitative: 4}
     anomaly: {max_per_class: 200}
-  # A laptop: everything in about 51 minutes on two cores from an empty store (the values above).
+  # A laptop: everything in about 1 h 41 min on two cores from an empty store (the values above).
   default: {}
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
   paper:
@@ -334,14 +334,21 @@ expectations:
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps (p = 0.003 when measured)"}
   default:
     # Regression guards around the measured means over 3 seeds (2026-12-15, unit-diagonal shapes,
-    # rest frames, the report's schedule), each tolerance about three times the seeds' standard
+    # rest frames, the report's schedule for the faithful models), each tolerance about three times the seeds' standard
     # deviation (Table 4's model has one seed).
     - {cell: report/table1 lstm3 single_15_pos_cm, value: 2.06, abs: 0.5}
     - {cell: report/table1 lstm3 multi_25_pos_cm, value: 44.5, abs: 12}
     - {cell: report/table2 combined multi_25_pos_cm, value: 40.2, abs: 28}
     - {cell: report/table4 all auc, value: 0.72, abs: 0.1}
-    - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 8.06, abs: 2.5, note: "beyond the report: every measured improvement"}
-    - {cell: report/table2 combined+ multi_25_pos_cm, value: 6.46, abs: 3, note: "beyond the report, one seed"}
+    - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 4.35, abs: 0.5, note: "beyond the report: every measured improvement"}
+    - {cell: report/table2 combined+ multi_25_pos_cm, value: 3.66, abs: 1.5, note: "beyond the report, one seed"}
+    # The accuracy bars: lstm3+ at most the paper's 4.50 cm on Cylinders and 1.5 times the paper's
+    # Multi-25 elsewhere (5.29, 6.61, 4.78 cm), and at rest by step 40.
+    - {cell: report/table1 lstm3+ multi_25_pos_cm, max: 4.50, note: "lstm3+ at most the paper on Cylinders"}
+    - {cell: report/table2 mugs+ multi_25_pos_cm, max: 7.94, note: "lstm3+ within 1.5x the paper on mugs"}
+    - {cell: report/table2 trashcans+ multi_25_pos_cm, max: 9.92, note: "lstm3+ within 1.5x the paper on trashcans"}
+    - {cell: report/table2 combined+ multi_25_pos_cm, max: 7.17, note: "lstm3+ within 1.5x the paper on combined"}
+    - {cell: report/table1 lstm3+ stop_omega_rad_s, max: 0.05, note: "the issue's bar: below 0.05 rad/s at step 40"}
     # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
     # this scale does not resolve are printed without failing (p as measured).
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], required: false, note: "LSTM-3 beats LSTM-1 (p = 0.24)"}
@@ -358,9 +365,12 @@ expectations:
     - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps (p = 0.002)"}
     - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help (p = 0.20)"}
     - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps (p = 0.12)"}
-    - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better (p = 0.036)"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position (p = 0.081)"}
-    - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts (p = 0.10)"}
+    - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better (p = 0.10)"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position (p = 0.024)"}
+    - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts (p = 0.017)"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_report_lr multi_25_pos_cm], note: "the tuned learning rate helps (p = 0.004)"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_noise multi_25_pos_cm], required: false, note: "input noise costs position (p = 0.007)"}
+    - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner (p = 0.013)"}
     - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts (p = 0.083)"}
     - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
-    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
+    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, note: "the issue's bar: below 1 cm/s at step 40"}
