@@ -198,14 +198,15 @@ stages:
   - name: "train/cylinders-{variant}"
     matrix:
       variant:
-        - {name: lstm3+, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.0, lr_start: 3.0e-3, lr_end: 1.0e-4}
-        - {name: lstm3-heading, heading: true, standardise: false, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5}
-        - {name: lstm3-standardise, heading: false, standardise: true, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5}
-        - {name: lstm3-warmup, heading: false, standardise: false, warmup: 1, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5}
-        - {name: lstm3+report-lr, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5}
-        - {name: lstm3+noise, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.5, lr_start: 3.0e-3, lr_end: 1.0e-4}
+        - {name: lstm3+, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.0, lr_start: 3.0e-3, lr_end: 1.0e-4, schedule: exponential}
+        - {name: lstm3-heading, heading: true, standardise: false, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
+        - {name: lstm3-standardise, heading: false, standardise: true, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
+        - {name: lstm3-warmup, heading: false, standardise: false, warmup: 1, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
+        - {name: lstm3+report-lr, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
+        - {name: lstm3-staircase, heading: false, standardise: false, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: staircase}
+        - {name: lstm3+noise, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.5, lr_start: 3.0e-3, lr_end: 1.0e-4, schedule: exponential}
     inputs: {data: simulate/cylinders}
-    params: {heading_frame: "{variant.heading}", standardise: "{variant.standardise}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", rest_rule: "{variant.rest}", input_noise: "{variant.noise}", lr_start: "{variant.lr_start}", lr_end: "{variant.lr_end}", seeds: 3}
+    params: {heading_frame: "{variant.heading}", standardise: "{variant.standardise}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", rest_rule: "{variant.rest}", input_noise: "{variant.noise}", lr_start: "{variant.lr_start}", lr_end: "{variant.lr_end}", lr_schedule: "{variant.schedule}", seeds: 3}
   # The rest rule's thresholds: friction (μ = 0.07) takes 11 cm/s and, for a unit-diagonal
   # object, about 0.5 rad/s off the motion in one frame, so below half of each it stops anyway.
   - name: "train/{dataset}-lstm3+"
@@ -235,7 +236,7 @@ stages:
     matrix: {model: [lstm3, mlp, no_rnn]}
     inputs: {model: "train/combined-{model}", data: combine/combined}
   - name: "evaluate/cylinders-{variant}"
-    matrix: {variant: [lstm3+, lstm3-heading, lstm3-standardise, lstm3-warmup, lstm3+report-lr, lstm3+noise]}
+    matrix: {variant: [lstm3+, lstm3-heading, lstm3-standardise, lstm3-warmup, lstm3+report-lr, lstm3+noise, lstm3-staircase]}
     inputs: {model: "train/cylinders-{variant}", data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
     inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
@@ -290,8 +291,8 @@ stages:
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
     params: {table: figure5, rows: [trashcans-long, trashcans-long+, physics]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
-    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise]}
-    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise]}
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase]}
+    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr]}
 
 profiles:
   # Seconds: tiny everything, for the tests.
