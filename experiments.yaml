@@ -55,6 +55,7 @@ defaults:
       foot_width: [0.01, 0.03]        # m, width of the ring
     mesh_dir: ""              # folder of .obj/.stl/.ply files for family mesh_dir
     z_up: false               # imported meshes are z-up (rotated to y-up)
+    rest_poses: 8             # imported meshes: orientations lowered in (the file's own, then seeded); each distinct resting face is an object; 0 keeps the file's pose
     mesh_scale: 1.0           # factor from file units to metres
     on_bad_mesh: fail         # fail | skip a mesh file that cannot be used
     size: unit_diagonal       # unit_diagonal (ShapeNet's, the report's: every object but the cube scaled to a 1 m bounding-box diagonal) | real_world
@@ -184,6 +185,7 @@ stages:
   - name: "train/{dataset}-lstm3"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
+    params: {seeds: 3}                       # Table 2's cells and Figure 5's band are over seeds
   - name: "train/combined-{model}"           # LSTM-3 and the two baselines (4 FC layers of 128)
     matrix:
       model:
@@ -212,10 +214,10 @@ stages:
   - name: "train/{dataset}-lstm3+"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
-    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   - name: train/combined-lstm3+
     inputs: {data: combine/combined}
-    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
 
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).

@@ -828,3 +828,105 @@ fn every_json_output_matches_its_published_schema() {
     broken["extra"] = serde_json::json!(1);
     assert!(json_schema::check(&schema, &broken, "").unwrap_err().contains("unexpected key `extra`"));
 }
+
+/// Writes a closed triangle mesh as an OBJ file.
+fn write_obj(path: &Path, vertices: &[[f64; 3]], triangles: &[[usize; 3]]) {
+    let mut s = String::new();
+    for v in vertices {
+        s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    for t in triangles {
+        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// Meshes in poses that cannot stand — a cone on its tip, a box on one corner, an L-shape on its
+/// short foot — are imported in the poses they come to rest in, and the simulator takes them all;
+/// kept in the file's pose (`rest_poses: 0`) the simulator refuses each of them by name.
+#[test]
+fn imported_meshes_come_to_rest_before_they_are_simulated() {
+    let p = Project::new(
+        "\
+seed: 1
+stages:
+  - name: shapes/odd
+    params: {family: mesh_dir, mesh_dir: meshes, points_per_object: 64, test_fraction: 0.5, val_fraction: 0.0}
+  - name: simulate/odd
+    inputs: {shapes: shapes/odd}
+    params: {simulations: 24, plot_trajectories: 0}
+",
+    );
+    let meshes = p.path().join("meshes");
+    std::fs::create_dir_all(&meshes).unwrap();
+    // A 24-sided cone standing on its apex: apex, base centre, rim; outward windings.
+    let n = 24;
+    let mut v = vec![[0.0, 0.0, 0.0], [0.0, 0.4, 0.0]];
+    v.extend((0..n).map(|k| {
+        let phi = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+        [0.15 * phi.cos(), 0.4, 0.15 * phi.sin()]
+    }));
+    let rim = |k: usize| 2 + k % n;
+    let mut t: Vec<[usize; 3]> = (0..n).map(|k| [0, rim(k + 1), rim(k)]).collect();
+    t.extend((0..n).map(|k| [1, rim(k), rim(k + 1)]));
+    write_obj(&meshes.join("cone.obj"), &v, &t);
+    // A box balanced on one corner: the unit cube turned so its diagonal is nearly vertical.
+    let (c, s) = (0.8f64, 0.6f64);
+    let corners: Vec<[f64; 3]> = (0..8)
+        .map(|k| {
+            let p = [(k & 1) as f64, (k >> 1 & 1) as f64, (k >> 2 & 1) as f64];
+            // A turn about z, then about x: the lowest corner is the origin.
+            let q = [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]];
+            [q[0], c * q[1] - s * q[2], s * q[1] + c * q[2]]
+        })
+        .collect();
+    let quads = [[1, 3, 7, 5], [0, 4, 6, 2], [2, 6, 7, 3], [0, 1, 5, 4], [4, 5, 7, 6], [0, 2, 3, 1]];
+    let t: Vec<[usize; 3]> = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+    write_obj(&meshes.join("corner.obj"), &corners, &t);
+    // An L-shaped prism standing on its short foot, its arm reaching past the foot's edge.
+    let outline = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.3], [0.4, 0.3], [0.4, 0.4], [0.1, 0.4], [0.0, 0.4]];
+    let v: Vec<[f64; 3]> = [0.0, 0.1].iter().flat_map(|&z| outline.iter().map(move |p| [p[0], p[1], z])).collect();
+    let m = outline.len();
+    let mut t: Vec<[usize; 3]> = Vec::new();
+    for cap in [[0, 1, 2], [0, 2, 5], [0, 5, 6], [2, 3, 4], [2, 4, 5]] {
+        t.push([m + cap[0], m + cap[1], m + cap[2]]);
+        t.push([cap[0], cap[2], cap[1]]);
+    }
+    for a in 0..m {
+        let b = (a + 1) % m;
+        t.push([a, b, m + b]);
+        t.push([a, m + b, m + a]);
+    }
+    write_obj(&meshes.join("ell.obj"), &v, &t);
+
+    let refused = p.run(&["run", "simulate/odd", "--set", "shapes.rest_poses=0"]);
+    assert_eq!(code(&refused), 1, "{}", text(&refused));
+    let why = text(&refused);
+    for id in ["meshes/cone", "meshes/corner", "meshes/ell"] {
+        assert!(why.contains(&format!("`{id}`")), "{id} cannot stand in the file's pose: {why}");
+    }
+    assert!(why.contains("not above its footprint") || why.contains("no flat bottom"), "{why}");
+
+    let out = p.run(&["run", "simulate/odd"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let log = std::fs::read_to_string(p.artifact("shapes/odd").join("stage.log")).unwrap();
+    for id in ["meshes/cone", "meshes/corner", "meshes/ell"] {
+        assert!(log.contains(&format!("{id}: rests after tipping over")), "{id} should have tipped: {log}");
+    }
+    // Lowered in 8 orientations, the box rests on more than one of its faces; each pose is an
+    // object of its own, and the simulations name the pose they start from.
+    assert!(log.contains("meshes/corner@2"), "{log}");
+    let objects = stage_api::Table::read_parquet(&p.artifact("shapes/odd").join("objects.parquet")).unwrap();
+    let ids = objects.get_str("object_id").unwrap();
+    assert!(ids.len() > 3, "{ids:?}");
+    // A mesh's poses share its split: none is trained on while another is tested.
+    let splits = objects.get_str("split").unwrap();
+    for (id, split) in ids.iter().zip(splits) {
+        let mesh = id.split('@').next().unwrap();
+        let first = ids.iter().position(|i| i == mesh).unwrap();
+        assert_eq!(split, &splits[first], "{id}");
+    }
+    let sims = stage_api::Table::read_parquet(&p.artifact("simulate/odd").join("simulations.parquet")).unwrap();
+    let simulated = sims.get_str("object_id").unwrap();
+    assert!(simulated.iter().all(|id| ids.contains(id)) && simulated.iter().any(|id| id.contains('@')), "{simulated:?}");
+}

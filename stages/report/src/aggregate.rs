@@ -1,6 +1,7 @@
 //! Means of an evaluation's per-trajectory and per-step tables, computed with polars and sorted
-//! explicitly by their key (group-by order is not stable).
+//! explicitly by their key.
 
+use std::collections::BTreeSet;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -27,52 +28,39 @@ fn read(path: &Path) -> Result<DataFrame, ReportError> {
     ParquetReader::new(file).finish().map_err(polars_err(path))
 }
 
-fn floats(df: &DataFrame, name: &str, path: &Path) -> Result<Vec<Option<f64>>, ReportError> {
-    let col = df.column(name).map_err(polars_err(path))?.cast(&DataType::Float64).map_err(polars_err(path))?;
-    Ok(col.f64().map_err(polars_err(path))?.iter().collect())
-}
-
 /// Means of `columns` of the Parquet file `path` per value of `key`, ascending by key.
+///
+/// The keys are few (horizons, rollout steps), so each group is a filtered frame and its means are
+/// polars' column means: eager polars, without the lazy engine and the async stack it brings.
 pub fn means_by(path: &Path, key: &str, columns: &[&str]) -> Result<Vec<KeyedMeans>, ReportError> {
     let df = read(path)?;
-    let mut aggs: Vec<Expr> = columns.iter().map(|c| col(*c).mean()).collect();
-    aggs.push(col(key).count().alias("__count"));
-    let out = df
-        .lazy()
-        .group_by([col(key)])
-        .agg(aggs)
-        .sort([key], SortMultipleOptions::default())
-        .collect()
-        .map_err(polars_err(path))?;
-    let keys: Vec<Option<i64>> =
-        out.column(key).map_err(polars_err(path))?.i64().map_err(polars_err(path))?.iter().collect();
-    let counts = floats(&out, "__count", path)?;
-    let means: Vec<Vec<Option<f64>>> = columns.iter().map(|c| floats(&out, c, path)).collect::<Result<_, _>>()?;
-    Ok(keys
-        .iter()
-        .enumerate()
-        .map(|(i, k)| KeyedMeans {
-            key: k.unwrap_or(-1),
-            count: counts[i].unwrap_or(0.0) as usize,
-            means: means.iter().map(|m| m[i]).collect(),
+    let keys = df.column(key).map_err(polars_err(path))?.cast(&DataType::Int64).map_err(polars_err(path))?;
+    let keys = keys.i64().map_err(polars_err(path))?;
+    let distinct: BTreeSet<i64> = keys.iter().flatten().collect();
+    distinct
+        .into_iter()
+        .map(|k| {
+            let group = df.filter(&keys.equal(k)).map_err(polars_err(path))?;
+            let means = column_means(&group, columns, path)?;
+            Ok(KeyedMeans { key: k, count: group.height(), means })
         })
-        .collect())
+        .collect()
 }
 
 /// Means of `columns` over all rows of `path` (`None` for a table without rows).
 pub fn means(path: &Path, columns: &[&str]) -> Result<(usize, Vec<Option<f64>>), ReportError> {
     let df = read(path)?;
-    let rows = df.height();
-    let out = df
-        .lazy()
-        .select(columns.iter().map(|c| col(*c).mean()).collect::<Vec<_>>())
-        .collect()
-        .map_err(polars_err(path))?;
-    let means = columns
+    Ok((df.height(), column_means(&df, columns, path)?))
+}
+
+fn column_means(df: &DataFrame, columns: &[&str], path: &Path) -> Result<Vec<Option<f64>>, ReportError> {
+    columns
         .iter()
-        .map(|c| Ok(floats(&out, c, path)?.first().copied().flatten()))
-        .collect::<Result<_, ReportError>>()?;
-    Ok((rows, means))
+        .map(|c| {
+            let col = df.column(c).map_err(polars_err(path))?.cast(&DataType::Float64).map_err(polars_err(path))?;
+            Ok(col.f64().map_err(polars_err(path))?.mean())
+        })
+        .collect()
 }
 
 /// The evaluation table `file` of an evaluation folder, which must exist.

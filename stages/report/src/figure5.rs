@@ -19,7 +19,11 @@ const PAPER_LAST_STEP: i64 = 40;
 
 /// Mean error per step of one model, over its replicates, with the replicates' spread.
 pub struct Series {
+    /// The report row (the legend's label says how many seeds the band is over).
+    pub row: String,
     pub label: String,
+    pub seeds: usize,
+    pub steps: Vec<i64>,
     pub t_s: Vec<f64>,
     pub pos_cm: Vec<f64>,
     pub rot_deg: Vec<f64>,
@@ -93,6 +97,9 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
         cells.push(over("mean_rot_deg".into(), &rot, &mean, None));
         let band = dirs.len() > 1;
         series.push(Series {
+            row: label.clone(),
+            seeds: dirs.len(),
+            steps: keys.clone(),
             label: if band { format!("{label} (mean ± sd, {} seeds)", dirs.len()) } else { label.clone() },
             t_s: keys.iter().map(|&k| k as f64 * FRAME_DT_S).collect(),
             pos_cm: pos_m,
@@ -107,11 +114,40 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
          {PAPER_LAST_STEP} are those the original plotting script ends with (the × in the figure); \
          step_N_over_M_*: the error at step N over the error at step M = N − 10 (1 = level); mean_* \
          is the mean over steps 0..N. Rotation errors are of the unwrapped yaw, so they pass 360° \
-         when a model's count of turns is off. Test trajectories: {}. Paper's claim: {}.",
+         when a model's count of turns is off. Where a row has several seeds, its curve is their mean and \
+         its band ± their sample standard deviation. Every curve's values per step: [figure5_curve.csv](figure5_curve.csv). \
+         Test trajectories: {}. Paper's claim: {}.",
         counts.join(", "),
         p.claim
     );
     Ok((Figure5 { series }, ReportTable { name: "figure5".into(), title: p.title.clone(), cells }, note))
+}
+
+/// The name of the per-step curve data beside the figure.
+pub const CURVE_FILE: &str = "figure5_curve.csv";
+
+impl Figure5 {
+    /// Every curve's values per step, one line per (row, step): the mean over seeds and, with
+    /// several seeds, their sample standard deviation (empty otherwise).
+    pub fn curve_csv(&self) -> String {
+        let mut out = String::from("row,step,t_s,pos_cm,pos_cm_sd,rot_deg,rot_deg_sd,seeds\n");
+        let cell = |v: &[f64], i: usize| v.get(i).filter(|x| x.is_finite()).map(|x| x.to_string()).unwrap_or_default();
+        for s in &self.series {
+            for (i, step) in s.steps.iter().enumerate() {
+                out += &format!(
+                    "{},{step},{},{},{},{},{},{}\n",
+                    s.row,
+                    s.t_s[i],
+                    cell(&s.pos_cm, i),
+                    cell(&s.pos_sd, i),
+                    cell(&s.rot_deg, i),
+                    cell(&s.rot_sd, i),
+                    s.seeds
+                );
+            }
+        }
+        out
+    }
 }
 
 fn top(v: impl Iterator<Item = f64>, paper: f64) -> f64 {

@@ -135,6 +135,7 @@ pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, Vec<PathBuf>)], da
         Target::Figure5 => {
             let (fig, table, note) = figure5::build(inputs)?;
             render(&fig, out, name)?;
+            write_text(&out.join(figure5::CURVE_FILE), &fig.curve_csv())?;
             long_table::write(out, &table, &note)
         }
     }

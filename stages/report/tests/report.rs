@@ -205,6 +205,13 @@ fn replicates_of_a_row_give_its_mean_and_spread() {
     assert!(lines.contains(&"lstm3,step_40_pos_cm,mean,60,42.42640687119285,2,20.9".to_string()), "{lines:?}");
     let svg = std::fs::read_to_string(fig.join("figure5.svg")).unwrap();
     assert!(svg.contains("mean ± sd, 2 seeds") && svg.contains("<polygon"), "the band is drawn");
+    // The curve's data: one line per step, the band's sd beside the mean.
+    let curve = std::fs::read_to_string(fig.join("figure5_curve.csv")).unwrap();
+    let lines: Vec<&str> = curve.lines().collect();
+    assert_eq!(lines[0], "row,step,t_s,pos_cm,pos_cm_sd,rot_deg,rot_deg_sd,seeds");
+    assert_eq!(lines.len(), 1 + 41, "{curve}");
+    let last: Vec<&str> = lines[41].split(',').collect();
+    assert_eq!((last[0], last[1], last[3], last[4], last[7]), ("lstm3", "40", "60", "42.42640687119285", "2"), "{curve}");
 }
 
 #[test]
@@ -325,6 +332,9 @@ fn figure5_draws_both_panels_and_compares_the_last_step() {
             "lstm3,mean_rot_deg,mean,30,,1,"
         ]
     );
+    // One seed: the curve without a band.
+    let curve = std::fs::read_to_string(out.join("figure5_curve.csv")).unwrap();
+    assert!(curve.lines().any(|l| l == "lstm3,40,6.666666666666666,30,,60,,1"), "{curve}");
 }
 
 #[test]

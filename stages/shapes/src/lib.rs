@@ -10,6 +10,7 @@ pub mod object;
 pub mod params;
 pub mod preview;
 pub mod raster;
+pub mod rest_pose;
 pub mod sample;
 pub mod split;
 pub mod stability;

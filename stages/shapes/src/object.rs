@@ -4,6 +4,7 @@
 use crate::error::MeshProblem;
 use crate::mass::{solid_of, Solid};
 use crate::mesh::{Aabb, TriMesh};
+use crate::rest_pose::{rotate_moments, RestPose};
 use crate::sample::sample_surface;
 use crate::topology::edge_report;
 use crate::vec3::{self, Vec3};
@@ -50,6 +51,8 @@ pub struct Repairs {
     pub degenerate_dropped: usize,
     /// The surface was closed but inside out, and was turned right side out.
     pub turned_outside_in: bool,
+    /// Times an imported mesh tipped over on its way from the file's pose to its resting pose.
+    pub tipped: usize,
 }
 
 /// The solid a mesh bounds and how it was found; may reorient the mesh (see [`Repairs`]).
@@ -89,7 +92,7 @@ pub fn build_object<R: rand::Rng>(
     points_rng: &mut R,
 ) -> Result<ShapeObject, MeshProblem> {
     mesh.check()?;
-    let mut repairs = Repairs { degenerate_dropped: mesh.drop_degenerate(), turned_outside_in: false };
+    let mut repairs = Repairs { degenerate_dropped: mesh.drop_degenerate(), ..Repairs::default() };
     mesh.check()?;
     let (mut solid, method) = solid_for(&mut mesh, voxel_size, &mut repairs)?;
     mesh.translate(vec3::scale(solid.centre_of_mass, -1.0));
@@ -97,4 +100,21 @@ pub fn build_object<R: rand::Rng>(
     let bounds = mesh.aabb();
     let points = sample_surface(&mesh, points, points_rng);
     Ok(ShapeObject { id, family, source, mesh, solid, bounds, method, points, repairs })
+}
+
+impl ShapeObject {
+    /// The object turned about its centre of mass into a resting pose (see
+    /// [`rest_pose`](crate::rest_pose)): mesh, points and second moments together.
+    pub fn in_pose(&self, id: String, pose: &RestPose) -> ShapeObject {
+        let mut o = self.clone();
+        o.id = id;
+        o.mesh.transform(&pose.rotation, [0.0; 3]);
+        for p in &mut o.points {
+            *p = vec3::mat_vec(&pose.rotation, *p);
+        }
+        o.solid.second_moments = rotate_moments(&pose.rotation, &o.solid.second_moments);
+        o.bounds = o.mesh.aabb();
+        o.repairs.tipped = pose.tips;
+        o
+    }
 }

@@ -118,6 +118,12 @@ pub struct ShapesParams {
     pub mesh_dir: String,
     /// Imported meshes are z-up and are rotated to y-up. Default false.
     pub z_up: bool,
+    /// Orientations each imported mesh is lowered onto the plane in: the file's own, then seeded
+    /// random ones. In each it tips over its support until its centre of mass stands over it,
+    /// and every distinct face it comes to rest on becomes an object (`<id>`, `<id>@2`, …, all in
+    /// the mesh's split). Default 8; 1 settles the file's pose only; 0 keeps the file's pose as
+    /// it is, which must then stand.
+    pub rest_poses: usize,
     /// Factor applied to imported coordinates to get metres (e.g. 0.001 for millimetres).
     /// Default 1.
     pub mesh_scale: f64,
@@ -147,6 +153,7 @@ impl Default for ShapesParams {
             trashcan: TrashcanRanges::default(),
             mesh_dir: String::new(),
             z_up: false,
+            rest_poses: 8,
             mesh_scale: 1.0,
             on_bad_mesh: OnBadMesh::Fail,
             size: ObjectSize::UnitDiagonal,

@@ -10,6 +10,7 @@ use crate::error::{MeshProblem, ShapeError};
 use crate::generators::generate;
 use crate::import::{folder_name, id_stems, mesh_files, read_mesh};
 use crate::object::{build_object, Method, ShapeObject};
+use crate::rest_pose::{distinct_rest_poses, random_rotation, IDENTITY};
 use crate::mesh::TriMesh;
 use crate::params::{Family, ObjectSize, OnBadMesh, ShapesParams};
 use crate::split::split_objects;
@@ -42,19 +43,24 @@ type Params = ShapesParams;
     }
 
     fn produce(&self, ctx: &StageContext, params: &ShapesParams) -> Result<(), StageError> {
-        let (label, objects, skipped) = match params.family {
+        let (label, Imported { objects, mesh_of }, skipped) = match params.family {
             Family::MeshDir => import_folder(ctx, &params)?,
             _ => {
                 let label = params.family_label(None);
-                (label.clone(), generate_family(ctx, &params, &label)?, 0)
+                let objects = generate_family(ctx, &params, &label)?;
+                let mesh_of = (0..objects.len()).collect();
+                (label.clone(), Imported { objects, mesh_of }, 0)
             }
         };
-        let splits = split_objects(objects.len(), params.test_fraction, params.val_fraction, ctx.seed);
+        // Split by mesh, so one mesh's poses are never both trained on and tested.
+        let meshes = mesh_of.last().map_or(0, |m| m + 1);
+        let by_mesh = split_objects(meshes, params.test_fraction, params.val_fraction, ctx.seed);
+        let splits: Vec<&str> = mesh_of.iter().map(|&m| by_mesh[m]).collect();
         crate::tables::write_all(&ctx.out_dir, &objects, &splits)?;
         let title = format!("shapes: {label} ({})", crate::summary::count_of(objects.len(), "object"));
         crate::preview::write_previews(&ctx.out_dir, &title, &objects, &splits)?;
         log_repairs(ctx, &objects);
-        ctx.log(family_summary(&label, &objects, &splits, skipped));
+        ctx.log(family_summary(&label, &objects, &splits, meshes, skipped));
         Ok(())
     }
 }
@@ -117,7 +123,7 @@ fn mesh_folder(ctx: &StageContext, params: &ShapesParams) -> PathBuf {
 
 /// Imports every mesh under the folder; returns the label, the objects and how many files were
 /// skipped as unusable.
-fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, Vec<ShapeObject>, usize), ShapeError> {
+fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, Imported, usize), ShapeError> {
     let dir = mesh_folder(ctx, params);
     let files = mesh_files(&dir)?;
     if files.is_empty() {
@@ -128,7 +134,7 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, V
     ctx.progress.set_length(files.len() as u64);
     // The points stream is indexed by the file's place in the sorted list, so skipping a bad
     // file leaves the other objects' points unchanged.
-    let results: Vec<Result<Result<ShapeObject, MeshProblem>, ShapeError>> = files
+    let results: Vec<Result<Result<Vec<ShapeObject>, MeshProblem>, ShapeError>> = files
         .par_iter()
         .zip(stems.par_iter())
         .enumerate()
@@ -141,7 +147,7 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, V
                 mesh.scale(params.mesh_scale);
                 resize(&mut mesh, params);
                 let mut rng = stage_api::rng::stream(ctx.seed, "points", i as u64);
-                build_object(
+                let object = build_object(
                     format!("{label}/{stem}"),
                     label.clone(),
                     source,
@@ -149,17 +155,22 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, V
                     params.voxel_size,
                     params.points_per_object,
                     &mut rng,
-                )
+                )?;
+                in_resting_poses(object, params.rest_poses, stage_api::rng::stream(ctx.seed, "rest_pose", i as u64))
             });
             ctx.progress.inc(1);
             Ok(object)
         })
         .collect();
-    let mut objects = Vec::new();
+    let (mut objects, mut mesh_of) = (Vec::new(), Vec::new());
     let mut bad = 0;
     for (path, r) in files.iter().zip(results) {
         match r? {
-            Ok(o) => objects.push(o),
+            Ok(poses) => {
+                let mesh = mesh_of.last().map_or(0, |m| m + 1);
+                mesh_of.extend(std::iter::repeat(mesh).take(poses.len()));
+                objects.extend(poses);
+            }
             Err(problem) => match params.on_bad_mesh {
                 OnBadMesh::Fail => return Err(ShapeError::BadMesh { path: path.clone(), problem }),
                 OnBadMesh::Skip => {
@@ -175,7 +186,34 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, V
     if objects.is_empty() {
         return Err(ShapeError::AllMeshesBad { dir, bad });
     }
-    Ok((label, objects, bad))
+    Ok((label, Imported { objects, mesh_of }, bad))
+}
+
+/// Imported objects, and the mesh file each came from (a mesh resting in several poses gives
+/// several objects).
+struct Imported {
+    objects: Vec<ShapeObject>,
+    mesh_of: Vec<usize>,
+}
+
+/// The object in each distinct pose it comes to rest in when lowered onto the plane in `tries`
+/// orientations — the file's own, then seeded random ones — the first pose under the mesh's
+/// own id, the others as `<id>@2`, `<id>@3`, …; with no tries, the file's pose as it is.
+fn in_resting_poses<R: rand::Rng>(object: ShapeObject, tries: usize, mut rng: R) -> Result<Vec<ShapeObject>, MeshProblem> {
+    if tries == 0 {
+        return Ok(vec![object]);
+    }
+    let mut starts = vec![IDENTITY];
+    starts.extend((1..tries).map(|_| random_rotation(&mut rng)));
+    let poses = distinct_rest_poses(&object.mesh.vertices, &starts)?;
+    Ok(poses
+        .iter()
+        .enumerate()
+        .map(|(k, pose)| {
+            let id = if k == 0 { object.id.clone() } else { format!("{}@{}", object.id, k + 1) };
+            object.in_pose(id, pose)
+        })
+        .collect())
 }
 
 /// One line per kind of repair, so a user knows which meshes were changed.
@@ -189,6 +227,9 @@ fn log_repairs(ctx: &StageContext, objects: &[ShapeObject]) {
     for o in objects {
         if o.repairs.turned_outside_in {
             ctx.log(format!("{}: closed surface was inside out; turned its triangles around", o.id));
+        }
+        if o.repairs.tipped > 0 {
+            ctx.log(format!("{}: rests after tipping over {} time(s)", o.id, o.repairs.tipped));
         }
         if o.method == Method::Voxel {
             ctx.log(format!("{}: surface is not closed; mass properties from the voxel winding-number solid", o.id));

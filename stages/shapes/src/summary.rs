@@ -6,7 +6,7 @@ use crate::object::{Method, ShapeObject};
 
 /// e.g. `mugs: 37 objects (27 train, 3 val, 7 test), volume 1.1e-4–3.0e-4 m³, 37 exact / 0 voxel,
 /// 1248–1632 triangles`.
-pub fn family_summary(label: &str, objects: &[ShapeObject], splits: &[&str], skipped: usize) -> String {
+pub fn family_summary(label: &str, objects: &[ShapeObject], splits: &[&str], meshes: usize, skipped: usize) -> String {
     let count = |s: &str| splits.iter().filter(|&&x| x == s).count();
     let mut parts = vec![format!("{} train", count(TRAIN)), format!("{} val", count(VAL)), format!("{} test", count(TEST))];
     if count(ANY) > 0 {
@@ -23,6 +23,9 @@ pub fn family_summary(label: &str, objects: &[ShapeObject], splits: &[&str], ski
         parts.join(", "),
         objects.len() - exact,
     );
+    if meshes != objects.len() {
+        line += &format!(", from {} in their resting poses", count_of(meshes, "mesh"));
+    }
     if skipped > 0 {
         line += &format!(", {} skipped", count_of(skipped, "mesh file"));
     }

@@ -178,7 +178,9 @@ fn a_folder_of_obj_stl_and_ply_imports_end_to_end_including_an_open_mesh() {
 
     let out = tmp.path().join("out");
     let log = run(
-        serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap(), "z_up": true, "voxel_size": 0.01, "size": "real_world" }),
+        // One orientation: each mesh in the pose the file's own settles in (several are tested
+        // in the CLI tests).
+        serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap(), "z_up": true, "voxel_size": 0.01, "size": "real_world", "rest_poses": 1 }),
         &out,
     )
     .unwrap();
@@ -240,7 +242,7 @@ fn unusable_files_fail_naming_the_file_or_are_skipped_and_counted() {
     for (name, contents, _) in cases {
         std::fs::write(dir.join(name), contents).unwrap();
     }
-    let params = serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap(), "on_bad_mesh": "skip", "label": "mixed" });
+    let params = serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap(), "on_bad_mesh": "skip", "label": "mixed", "rest_poses": 1 });
     let out = tmp.path().join("out-mixed");
     let log = run(params, &out).unwrap();
     assert!(log.iter().any(|l| l == "mixed: skipped 4 of 5 mesh files as unusable"), "{log:?}");

@@ -1,0 +1,301 @@
+//! The pose an imported mesh comes to rest in when it is lowered onto the plane in the file's
+//! orientation: it tips, quasi-statically, over the edge or corner of its support nearest to the
+//! vertical through its centre of mass until that vertical meets the support.
+//!
+//! Meshes come in arbitrary poses (a bunny on its ear, a cone on its tip), and the simulator
+//! refuses an object that cannot stand. Each tip turns the object about a horizontal axis through
+//! the support until its next vertex touches the plane, so the centre of mass falls, and the
+//! object ends on a face of its convex hull. Lowered in several orientations, an object finds
+//! several such faces: [`distinct_rest_poses`] keeps each once. The rotations are built from
+//! square roots alone (no trigonometry), so the poses are the same to the bit on every machine.
+
+use stage_api::geometry::{convex_hull, P2};
+
+use crate::error::MeshProblem;
+use crate::vec3::{self, Vec3};
+
+/// Vertices within this fraction of the object's height of the lowest one touch the plane: a
+/// margin for rounding (meshes are often stored in single precision), so each tip lands on a face
+/// of the convex hull.
+const CONTACT_TOL_REL: f64 = 1e-6;
+/// The simulator's footprint rule: the vertices within 0.5 % of the height (at least 0.1 mm) of
+/// the lowest one, spanning some area, with the vertical through the centre of mass inside them by
+/// 2 % of the square root of their area. A pose that passes it stands, although its face may be a
+/// hair off the plane (a mesh's "flat" bottom rarely is).
+const FOOT_TOL_REL: f64 = 0.005;
+const FOOT_TOL_MIN: f64 = 1e-4;
+const MARGIN_FRACTION: f64 = 0.02;
+/// A support smaller than this fraction of the object's plan area is a point or an edge.
+const MIN_AREA_FRACTION: f64 = 1e-4;
+/// Two poses rest on the same face when the body's downward directions differ by less than this
+/// (about 0.6°).
+const SAME_FACE: f64 = 0.01;
+/// Every tip lowers the centre of mass onto another face of the convex hull, so the faces run out;
+/// far fewer than this many tips are ever needed.
+pub const MAX_TIPS: usize = 200;
+
+/// A rotation about the centre of mass, row-major.
+pub type Rotation = [[f64; 3]; 3];
+
+pub const IDENTITY: Rotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// Where a mesh comes to rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RestPose {
+    /// Turns the mesh (in its centre-of-mass frame) from the file's pose into the resting one.
+    pub rotation: Rotation,
+    /// How many times it tipped over (0: it stood as given).
+    pub tips: usize,
+}
+
+/// A uniformly distributed rotation: a unit quaternion drawn by rejection from the 4-cube, which
+/// needs no trigonometry.
+pub fn random_rotation<R: rand::Rng>(rng: &mut R) -> Rotation {
+    loop {
+        let q: [f64; 4] = [0; 4].map(|_| 2.0 * rng.random::<f64>() - 1.0);
+        let n2 = q.iter().map(|x| x * x).sum::<f64>();
+        if n2 > 1e-6 && n2 <= 1.0 {
+            let n = n2.sqrt();
+            let [w, x, y, z] = q.map(|c| c / n);
+            return [
+                [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+                [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+                [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+            ];
+        }
+    }
+}
+
+/// The body's own direction that points down in a pose: the face it rests on. Two poses that
+/// rest on the same face differ only by a turn about the vertical.
+fn down_in_body(r: &Rotation) -> Vec3 {
+    [-r[1][0], -r[1][1], -r[1][2]]
+}
+
+/// The distinct poses a solid (centre of mass at the origin) comes to rest in when lowered in each
+/// of `orientations`, in the order they are first found; two poses are the same when they rest
+/// on the same face. Each pose's rotation takes the given vertices to it.
+pub fn distinct_rest_poses(vertices: &[Vec3], orientations: &[Rotation]) -> Result<Vec<RestPose>, MeshProblem> {
+    let mut poses: Vec<RestPose> = Vec::new();
+    for start in orientations {
+        let turned: Vec<Vec3> = vertices.iter().map(|v| vec3::mat_vec(start, *v)).collect();
+        let pose = rest_pose(&turned)?;
+        let rotation = mat_mul(&pose.rotation, start);
+        let down = down_in_body(&rotation);
+        let same = |p: &RestPose| vec3::norm(vec3::sub(down_in_body(&p.rotation), down)) < SAME_FACE;
+        if !poses.iter().any(same) {
+            poses.push(RestPose { rotation, tips: pose.tips });
+        }
+    }
+    Ok(poses)
+}
+
+/// The resting pose of a solid whose centre of mass is the origin, from its vertices.
+pub fn rest_pose(vertices: &[Vec3]) -> Result<RestPose, MeshProblem> {
+    let mut rotation = IDENTITY;
+    let mut current = vertices.to_vec();
+    for tips in 0..=MAX_TIPS {
+        let support = Support::of(&current)?;
+        let Some(u) = support.tipping_direction() else {
+            return Ok(RestPose { rotation, tips });
+        };
+        let step = tip(&current, &support, u)?;
+        for v in &mut current {
+            *v = vec3::mat_vec(&step, *v);
+        }
+        rotation = mat_mul(&step, &rotation);
+    }
+    Err(MeshProblem::NoRestingPose { tips: MAX_TIPS })
+}
+
+/// The vertices on the plane, as the outline they make seen from above.
+struct Support {
+    /// The ground's height (the lowest vertex).
+    ground: f64,
+    /// Convex outline of the contact vertices, counter-clockwise in (x, z); one or two points for
+    /// a corner or an edge.
+    outline: Vec<P2>,
+    area: f64,
+    /// The simulator's footprint: the outline of the vertices near the plane.
+    footprint: Vec<P2>,
+    footprint_area: f64,
+    /// Plan area of the whole object, for what counts as a point or an edge.
+    plan_area: f64,
+    tol: f64,
+}
+
+impl Support {
+    fn of(vertices: &[Vec3]) -> Result<Support, MeshProblem> {
+        let ground = vertices.iter().map(|v| v[1]).fold(f64::INFINITY, f64::min);
+        let top = vertices.iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max);
+        let height = top - ground;
+        if !(height > 0.0) {
+            return Err(MeshProblem::NoRestingPose { tips: 0 });
+        }
+        let near = |tol: f64| convex_hull(vertices.iter().filter(|v| v[1] <= ground + tol).map(|v| [v[0], v[2]]).collect(), 0.0);
+        let tol = CONTACT_TOL_REL * height;
+        let outline = near(tol);
+        let footprint = near((FOOT_TOL_REL * height).max(FOOT_TOL_MIN));
+        let plan = convex_hull(vertices.iter().map(|v| [v[0], v[2]]).collect(), 0.0);
+        Ok(Support {
+            ground,
+            area: polygon_area(&outline),
+            outline,
+            footprint_area: polygon_area(&footprint),
+            footprint,
+            plan_area: polygon_area(&plan),
+            tol,
+        })
+    }
+
+    /// How far the vertical through the centre of mass (the origin) is inside an outline, and the
+    /// nearest edge (negative: outside; −∞ for a point or an edge).
+    fn inside(o: &[P2]) -> (f64, usize) {
+        let (mut inside, mut edge) = (f64::NEG_INFINITY, 0);
+        if o.len() >= 3 {
+            inside = f64::INFINITY;
+            for i in 0..o.len() {
+                let d = inside_distance(o[i], o[(i + 1) % o.len()]);
+                if d < inside {
+                    (inside, edge) = (d, i);
+                }
+            }
+        }
+        (inside, edge)
+    }
+
+    /// The horizontal direction the object tips toward, or `None` if it stands: the vertical
+    /// through its centre of mass (the origin) passes inside the contacts, or inside the
+    /// simulator's footprint with its margin. An object never tips while it stands, so each tip
+    /// lowers its centre of mass and the tipping ends.
+    fn tipping_direction(&self) -> Option<[f64; 2]> {
+        let o = &self.outline;
+        let (inside, _) = Support::inside(o);
+        if inside > 0.0 && self.area >= MIN_AREA_FRACTION * self.plan_area {
+            return None;
+        }
+        let (foot_inside, _) = Support::inside(&self.footprint);
+        if self.footprint_area >= MIN_AREA_FRACTION * self.plan_area
+            && foot_inside > MARGIN_FRACTION * self.footprint_area.sqrt()
+        {
+            return None;
+        }
+        if inside > 0.0 {
+            // Over a sliver of contacts (an edge, up to rounding): off its nearest long side.
+            let (_, edge) = Support::inside(o);
+            return Some(outward_normal(o[edge], o[(edge + 1) % o.len()]));
+        }
+        // Beside the contacts: toward the centre of mass, from their nearest point.
+        let nearest = nearest_point(o);
+        let d = [-nearest[0], -nearest[1]];
+        let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if len > 1e-9 * self.plan_area.sqrt() {
+            return Some([d[0] / len, d[1] / len]);
+        }
+        // Balanced exactly over a corner or an edge: a fixed side, so the result is reproducible.
+        Some(match o.len() {
+            0 | 1 => [1.0, 0.0],
+            _ => outward_normal(o[0], o[o.len() - 1]),
+        })
+    }
+}
+
+/// Turns the object toward `u` about the support's nearest point until its next vertex touches
+/// the plane. In the pivot's frame a vertex at distance `s` along `u` and height `h` lands when
+/// the turn reaches atan2(h, s), so the first to land has the largest s / h.
+fn tip(vertices: &[Vec3], support: &Support, u: [f64; 2]) -> Result<Rotation, MeshProblem> {
+    let pivot = nearest_point_along(&support.outline, u);
+    let lands = vertices
+        .iter()
+        .filter(|v| v[1] - support.ground > support.tol)
+        .map(|v| ((v[0] - pivot[0]) * u[0] + (v[2] - pivot[1]) * u[1], v[1] - support.ground))
+        .max_by(|a, b| (a.0 * b.1).total_cmp(&(b.0 * a.1)))
+        .ok_or(MeshProblem::NoRestingPose { tips: 0 })?;
+    let (s, h) = lands;
+    let len = (s * s + h * h).sqrt();
+    Ok(turn_toward(u, s / len, h / len))
+}
+
+/// The rotation that takes the horizontal direction `u` down toward −y by the angle with cosine
+/// `c` and sine `sn`: a point at `s·u + h·ŷ` goes to `(s c + h sn)·u + (h c − s sn)·ŷ`.
+fn turn_toward(u: [f64; 2], c: f64, sn: f64) -> Rotation {
+    let u3 = [u[0], 0.0, u[1]];
+    let y = [0.0, 1.0, 0.0];
+    let mut r = IDENTITY;
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] += (c - 1.0) * (u3[i] * u3[j] + y[i] * y[j]) + sn * (u3[i] * y[j] - y[i] * u3[j]);
+        }
+    }
+    r
+}
+
+pub fn mat_mul(a: &Rotation, b: &Rotation) -> Rotation {
+    let mut m = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            m[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    m
+}
+
+/// `R S Rᵀ`: the second moments of a solid turned by `r`.
+pub fn rotate_moments(r: &Rotation, s: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let rs = mat_mul(r, s);
+    let mut m = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            m[i][j] = rs[i][0] * r[j][0] + rs[i][1] * r[j][1] + rs[i][2] * r[j][2];
+        }
+    }
+    m
+}
+
+/// How far the origin is inside the counter-clockwise edge a → b (negative: outside).
+fn inside_distance(a: P2, b: P2) -> f64 {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    (e[0] * (0.0 - a[1]) - e[1] * (0.0 - a[0])) / (e[0] * e[0] + e[1] * e[1]).sqrt()
+}
+
+/// The unit normal of the counter-clockwise edge a → b that points out of the polygon.
+fn outward_normal(a: P2, b: P2) -> [f64; 2] {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
+    [e[1] / len, -e[0] / len]
+}
+
+fn nearest_on_segment(a: P2, b: P2) -> P2 {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let ee = e[0] * e[0] + e[1] * e[1];
+    let t = if ee > 0.0 { ((-a[0]) * e[0] + (-a[1]) * e[1]) / ee } else { 0.0 };
+    let t = t.clamp(0.0, 1.0);
+    [a[0] + t * e[0], a[1] + t * e[1]]
+}
+
+/// The point of the outline's boundary nearest to the origin.
+fn nearest_point(o: &[P2]) -> P2 {
+    let n = o.len();
+    let edges = if n <= 2 { n.saturating_sub(1).max(1) } else { n };
+    (0..edges)
+        .map(|i| if n == 1 { o[0] } else { nearest_on_segment(o[i], o[(i + 1) % n]) })
+        .min_by(|p, q| (p[0] * p[0] + p[1] * p[1]).total_cmp(&(q[0] * q[0] + q[1] * q[1])))
+        .unwrap_or([0.0, 0.0])
+}
+
+/// The pivot for a tip toward `u`: the outline's point furthest along `u` (every contact is then
+/// behind the axis, so none sinks below the plane).
+fn nearest_point_along(o: &[P2], u: [f64; 2]) -> P2 {
+    o.iter().copied().max_by(|p, q| (p[0] * u[0] + p[1] * u[1]).total_cmp(&(q[0] * u[0] + q[1] * u[1]))).unwrap_or([0.0, 0.0])
+}
+
+fn polygon_area(o: &[P2]) -> f64 {
+    if o.len() < 3 {
+        return 0.0;
+    }
+    let twice: f64 = (0..o.len()).map(|i| stage_api::geometry::turn([0.0, 0.0], o[i], o[(i + 1) % o.len()])).sum();
+    twice.abs() / 2.0
+}
+
+#[cfg(test)]
+mod tests;
