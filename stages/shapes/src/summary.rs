@@ -24,7 +24,7 @@ pub fn family_summary(label: &str, objects: &[ShapeObject], splits: &[&str], mes
         objects.len() - exact,
     );
     if meshes != objects.len() {
-        line += &format!(", from {} in their resting poses", count_of(meshes, "mesh"));
+        line += &format!(", from {} in their resting poses", count_of(meshes, "mesh file"));
     }
     if skipped > 0 {
         line += &format!(", {} skipped", count_of(skipped, "mesh file"));
