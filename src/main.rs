@@ -4,6 +4,7 @@
 mod cli;
 mod commands;
 mod console;
+mod error_chain;
 mod fingerprint;
 mod manifest;
 mod probe;
@@ -32,6 +33,12 @@ pub enum CliError {
     /// A stage or a check failed: exit 1.
     #[error("{0}")]
     Failed(String),
+    /// The store could not be locked (or another run holds it and waiting was refused): exit 1.
+    #[error(transparent)]
+    Lock(#[from] store::lock::LockError),
+    /// A Slurm command failed: exit 1.
+    #[error(transparent)]
+    Slurm(#[from] slurm::commands::SlurmError),
 }
 
 fn main() -> ExitCode {
@@ -48,9 +55,9 @@ fn main() -> ExitCode {
     match commands::dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", error_chain::chain(&e));
             match e {
-                CliError::Failed(_) => ExitCode::from(1),
+                CliError::Failed(_) | CliError::Lock(_) | CliError::Slurm(_) => ExitCode::from(1),
                 CliError::Usage(_) | CliError::Manifest(_) => ExitCode::from(2),
             }
         }

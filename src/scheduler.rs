@@ -13,6 +13,7 @@ use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::progress::{Expected, Progress};
 use crate::resolve::record_for;
+use crate::error_chain::chain;
 use crate::store::{index, lock, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
 
 pub struct RunOptions {
@@ -185,7 +186,7 @@ fn decide(plan: &Plan, store: &Store, opts: &RunOptions, i: usize, digests: &BTr
     let lock = if opts.stage_locks {
         match lock::stage(&store.root, &fingerprint) {
             Ok(l) => Some(l),
-            Err(message) => return Decision::Fail(message),
+            Err(e) => return Decision::Fail(chain(&e)),
         }
     } else {
         None
@@ -200,7 +201,7 @@ fn decide(plan: &Plan, store: &Store, opts: &RunOptions, i: usize, digests: &BTr
                 index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint, record }).ok();
                 return Decision::Cached(m);
             }
-            Err(reason) => damaged = Some(reason),
+            Err(damage) => damaged = Some(chain(&damage)),
         }
     }
     let why = match damaged {
@@ -294,15 +295,7 @@ impl Job<'_> {
         drop(ctx);
         let failure = match result {
             Ok(Ok(())) => None,
-            Ok(Err(e)) => {
-                let mut msg = e.to_string();
-                let mut src = std::error::Error::source(&e);
-                while let Some(s) = src {
-                    msg.push_str(&format!(": {s}"));
-                    src = s.source();
-                }
-                Some(msg)
-            }
+            Ok(Err(e)) => Some(chain(&e)),
             Err(panic) => Some(format!("the stage panicked: {}", panic_message(panic.as_ref()))),
         };
         if let Some(msg) = failure {

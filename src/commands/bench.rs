@@ -23,7 +23,7 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             let shapes = stage.inputs["shapes"][0];
             let selection = plan.select(&[plan.stages[shapes].name.clone()]).map_err(CliError::Usage)?;
             let summary = {
-                let _lock = lock::acquire(&store.root, true).map_err(CliError::Failed)?;
+                let _lock = lock::acquire(&store.root, true)?;
                 scheduler::run(&plan, store, &selection, &RunOptions { jobs: 2, force: Default::default(), device: "cpu".into(), prebuilt: Default::default(), stage_locks: false }, &Console::new())
             };
             let built = summary.built.get(&shapes).ok_or_else(|| CliError::Failed("the shapes stage failed".into()))?;

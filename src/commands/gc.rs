@@ -16,7 +16,7 @@ pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> 
             store.root.display()
         )));
     }
-    let _lock = lock::acquire(&store.root, true).map_err(CliError::Failed)?;
+    let _lock = lock::acquire(&store.root, true)?;
     // Kept: what any stage of any profile points to now, and what each last built (so that an
     // artifact whose inputs are briefly missing, e.g. a renamed mesh folder, survives).
     let mut keep = BTreeSet::new();

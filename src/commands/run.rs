@@ -50,7 +50,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     if opts.dry_run {
         return dry_run(plan, store, &selection, &forced, opts.json);
     }
-    let _lock = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) }.map_err(CliError::Failed)?;
+    let _lock = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) }?;
     store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", store.root.display())))?;
     // Other one-stage runs may be writing beside this one; each clears its own partial folder.
     if !opts.only {

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::error_chain::chain;
 use crate::registry;
 use crate::store::verify::verify;
 use crate::store::{tree_size, Store, MANIFEST_FILE};
@@ -21,7 +22,7 @@ pub fn run(store: &Store) -> Result<(), CliError> {
             let manifest = std::fs::read_to_string(dir.join(MANIFEST_FILE))
                 .map_err(|e| format!("its completion record cannot be read ({e})"))
                 .and_then(|t| serde_json::from_str(&t).map_err(|e| format!("its completion record does not parse ({e})")));
-            let verdict = manifest.and_then(|m| verify(dir, &m));
+            let verdict = manifest.and_then(|m| verify(dir, &m).map_err(|d| chain(&d)));
             (kind.clone(), fp.clone(), verdict, size)
         })
         .collect();

@@ -1,7 +1,24 @@
 //! The Slurm commands the executor calls — `sbatch`, `squeue`, `scontrol`, `scancel` — found on
-//! PATH, each failure a sentence with the command that failed and what it said.
+//! PATH, each failure a [`SlurmError`] naming the command that failed and what it said.
 
 use std::process::Command;
+
+/// A Slurm command that could not run, failed, or printed what it should not have.
+#[derive(Debug, thiserror::Error)]
+pub enum SlurmError {
+    #[error("`{program}` is not on PATH: the Slurm executor needs Slurm's client commands (is Slurm installed here?)")]
+    NotInstalled { program: String },
+    #[error("`{command}` could not start")]
+    Spawn {
+        command: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("`{command}` failed ({status}): {said}")]
+    Failed { command: String, status: std::process::ExitStatus, said: String },
+    #[error("`{program}` printed `{printed}` where {expected} was expected")]
+    Unexpected { program: String, printed: String, expected: &'static str },
+}
 
 /// A job's state as Slurm reports it (`PENDING`, `RUNNING`, `COMPLETED`, `FAILED`, `CANCELLED`,
 /// `TIMEOUT`, …), with its reason and exit code when finished.
@@ -21,36 +38,35 @@ impl JobState {
     }
 }
 
-fn run(program: &str, args: &[String]) -> Result<String, String> {
-    let shown = format!("{program} {}", args.join(" "));
-    let out = Command::new(program).args(args).output().map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => format!("`{program}` is not on PATH: the Slurm executor needs Slurm's client commands (is Slurm installed here?)"),
-        std::io::ErrorKind::PermissionDenied => format!("`{program}` cannot be run: permission denied"),
-        _ => format!("`{shown}` could not start: {e}"),
+fn run(program: &str, args: &[String]) -> Result<String, SlurmError> {
+    let command = format!("{program} {}", args.join(" "));
+    let out = Command::new(program).args(args).output().map_err(|source| match source.kind() {
+        std::io::ErrorKind::NotFound => SlurmError::NotInstalled { program: program.to_string() },
+        _ => SlurmError::Spawn { command: command.clone(), source },
     })?;
     if !out.status.success() {
         let said = String::from_utf8_lossy(&out.stderr).trim().to_string();
-        return Err(format!("`{shown}` failed ({}): {said}", out.status));
+        return Err(SlurmError::Failed { command, status: out.status, said });
     }
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
 /// Submits a batch script; returns the job id.
-pub fn sbatch(args: &[String]) -> Result<u64, String> {
+pub fn sbatch(args: &[String]) -> Result<u64, SlurmError> {
     let mut all = vec!["--parsable".to_string()];
     all.extend_from_slice(args);
     let out = run("sbatch", &all)?;
     // `--parsable` prints `id` or `id;cluster`.
     let first = out.trim().split(';').next().unwrap_or("");
-    first.parse().map_err(|_| format!("`sbatch` printed `{}` where a job id was expected", out.trim()))
+    first.parse().map_err(|_| SlurmError::Unexpected { program: "sbatch".into(), printed: out.trim().into(), expected: "a job id" })
 }
 
 /// The state of `job`: from `scontrol` while the controller keeps it.
-pub fn state(job: u64) -> Result<Option<JobState>, String> {
+pub fn state(job: u64) -> Result<Option<JobState>, SlurmError> {
     let out = match run("scontrol", &["show".into(), "job".into(), job.to_string(), "-o".into()]) {
         Ok(o) => o,
         // A job the controller has already forgotten (MinJobAge) is not an error here.
-        Err(e) if e.contains("Invalid job id") => return Ok(None),
+        Err(SlurmError::Failed { said, .. }) if said.contains("Invalid job id") => return Ok(None),
         Err(e) => return Err(e),
     };
     let field = |name: &str| {
@@ -64,7 +80,7 @@ pub fn state(job: u64) -> Result<Option<JobState>, String> {
 }
 
 /// Cancels jobs (those already finished are left alone by Slurm).
-pub fn scancel(jobs: &[u64]) -> Result<(), String> {
+pub fn scancel(jobs: &[u64]) -> Result<(), SlurmError> {
     if jobs.is_empty() {
         return Ok(());
     }
@@ -72,7 +88,7 @@ pub fn scancel(jobs: &[u64]) -> Result<(), String> {
 }
 
 /// Ids and states of the queued and running jobs among `jobs` (`squeue`).
-pub fn queued(jobs: &[u64]) -> Result<Vec<(u64, String)>, String> {
+pub fn queued(jobs: &[u64]) -> Result<Vec<(u64, String)>, SlurmError> {
     if jobs.is_empty() {
         return Ok(Vec::new());
     }

@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::console::state;
+use crate::error_chain::chain;
 use crate::manifest::executor::ExecutorSettings;
 use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
@@ -102,7 +103,7 @@ pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> 
                 // Nothing half-submitted is left running.
                 let ids: Vec<u64> = submitted.iter().map(|(_, s)| s.job).collect();
                 commands::scancel(&ids).ok();
-                return Err(CliError::Failed(format!("submitting `{}`: {e}", s.name)));
+                return Err(CliError::Failed(format!("submitting `{}`: {}", s.name, chain(&e))));
             }
         };
         job_of.insert(i, job);
@@ -130,12 +131,12 @@ pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> 
     while done.len() < submitted.len() {
         if INTERRUPTED.load(Ordering::SeqCst) {
             let open: Vec<u64> = submitted.iter().filter(|(i, _)| !done.contains_key(i)).map(|(_, s)| s.job).collect();
-            commands::scancel(&open).map_err(CliError::Failed)?;
+            commands::scancel(&open)?;
             return Err(CliError::Failed(format!("interrupted: cancelled {} job(s)", open.len())));
         }
         // One `squeue` per poll for every open job; `scontrol` only for those that left the queue.
         let open: Vec<u64> = submitted.iter().filter(|(i, _)| !done.contains_key(i)).map(|(_, s)| s.job).collect();
-        let queue = commands::queued(&open).map_err(CliError::Failed)?;
+        let queue = commands::queued(&open)?;
         for (i, sub) in &submitted {
             if done.contains_key(i) {
                 continue;
@@ -143,7 +144,7 @@ pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> 
             let queued = queue.iter().find(|(id, _)| *id == sub.job);
             let js = match queued {
                 Some((_, st)) => JobState { state: st.clone(), reason: String::new(), exit_code: String::new() },
-                None => match commands::state(sub.job).map_err(CliError::Failed)? {
+                None => match commands::state(sub.job)? {
                     Some(js) => js,
                     // Forgotten by the controller: the store says whether it built.
                     None => finished_by_store(plan, store, *i),
@@ -254,8 +255,8 @@ pub fn cancel(store: &Store) -> Result<(), CliError> {
         println!("no Slurm jobs recorded in this store");
         return Ok(());
     }
-    let open: Vec<u64> = commands::queued(&jobs.iter().map(|j| j.job).collect::<Vec<_>>()).map_err(CliError::Failed)?.into_iter().map(|(id, _)| id).collect();
-    commands::scancel(&open).map_err(CliError::Failed)?;
+    let open: Vec<u64> = commands::queued(&jobs.iter().map(|j| j.job).collect::<Vec<_>>())?.into_iter().map(|(id, _)| id).collect();
+    commands::scancel(&open)?;
     println!("cancelled {} queued or running job(s) of {} submitted", open.len(), jobs.len());
     Ok(())
 }

@@ -3,43 +3,76 @@
 
 use std::fs::File;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Why the store (or one of its fingerprints) could not be locked.
+#[derive(Debug, thiserror::Error)]
+pub enum LockError {
+    #[error("cannot create {path}")]
+    Create {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot open {path}")]
+    Open {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot lock {path}")]
+    Lock {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// `--no-wait` and another run holds the store.
+    #[error("another pipeline run{} is writing the store {root}", holder.map(|p| format!(" (pid {p})")).unwrap_or_default())]
+    Busy { root: PathBuf, holder: Option<u32> },
+}
+
+fn create(dir: &Path) -> Result<(), LockError> {
+    std::fs::create_dir_all(dir).map_err(|source| LockError::Create { path: dir.to_path_buf(), source })
+}
+
+fn locked(path: &Path) -> impl FnOnce(std::io::Error) -> LockError + '_ {
+    move |source| LockError::Lock { path: path.to_path_buf(), source }
+}
 
 pub struct StoreLock {
     _file: File,
 }
 
 /// The lock file at `path`, created if missing (its content, the holder's pid, is kept).
-fn open(path: &Path) -> Result<File, String> {
+fn open(path: &Path) -> Result<File, LockError> {
     std::fs::OpenOptions::new()
         .read(true)
         .write(true)
         .create(true)
         .truncate(false)
         .open(path)
-        .map_err(|e| format!("cannot open {}: {e}", path.display()))
+        .map_err(|source| LockError::Open { path: path.to_path_buf(), source })
 }
 
 /// Takes the exclusive lock; if another run holds it, says so (with its pid) and waits, unless
-/// `wait` is false, in which case it returns an error sentence.
-pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, String> {
-    std::fs::create_dir_all(root).map_err(|e| format!("cannot create the store {}: {e}", root.display()))?;
+/// `wait` is false, in which case it is [`LockError::Busy`].
+pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, LockError> {
+    create(root)?;
     let path = root.join(".lock");
     let mut file = open(&path)?;
     let got = match file.try_lock() {
         Ok(()) => true,
         Err(std::fs::TryLockError::WouldBlock) => false,
-        Err(std::fs::TryLockError::Error(e)) => return Err(format!("cannot lock {}: {e}", path.display())),
+        Err(std::fs::TryLockError::Error(e)) => return Err(locked(&path)(e)),
     };
     if !got {
-        let holder = std::fs::read_to_string(&path).unwrap_or_default();
-        let holder = holder.trim();
-        let who = if holder.is_empty() { String::new() } else { format!(" (pid {holder})") };
+        let holder: Option<u32> = std::fs::read_to_string(&path).ok().and_then(|h| h.trim().parse().ok());
         if !wait {
-            return Err(format!("another pipeline run{who} is writing the store {}", root.display()));
+            return Err(LockError::Busy { root: root.to_path_buf(), holder });
         }
+        let who = holder.map(|p| format!(" (pid {p})")).unwrap_or_default();
         eprintln!("waiting for another pipeline run{who} to release the store {} …", root.display());
-        file.lock().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
+        file.lock().map_err(locked(&path))?;
     }
     file.set_len(0).ok();
     write!(file, "{}", std::process::id()).ok();
@@ -50,24 +83,24 @@ pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, String> {
 /// Takes the store lock shared, waiting for an exclusive holder (a whole run) to finish: what a
 /// one-stage run (`run --only`, a cluster job) holds, so that many of them write the store at
 /// once while no whole run does.
-pub fn shared(root: &Path) -> Result<StoreLock, String> {
-    std::fs::create_dir_all(root).map_err(|e| format!("cannot create the store {}: {e}", root.display()))?;
+pub fn shared(root: &Path) -> Result<StoreLock, LockError> {
+    create(root)?;
     let path = root.join(".lock");
     let file = open(&path)?;
     if let Err(std::fs::TryLockError::WouldBlock) = file.try_lock_shared() {
         eprintln!("waiting for a whole pipeline run to release the store {} …", root.display());
-        file.lock_shared().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
+        file.lock_shared().map_err(locked(&path))?;
     }
     Ok(StoreLock { _file: file })
 }
 
 /// Takes the exclusive lock of one fingerprint (`<store>/.locks/<fingerprint>`), waiting for
 /// another process building the same artifact: held from the freshness check to publication.
-pub fn stage(root: &Path, fingerprint: &str) -> Result<StoreLock, String> {
+pub fn stage(root: &Path, fingerprint: &str) -> Result<StoreLock, LockError> {
     let dir = root.join(".locks");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    create(&dir)?;
     let path = dir.join(fingerprint);
     let file = open(&path)?;
-    file.lock().map_err(|e| format!("cannot lock {}: {e}", path.display()))?;
+    file.lock().map_err(locked(&path))?;
     Ok(StoreLock { _file: file })
 }
