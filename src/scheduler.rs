@@ -45,17 +45,8 @@ enum Outcome {
 
 /// Runs `selection` (in dependency order). The caller holds the store lock.
 pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, display: &Console) -> RunSummary {
-    let mut summary = RunSummary::default();
-    let mut digests: BTreeMap<usize, String> = BTreeMap::new();
-    let mut pending: Vec<usize> = selection.to_vec();
-    let mut running: BTreeMap<usize, (usize, indicatif::ProgressBar, Instant)> = BTreeMap::new();
-    let mut dead: BTreeSet<usize> = BTreeSet::new();
-    let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
     let budget = opts.jobs.max(1);
-    for (&i, m) in &opts.prebuilt {
-        digests.insert(i, m.content_digest.clone());
-        summary.built.insert(i, m.clone());
-    }
+    let mut ledger = Ledger::new(selection, opts);
     let waiting = selection
         .iter()
         .map(|&i| {
@@ -64,95 +55,139 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
         })
         .collect();
     let progress = Progress::start(display, selection.len(), budget, waiting);
+    let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
 
     std::thread::scope(|scope| loop {
-        // Start every stage that can start; `continue` after each so the budget is recomputed.
-        loop {
-            let used: usize = running.values().map(|r| r.0).sum();
-            let Some(pos) = pending.iter().position(|&i| {
-                plan.stages[i].inputs.values().flatten().all(|u| digests.contains_key(u) || dead.contains(u))
-            }) else {
-                break;
-            };
-            let i = pending[pos];
+        // Start every stage that can start; each pass recomputes the free threads.
+        while let Some(pos) = ledger.next_ready(plan) {
+            let i = ledger.pending[pos];
             let s = &plan.stages[i];
-            let (record, fp, stage_lock, why) = match decide(plan, store, opts, i, &digests, &dead) {
-                Decision::Skip(bad) => {
-                    pending.remove(pos);
-                    dead.insert(i);
-                    summary.skipped.push(i);
-                    progress.finished(i);
-                    display.line(&state("skipped", &s.name, &format!("input `{}` failed", plan.stages[bad].name)));
-                    continue;
-                }
-                Decision::Fail(message) => {
-                    pending.remove(pos);
-                    dead.insert(i);
-                    summary.failed.push(i);
-                    progress.finished(i);
-                    display.line(&state("FAILED", &s.name, &message));
-                    continue;
-                }
-                Decision::Cached(m) => {
-                    pending.remove(pos);
-                    digests.insert(i, m.content_digest.clone());
-                    summary.cached.push(i);
-                    summary.built.insert(i, m);
-                    progress.finished(i);
-                    display.line(&state("cached", &s.name, ""));
-                    continue;
-                }
+            let (record, fingerprint, stage_lock, why) = match decide(plan, store, opts, i, &ledger.digests, &ledger.dead) {
                 Decision::Build { record, fingerprint, lock, why } => (record, fingerprint, lock, why),
+                settled => {
+                    ledger.pending.remove(pos);
+                    progress.finished(i);
+                    ledger.settle(plan, i, settled, display);
+                    continue;
+                }
             };
             let threads = s.kind.threads(&s.params, budget).clamp(1, budget);
-            if used + threads > budget && !running.is_empty() {
+            if ledger.threads_in_use() + threads > budget && !ledger.running.is_empty() {
                 drop(stage_lock);
                 break;
             }
-            pending.remove(pos);
+            ledger.pending.remove(pos);
             let replace = matches!(why, StaleReason::Forced | StaleReason::Damaged { .. });
             display.line(&state("run", &s.name, &why.sentence()));
             let bar = display.stage_bar(&s.name);
             progress.running(i, &s.name, &bar);
-            running.insert(i, (threads, bar.clone(), Instant::now()));
-            let tx = tx.clone();
+            ledger.running.insert(i, (threads, bar.clone()));
             let inputs = s.inputs.iter().map(|(slot, ups)| {
-                (slot.clone(), ups.iter().map(|u| store.artifact_dir(plan.stages[*u].kind.kind(), &summary.built[u].fingerprint)).collect())
+                (slot.clone(), ups.iter().map(|u| store.artifact_dir(plan.stages[*u].kind.kind(), &ledger.summary.built[u].fingerprint)).collect())
             });
-            let job = Job { plan, store, i, record, fingerprint: fp, threads, bar, inputs: inputs.collect(), device: opts.device.clone(), replace };
-            let display_ref = &*display;
+            let job = Job { plan, store, i, record, fingerprint, threads, bar, inputs: inputs.collect(), device: opts.device.clone(), replace };
+            let (tx, display_ref) = (tx.clone(), &*display);
             scope.spawn(move || {
                 let _held = stage_lock;
                 let outcome = job.execute(display_ref);
                 tx.send((i, outcome)).ok();
             });
         }
-        if running.is_empty() {
-            for &i in &pending {
-                summary.skipped.push(i);
-            }
+        if ledger.running.is_empty() {
+            let left = std::mem::take(&mut ledger.pending);
+            ledger.summary.skipped.extend(left);
             break;
         }
         let (i, outcome) = rx.recv().expect("a running stage reports back");
         progress.finished(i);
-        let (_, bar, _) = running.remove(&i).unwrap();
+        let (_, bar) = ledger.running.remove(&i).expect("it was running");
         display.remove(&bar);
+        ledger.record(plan, i, outcome, display);
+    });
+    ledger.summary
+}
+
+/// Where every selected stage stands during a run.
+struct Ledger {
+    summary: RunSummary,
+    /// Stage → content digest of its artifact, for every stage built or found cached.
+    digests: BTreeMap<usize, String>,
+    /// Not started yet, in the selection's (dependency) order.
+    pending: Vec<usize>,
+    /// Running: its threads and progress bar.
+    running: BTreeMap<usize, (usize, indicatif::ProgressBar)>,
+    /// Failed or skipped: their dependents are skipped.
+    dead: BTreeSet<usize>,
+}
+
+impl Ledger {
+    fn new(selection: &[usize], opts: &RunOptions) -> Ledger {
+        let mut ledger = Ledger {
+            summary: RunSummary::default(),
+            digests: BTreeMap::new(),
+            pending: selection.to_vec(),
+            running: BTreeMap::new(),
+            dead: BTreeSet::new(),
+        };
+        for (&i, m) in &opts.prebuilt {
+            ledger.digests.insert(i, m.content_digest.clone());
+            ledger.summary.built.insert(i, m.clone());
+        }
+        ledger
+    }
+
+    /// The first pending stage whose inputs have all settled (built, cached, failed or skipped).
+    fn next_ready(&self, plan: &Plan) -> Option<usize> {
+        self.pending.iter().position(|&i| {
+            plan.stages[i].inputs.values().flatten().all(|u| self.digests.contains_key(u) || self.dead.contains(u))
+        })
+    }
+
+    fn threads_in_use(&self) -> usize {
+        self.running.values().map(|r| r.0).sum()
+    }
+
+    /// A stage that is not built: skipped for a failed input, failed before it started, or cached.
+    fn settle(&mut self, plan: &Plan, i: usize, decision: Decision, display: &Console) {
+        let name = &plan.stages[i].name;
+        match decision {
+            Decision::Skip(bad) => {
+                self.dead.insert(i);
+                self.summary.skipped.push(i);
+                display.line(&state("skipped", name, &format!("input `{}` failed", plan.stages[bad].name)));
+            }
+            Decision::Fail(message) => {
+                self.dead.insert(i);
+                self.summary.failed.push(i);
+                display.line(&state("FAILED", name, &message));
+            }
+            Decision::Cached(m) => {
+                self.digests.insert(i, m.content_digest.clone());
+                self.summary.cached.push(i);
+                self.summary.built.insert(i, m);
+                display.line(&state("cached", name, ""));
+            }
+            Decision::Build { .. } => unreachable!("a build is started, not settled"),
+        }
+    }
+
+    /// A finished build.
+    fn record(&mut self, plan: &Plan, i: usize, outcome: Outcome, display: &Console) {
         let name = &plan.stages[i].name;
         match outcome {
             Outcome::Done(m, secs) => {
                 display.line(&state("done", name, &format!("in {}", seconds(secs))));
-                digests.insert(i, m.content_digest.clone());
-                summary.ran.push(i);
-                summary.built.insert(i, m);
+                self.digests.insert(i, m.content_digest.clone());
+                self.summary.ran.push(i);
+                self.summary.built.insert(i, m);
             }
             Outcome::Failed(msg) => {
                 display.line(&state("FAILED", name, &msg));
-                dead.insert(i);
-                summary.failed.push(i);
+                self.dead.insert(i);
+                self.summary.failed.push(i);
             }
         }
-    });
-    summary
+    }
 }
 
 /// What to do with a stage whose inputs are all settled.
