@@ -43,13 +43,13 @@ type Params = ShapesParams;
     }
 
     fn produce(&self, ctx: &StageContext, params: &ShapesParams) -> Result<(), StageError> {
-        let (label, Imported { objects, mesh_of }, skipped) = match params.family {
+        let (label, FamilyObjects { objects, mesh_of }, skipped) = match params.family {
             Family::MeshDir => import_folder(ctx, &params)?,
             _ => {
                 let label = params.family_label(None);
                 let objects = generate_family(ctx, &params, &label)?;
                 let mesh_of = (0..objects.len()).collect();
-                (label.clone(), Imported { objects, mesh_of }, 0)
+                (label.clone(), FamilyObjects { objects, mesh_of }, 0)
             }
         };
         // Split by mesh, so one mesh's poses are never both trained on and tested.
@@ -123,7 +123,7 @@ fn mesh_folder(ctx: &StageContext, params: &ShapesParams) -> PathBuf {
 
 /// Imports every mesh under the folder; returns the label, the objects and how many files were
 /// skipped as unusable.
-fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, Imported, usize), ShapeError> {
+fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, FamilyObjects, usize), ShapeError> {
     let dir = mesh_folder(ctx, params);
     let files = mesh_files(&dir)?;
     if files.is_empty() {
@@ -186,12 +186,12 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, I
     if objects.is_empty() {
         return Err(ShapeError::AllMeshesBad { dir, bad });
     }
-    Ok((label, Imported { objects, mesh_of }, bad))
+    Ok((label, FamilyObjects { objects, mesh_of }, bad))
 }
 
-/// Imported objects, and the mesh file each came from (a mesh resting in several poses gives
-/// several objects).
-struct Imported {
+/// A family's objects and the mesh each came from: a generated object is its own mesh, an
+/// imported mesh resting in several poses gives several objects.
+struct FamilyObjects {
     objects: Vec<ShapeObject>,
     mesh_of: Vec<usize>,
 }
