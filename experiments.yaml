@@ -338,19 +338,25 @@ expectations:
   default:
     # Regression guards around the measured means over 3 seeds (2026-12-15, unit-diagonal shapes,
     # rest frames, the report's schedule for the faithful models), each tolerance about three times the seeds' standard
-    # deviation (Table 4's model has one seed).
+    # deviation (Table 4 is over 3 seeds since 2026-12-15 too: 0.704 ± 0.012).
     - {cell: report/table1 lstm3 single_15_pos_cm, value: 2.06, abs: 0.5}
     - {cell: report/table1 lstm3 multi_25_pos_cm, value: 44.5, abs: 12}
     - {cell: report/table2 combined multi_25_pos_cm, value: 40.2, abs: 28}
     - {cell: report/table4 all auc, value: 0.72, abs: 0.1}
     - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 4.35, abs: 0.5, note: "beyond the report: every measured improvement"}
-    - {cell: report/table2 combined+ multi_25_pos_cm, value: 3.66, abs: 1.5, note: "beyond the report, one seed"}
+    - {cell: report/table2 combined+ multi_25_pos_cm, value: 3.63, abs: 0.5, note: "beyond the report, 3 seeds (sd 0.16)"}
+    - {cell: report/table2 mugs multi_25_pos_cm, value: 38.7, abs: 3}
+    - {cell: report/table2 trashcans multi_25_pos_cm, value: 43.1, abs: 8}
     # The accuracy bars: lstm3+ at most the paper's 4.50 cm on Cylinders and 1.5 times the paper's
     # Multi-25 elsewhere (5.29, 6.61, 4.78 cm), and at rest by step 40.
     - {cell: report/table1 lstm3+ multi_25_pos_cm, max: 4.50, note: "lstm3+ at most the paper on Cylinders"}
     - {cell: report/table2 mugs+ multi_25_pos_cm, max: 7.94, note: "lstm3+ within 1.5x the paper on mugs"}
     - {cell: report/table2 trashcans+ multi_25_pos_cm, max: 9.92, note: "lstm3+ within 1.5x the paper on trashcans"}
     - {cell: report/table2 combined+ multi_25_pos_cm, max: 7.17, note: "lstm3+ within 1.5x the paper on combined"}
+    # Figure 5 levels out: the error at step 40 at most 1.15 times that at step 30 (not yet met
+    # over 3 seeds: 1.16 ± 0.08 faithful, 1.22 ± 0.01 lstm3+).
+    - {cell: report/figure5 trashcans-long step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (the faithful model)"}
+    - {cell: report/figure5 trashcans-long+ step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (lstm3+)"}
     - {cell: report/table1 lstm3+ stop_omega_rad_s, max: 0.05, note: "the issue's bar: below 0.05 rad/s at step 40"}
     # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
     # this scale does not resolve are printed without failing (p as measured).
