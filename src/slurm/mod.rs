@@ -50,67 +50,9 @@ const POLL: Duration = Duration::from_millis(500);
 pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> {
     let selection = plan.select(opts.targets).map_err(CliError::Usage)?;
     let resolved = resolve(plan, store, &selection);
-    let exe = std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program's path: {e}")))?;
-    let root = std::fs::canonicalize(&store.root).or_else(|_| {
-        std::fs::create_dir_all(&store.root)?;
-        std::fs::canonicalize(&store.root)
-    });
-    let root = root.map_err(|e| CliError::Failed(format!("cannot create the store {}: {e}", store.root.display())))?;
-    store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", root.display())))?;
-    let logs = root.join("logs").join("slurm");
-    let scripts = root.join("slurm").join("scripts");
-    for d in [&logs, &scripts] {
-        std::fs::create_dir_all(d).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", d.display())))?;
-    }
-
+    let folders = Folders::prepare(store)?;
     let started = Instant::now();
-    let mut submitted: Vec<(usize, Submitted)> = Vec::new();
-    let mut job_of: BTreeMap<usize, u64> = BTreeMap::new();
-    for &i in &selection {
-        let s = &plan.stages[i];
-        if matches!(resolved[&i], Resolved::Fresh { .. }) {
-            println!("{}", state("cached", &s.name, ""));
-            continue;
-        }
-        let threads = s.kind.threads(&s.params, opts.jobs).clamp(1, opts.jobs);
-        let safe = s.name.replace('/', "__");
-        let script = scripts.join(format!("{safe}.sh"));
-        std::fs::write(&script, job_script(&exe, &opts.manifest, &root, plan, &s.name, threads, &opts.device))
-            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", script.display())))?;
-        let log = logs.join(format!("{safe}-%j.log"));
-        let mut args = vec![
-            format!("--job-name={}", s.name),
-            format!("--output={}", log.display()),
-            format!("--cpus-per-task={threads}"),
-        ];
-        let deps: Vec<String> = s.inputs.values().flatten().filter_map(|u| job_of.get(u)).map(u64::to_string).collect();
-        if !deps.is_empty() {
-            args.push(format!("--dependency=afterok:{}", deps.join(":")));
-            // Without it a job behind a failed one waits forever ("DependencyNeverSatisfied").
-            args.push("--kill-on-invalid-dep=yes".into());
-        }
-        let st = &opts.settings;
-        for (flag, v) in [("partition", &st.partition), ("account", &st.account), ("time", &st.time), ("mem", &st.mem)] {
-            if let Some(v) = v {
-                args.push(format!("--{flag}={v}"));
-            }
-        }
-        args.extend(st.args.iter().cloned());
-        args.push(script.display().to_string());
-        let job = match commands::sbatch(&args) {
-            Ok(j) => j,
-            Err(e) => {
-                // Nothing half-submitted is left running.
-                let ids: Vec<u64> = submitted.iter().map(|(_, s)| s.job).collect();
-                commands::scancel(&ids).ok();
-                return Err(CliError::Failed(format!("submitting `{}`: {}", s.name, chain(&e))));
-            }
-        };
-        job_of.insert(i, job);
-        let log = logs.join(format!("{safe}-{job}.log"));
-        println!("{}", state("queued", &s.name, &format!("job {job}")));
-        submitted.push((i, Submitted { stage: s.name.clone(), job, log }));
-    }
+    let submitted = submit(plan, &selection, &resolved, &folders, opts)?;
     let record: Vec<Submitted> = submitted.iter().map(|(_, s)| s.clone()).collect();
     jobs::write(store, &record).map_err(|e| CliError::Failed(format!("cannot record the submitted jobs: {e}")))?;
     if submitted.is_empty() {
@@ -121,59 +63,7 @@ pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> 
         println!("{} job(s) submitted; `pipeline status` shows them, `pipeline cancel` cancels them", submitted.len());
         return Ok(());
     }
-
-    // SAFETY: the handler only stores to an atomic.
-    unsafe {
-        libc::signal(libc::SIGINT, on_interrupt as *const () as libc::sighandler_t);
-    }
-    let mut last: BTreeMap<u64, String> = BTreeMap::new();
-    let mut done: BTreeMap<usize, JobState> = BTreeMap::new();
-    while done.len() < submitted.len() {
-        if INTERRUPTED.load(Ordering::SeqCst) {
-            let open: Vec<u64> = submitted.iter().filter(|(i, _)| !done.contains_key(i)).map(|(_, s)| s.job).collect();
-            commands::scancel(&open)?;
-            return Err(CliError::Failed(format!("interrupted: cancelled {} job(s)", open.len())));
-        }
-        // One `squeue` per poll for every open job; `scontrol` only for those that left the queue.
-        let open: Vec<u64> = submitted.iter().filter(|(i, _)| !done.contains_key(i)).map(|(_, s)| s.job).collect();
-        let queue = commands::queued(&open)?;
-        for (i, sub) in &submitted {
-            if done.contains_key(i) {
-                continue;
-            }
-            let queued = queue.iter().find(|(id, _)| *id == sub.job);
-            let js = match queued {
-                Some((_, st)) => JobState { state: st.clone(), reason: String::new(), exit_code: String::new() },
-                None => match commands::state(sub.job)? {
-                    Some(js) => js,
-                    // Forgotten by the controller: the store says whether it built.
-                    None => finished_by_store(plan, store, *i),
-                },
-            };
-            if last.get(&sub.job) != Some(&js.state) {
-                if !js.finished() {
-                    println!("{}", state(&js.state.to_lowercase(), &sub.stage, &format!("job {}", sub.job)));
-                }
-                last.insert(sub.job, js.state.clone());
-            }
-            if js.finished() {
-                if js.succeeded() {
-                    println!("{}", state("done", &sub.stage, &format!("job {}", sub.job)));
-                } else if js.reason == "DependencyNeverSatisfied" {
-                    println!("{}", state("skipped", &sub.stage, &format!("job {} cancelled: an input failed", sub.job)));
-                } else {
-                    println!(
-                        "{}",
-                        state("FAILED", &sub.stage, &format!("job {} {} (exit {}, {}); log: {}", sub.job, js.state, js.exit_code, js.reason, sub.log.display()))
-                    );
-                }
-                done.insert(*i, js);
-            }
-        }
-        if done.len() < submitted.len() {
-            std::thread::sleep(POLL);
-        }
-    }
+    let done = watch(plan, store, &submitted)?;
     let failed: Vec<&str> = submitted.iter().filter(|(i, _)| !done[i].succeeded()).map(|(_, s)| s.stage.as_str()).collect();
     println!(
         "{} stage(s): {} ran as Slurm jobs, {} cached, {} failed or cancelled, in {} (profile `{}`)",
@@ -189,6 +79,148 @@ pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> 
         Ok(())
     } else {
         Err(CliError::Failed(format!("{} stage(s) did not complete: {}", failed.len(), failed.join(", "))))
+    }
+}
+
+/// The store's absolute root and the folders the jobs' scripts and logs go to.
+struct Folders {
+    root: PathBuf,
+    logs: PathBuf,
+    scripts: PathBuf,
+}
+
+impl Folders {
+    fn prepare(store: &Store) -> Result<Folders, CliError> {
+        let root = std::fs::canonicalize(&store.root).or_else(|_| {
+            std::fs::create_dir_all(&store.root)?;
+            std::fs::canonicalize(&store.root)
+        });
+        let root = root.map_err(|e| CliError::Failed(format!("cannot create the store {}: {e}", store.root.display())))?;
+        store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", root.display())))?;
+        let (logs, scripts) = (root.join("logs").join("slurm"), root.join("slurm").join("scripts"));
+        for d in [&logs, &scripts] {
+            std::fs::create_dir_all(d).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", d.display())))?;
+        }
+        Ok(Folders { root, logs, scripts })
+    }
+}
+
+/// Submits one job per stage that is not fresh, in dependency order, each waiting on its inputs'
+/// jobs; on a failed submission cancels what was submitted.
+fn submit(
+    plan: &Plan,
+    selection: &[usize],
+    resolved: &BTreeMap<usize, Resolved>,
+    folders: &Folders,
+    opts: &SlurmRun,
+) -> Result<Vec<(usize, Submitted)>, CliError> {
+    let exe = std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program's path: {e}")))?;
+    let mut submitted: Vec<(usize, Submitted)> = Vec::new();
+    let mut job_of: BTreeMap<usize, u64> = BTreeMap::new();
+    for &i in selection {
+        let s = &plan.stages[i];
+        if matches!(resolved[&i], Resolved::Fresh { .. }) {
+            println!("{}", state("cached", &s.name, ""));
+            continue;
+        }
+        let threads = s.kind.threads(&s.params, opts.jobs).clamp(1, opts.jobs);
+        let safe = s.name.replace('/', "__");
+        let script = folders.scripts.join(format!("{safe}.sh"));
+        std::fs::write(&script, job_script(&exe, &opts.manifest, &folders.root, plan, &s.name, threads, &opts.device))
+            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", script.display())))?;
+        let deps: Vec<u64> = s.inputs.values().flatten().filter_map(|u| job_of.get(u).copied()).collect();
+        let args = sbatch_args(&s.name, &folders.logs.join(format!("{safe}-%j.log")), threads, &deps, &opts.settings, &script);
+        let job = match commands::sbatch(&args) {
+            Ok(j) => j,
+            Err(e) => {
+                // Nothing half-submitted is left running.
+                let ids: Vec<u64> = submitted.iter().map(|(_, s)| s.job).collect();
+                commands::scancel(&ids).ok();
+                return Err(CliError::Failed(format!("submitting `{}`: {}", s.name, chain(&e))));
+            }
+        };
+        job_of.insert(i, job);
+        let log = folders.logs.join(format!("{safe}-{job}.log"));
+        println!("{}", state("queued", &s.name, &format!("job {job}")));
+        submitted.push((i, Submitted { stage: s.name.clone(), job, log }));
+    }
+    Ok(submitted)
+}
+
+/// `sbatch`'s arguments for one stage's job.
+fn sbatch_args(name: &str, log: &Path, threads: usize, deps: &[u64], st: &ExecutorSettings, script: &Path) -> Vec<String> {
+    let mut args = vec![format!("--job-name={name}"), format!("--output={}", log.display()), format!("--cpus-per-task={threads}")];
+    if !deps.is_empty() {
+        let ids: Vec<String> = deps.iter().map(u64::to_string).collect();
+        args.push(format!("--dependency=afterok:{}", ids.join(":")));
+        // Without it a job behind a failed one waits forever ("DependencyNeverSatisfied").
+        args.push("--kill-on-invalid-dep=yes".into());
+    }
+    for (flag, v) in [("partition", &st.partition), ("account", &st.account), ("time", &st.time), ("mem", &st.mem)] {
+        if let Some(v) = v {
+            args.push(format!("--{flag}={v}"));
+        }
+    }
+    args.extend(st.args.iter().cloned());
+    args.push(script.display().to_string());
+    args
+}
+
+/// Polls the submitted jobs until every one has finished, printing each change of state;
+/// Ctrl-C cancels those still open. Returns each stage's final job state.
+fn watch(plan: &Plan, store: &Store, submitted: &[(usize, Submitted)]) -> Result<BTreeMap<usize, JobState>, CliError> {
+    // SAFETY: the handler only stores to an atomic.
+    unsafe {
+        libc::signal(libc::SIGINT, on_interrupt as *const () as libc::sighandler_t);
+    }
+    let mut last: BTreeMap<u64, String> = BTreeMap::new();
+    let mut done: BTreeMap<usize, JobState> = BTreeMap::new();
+    while done.len() < submitted.len() {
+        let open: Vec<u64> = submitted.iter().filter(|(i, _)| !done.contains_key(i)).map(|(_, s)| s.job).collect();
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            commands::scancel(&open)?;
+            return Err(CliError::Failed(format!("interrupted: cancelled {} job(s)", open.len())));
+        }
+        // One `squeue` per poll for every open job; `scontrol` only for those that left the queue.
+        let queue = commands::queued(&open)?;
+        for (i, sub) in submitted {
+            if done.contains_key(i) {
+                continue;
+            }
+            let js = match queue.iter().find(|(id, _)| *id == sub.job) {
+                Some((_, st)) => JobState { state: st.clone(), reason: String::new(), exit_code: String::new() },
+                None => match commands::state(sub.job)? {
+                    Some(js) => js,
+                    // Forgotten by the controller: the store says whether it built.
+                    None => finished_by_store(plan, store, *i),
+                },
+            };
+            if last.get(&sub.job) != Some(&js.state) {
+                if !js.finished() {
+                    println!("{}", state(&js.state.to_lowercase(), &sub.stage, &format!("job {}", sub.job)));
+                }
+                last.insert(sub.job, js.state.clone());
+            }
+            if js.finished() {
+                println!("{}", finished_line(sub, &js));
+                done.insert(*i, js);
+            }
+        }
+        if done.len() < submitted.len() {
+            std::thread::sleep(POLL);
+        }
+    }
+    Ok(done)
+}
+
+/// The line that says how a finished job ended.
+fn finished_line(sub: &Submitted, js: &JobState) -> String {
+    if js.succeeded() {
+        state("done", &sub.stage, &format!("job {}", sub.job))
+    } else if js.reason == "DependencyNeverSatisfied" {
+        state("skipped", &sub.stage, &format!("job {} cancelled: an input failed", sub.job))
+    } else {
+        state("FAILED", &sub.stage, &format!("job {} {} (exit {}, {}); log: {}", sub.job, js.state, js.exit_code, js.reason, sub.log.display()))
     }
 }
 
