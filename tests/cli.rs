@@ -50,23 +50,8 @@ fn code(o: &Output) -> i32 {
     o.status.code().unwrap_or(-1)
 }
 
-const CHAIN: &str = "\
-seed: 1
-stages:
-  - name: probe/a
-    params: {value: 1}
-  - name: probe/b
-    inputs: {up: probe/a}
-    params: {value: 2}
-  - name: probe/c
-    inputs: {up: [probe/b]}
-    params: {value: 3, table: true}
-  - name: probe/side
-    params: {value: 9}
-profiles:
-  smoke:
-    probe: {sleep_ms: 0}
-";
+/// Four `probe` stages: a chain a → b → c and one on the side.
+const CHAIN: &str = include_str!("fixtures/chain.yaml");
 
 #[test]
 fn second_run_executes_nothing_and_is_quick() {

@@ -5,24 +5,14 @@
 
 use std::process::Command;
 
-const MANIFEST: &str = "\
-seed: 1
-stages:
-  - name: probe/a
-    params: {value: 1}
-  - name: probe/b
-    inputs: {up: probe/a}
-    params: {value: 2}
-  - name: probe/c
-    inputs: {up: [probe/b]}
-    params: {value: 3, table: true}
-  - name: probe/side
-    params: {value: 9}
-expectations:
-  default:
-    - {cell: probe/c probe value, value: 3, abs: 0.5, note: \"the chain's last value\"}
-    - {cell: probe/c probe value, max: 2, required: false, note: \"an expectation that is not met\"}
-";
+/// The CLI tests' chain of `probe` stages, with one expectation that holds and one that does not.
+const MANIFEST: &str = concat!(
+    include_str!("fixtures/chain.yaml"),
+    "expectations:\n",
+    "  default:\n",
+    "    - {cell: probe/c probe value, value: 3, abs: 0.5, note: \"the chain's last value\"}\n",
+    "    - {cell: probe/c probe value, max: 2, required: false, note: \"an expectation that is not met\"}\n",
+);
 
 /// Replaces each run of at least `min` hex digits (a fingerprint, a digest, a commit) with `[HEX]`.
 fn hex_runs(s: &str, min: usize) -> String {
