@@ -27,8 +27,13 @@ pub enum LockError {
         source: std::io::Error,
     },
     /// `--no-wait` and another run holds the store.
-    #[error("another pipeline run{} is writing the store {root}", holder.map(|p| format!(" (pid {p})")).unwrap_or_default())]
+    #[error("another pipeline run{} is writing the store {root}", pid_note(*holder))]
     Busy { root: PathBuf, holder: Option<u32> },
+}
+
+/// ` (pid N)` when the holder's pid is known.
+fn pid_note(holder: Option<u32>) -> String {
+    holder.map(|p| format!(" (pid {p})")).unwrap_or_default()
 }
 
 fn create(dir: &Path) -> Result<(), LockError> {
@@ -70,8 +75,7 @@ pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, LockError> {
         if !wait {
             return Err(LockError::Busy { root: root.to_path_buf(), holder });
         }
-        let who = holder.map(|p| format!(" (pid {p})")).unwrap_or_default();
-        eprintln!("waiting for another pipeline run{who} to release the store {} …", root.display());
+        eprintln!("waiting for another pipeline run{} to release the store {} …", pid_note(holder), root.display());
         file.lock().map_err(locked(&path))?;
     }
     file.set_len(0).ok();

@@ -19,12 +19,10 @@ const PAPER_LAST_STEP: i64 = 40;
 
 /// Mean error per step of one model, over its replicates, with the replicates' spread.
 pub struct Series {
-    /// The report row (the legend's label says how many seeds the band is over).
+    /// The report row.
     pub row: String,
-    pub label: String,
     pub seeds: usize,
     pub steps: Vec<i64>,
-    pub t_s: Vec<f64>,
     pub pos_cm: Vec<f64>,
     pub rot_deg: Vec<f64>,
     /// Sample standard deviation over replicates at each step (empty with one replicate).
@@ -100,8 +98,6 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
             row: label.clone(),
             seeds: dirs.len(),
             steps: keys.clone(),
-            label: if band { format!("{label} (mean ± sd, {} seeds)", dirs.len()) } else { label.clone() },
-            t_s: keys.iter().map(|&k| k as f64 * FRAME_DT_S).collect(),
             pos_cm: pos_m,
             rot_deg: rot_m,
             pos_sd: if band { pos_sd } else { Vec::new() },
@@ -123,6 +119,22 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
     Ok((Figure5 { series }, ReportTable { name: "figure5".into(), title: p.title.clone(), cells }, note))
 }
 
+impl Series {
+    /// Seconds at each step.
+    pub fn t_s(&self) -> Vec<f64> {
+        self.steps.iter().map(|&k| k as f64 * FRAME_DT_S).collect()
+    }
+
+    /// The legend's label: the row, and what the band is over when there is one.
+    pub fn legend(&self) -> String {
+        if self.seeds > 1 {
+            format!("{} (mean ± sd, {} seeds)", self.row, self.seeds)
+        } else {
+            self.row.clone()
+        }
+    }
+}
+
 /// The name of the per-step curve data beside the figure.
 pub const CURVE_FILE: &str = "figure5_curve.csv";
 
@@ -133,11 +145,12 @@ impl Figure5 {
         let mut out = String::from("row,step,t_s,pos_cm,pos_cm_sd,rot_deg,rot_deg_sd,seeds\n");
         let cell = |v: &[f64], i: usize| v.get(i).filter(|x| x.is_finite()).map(|x| x.to_string()).unwrap_or_default();
         for s in &self.series {
+            let t_s = s.t_s();
             for (i, step) in s.steps.iter().enumerate() {
                 out += &format!(
                     "{},{step},{},{},{},{},{},{}\n",
                     s.row,
-                    s.t_s[i],
+                    t_s[i],
                     cell(&s.pos_cm, i),
                     cell(&s.pos_sd, i),
                     cell(&s.rot_deg, i),
@@ -169,7 +182,7 @@ impl Figure5 {
             pick(s).iter().enumerate().map(|(i, m)| m + sd.get(i).copied().filter(|x| x.is_finite()).unwrap_or(0.0)).collect()
         };
         let t_max =
-            self.series.iter().flat_map(|s| s.t_s.last().copied()).fold(PAPER_LAST_STEP as f64 * FRAME_DT_S, f64::max);
+            self.series.iter().flat_map(|s| s.t_s().last().copied()).fold(PAPER_LAST_STEP as f64 * FRAME_DT_S, f64::max);
         let y_max = top(self.series.iter().flat_map(upper), paper_value);
         let mut chart = ChartBuilder::on(area)
             .margin(10)
@@ -187,20 +200,21 @@ impl Figure5 {
             .msg()?;
         for (k, s) in self.series.iter().enumerate() {
             let colour = COLOURS[k % COLOURS.len()];
+            let t_s = s.t_s();
             let sd = spread(s);
             if !sd.is_empty() {
                 // The band: mean ± sd over replicates, as one polygon (upper edge out, lower back).
                 let m = pick(s);
                 let ok = |i: &usize| m[*i].is_finite() && sd[*i].is_finite();
-                let mut band: Vec<(f64, f64)> = (0..m.len()).filter(ok).map(|i| (s.t_s[i], m[i] + sd[i])).collect();
-                band.extend((0..m.len()).rev().filter(ok).map(|i| (s.t_s[i], (m[i] - sd[i]).max(0.0))));
+                let mut band: Vec<(f64, f64)> = (0..m.len()).filter(ok).map(|i| (t_s[i], m[i] + sd[i])).collect();
+                band.extend((0..m.len()).rev().filter(ok).map(|i| (t_s[i], (m[i] - sd[i]).max(0.0))));
                 chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2).filled()))).msg()?;
             }
-            let points: Vec<(f64, f64)> = s.t_s.iter().copied().zip(pick(s)).filter(|p| p.1.is_finite()).collect();
+            let points: Vec<(f64, f64)> = t_s.iter().copied().zip(pick(s)).filter(|p| p.1.is_finite()).collect();
             chart
                 .draw_series(LineSeries::new(points, colour.stroke_width(2)))
                 .msg()?
-                .label(s.label.clone())
+                .label(s.legend())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
         }
         let at = (PAPER_LAST_STEP as f64 * FRAME_DT_S, paper_value);

@@ -4,7 +4,7 @@
 use crate::error::MeshProblem;
 use crate::mass::{solid_of, Solid};
 use crate::mesh::{Aabb, TriMesh};
-use crate::rest_pose::{rotate_moments, RestPose};
+use crate::rest_pose::{rotate_moments, RestPose, IDENTITY};
 use crate::sample::sample_surface;
 use crate::topology::edge_report;
 use crate::vec3::{self, Vec3};
@@ -108,6 +108,10 @@ impl ShapeObject {
     pub fn in_pose(&self, id: String, pose: &RestPose) -> ShapeObject {
         let mut o = self.clone();
         o.id = id;
+        if pose.rotation == IDENTITY {
+            // The file's own pose, standing as it is: its coordinates are kept exactly.
+            return o;
+        }
         o.mesh.transform(&pose.rotation, [0.0; 3]);
         for p in &mut o.points {
             *p = vec3::mat_vec(&pose.rotation, *p);

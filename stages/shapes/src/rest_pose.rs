@@ -12,6 +12,7 @@
 use stage_api::geometry::{convex_hull, P2};
 
 use crate::error::MeshProblem;
+use crate::stability::distance_inside;
 use crate::vec3::{self, Vec3};
 
 /// Vertices within this fraction of the object's height of the lowest one touch the plane: a
@@ -151,17 +152,11 @@ impl Support {
     /// How far the vertical through the centre of mass (the origin) is inside an outline, and the
     /// nearest edge (negative: outside; −∞ for a point or an edge).
     fn inside(o: &[P2]) -> (f64, usize) {
-        let (mut inside, mut edge) = (f64::NEG_INFINITY, 0);
         if o.len() >= 3 {
-            inside = f64::INFINITY;
-            for i in 0..o.len() {
-                let d = inside_distance(o[i], o[(i + 1) % o.len()]);
-                if d < inside {
-                    (inside, edge) = (d, i);
-                }
-            }
+            distance_inside(o, [0.0, 0.0])
+        } else {
+            (f64::NEG_INFINITY, 0)
         }
-        (inside, edge)
     }
 
     /// The horizontal direction the object tips toward, or `None` if it stands: the vertical
@@ -170,7 +165,7 @@ impl Support {
     /// lowers its centre of mass and the tipping ends.
     fn tipping_direction(&self) -> Option<[f64; 2]> {
         let o = &self.outline;
-        let (inside, _) = Support::inside(o);
+        let (inside, edge) = Support::inside(o);
         if inside > 0.0 && self.area >= MIN_AREA_FRACTION * self.plan_area {
             return None;
         }
@@ -182,7 +177,6 @@ impl Support {
         }
         if inside > 0.0 {
             // Over a sliver of contacts (an edge, up to rounding): off its nearest long side.
-            let (_, edge) = Support::inside(o);
             return Some(outward_normal(o[edge], o[(edge + 1) % o.len()]));
         }
         // Beside the contacts: toward the centre of mass, from their nearest point.
@@ -200,11 +194,11 @@ impl Support {
     }
 }
 
-/// Turns the object toward `u` about the support's nearest point until its next vertex touches
-/// the plane. In the pivot's frame a vertex at distance `s` along `u` and height `h` lands when
+/// Turns the object toward `u` about the support's edge or corner furthest along `u` until its
+/// next vertex touches the plane. In the pivot's frame a vertex at distance `s` along `u` and height `h` lands when
 /// the turn reaches atan2(h, s), so the first to land has the largest s / h.
 fn tip(vertices: &[Vec3], support: &Support, u: [f64; 2]) -> Result<Rotation, MeshProblem> {
-    let pivot = nearest_point_along(&support.outline, u);
+    let pivot = furthest_along(&support.outline, u);
     let lands = vertices
         .iter()
         .filter(|v| v[1] - support.ground > support.tol)
@@ -252,12 +246,6 @@ pub fn rotate_moments(r: &Rotation, s: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     m
 }
 
-/// How far the origin is inside the counter-clockwise edge a → b (negative: outside).
-fn inside_distance(a: P2, b: P2) -> f64 {
-    let e = [b[0] - a[0], b[1] - a[1]];
-    (e[0] * (0.0 - a[1]) - e[1] * (0.0 - a[0])) / (e[0] * e[0] + e[1] * e[1]).sqrt()
-}
-
 /// The unit normal of the counter-clockwise edge a → b that points out of the polygon.
 fn outward_normal(a: P2, b: P2) -> [f64; 2] {
     let e = [b[0] - a[0], b[1] - a[1]];
@@ -273,19 +261,20 @@ fn nearest_on_segment(a: P2, b: P2) -> P2 {
     [a[0] + t * e[0], a[1] + t * e[1]]
 }
 
-/// The point of the outline's boundary nearest to the origin.
+/// The point of the outline's boundary (a corner, an edge or a polygon) nearest to the origin.
 fn nearest_point(o: &[P2]) -> P2 {
-    let n = o.len();
-    let edges = if n <= 2 { n.saturating_sub(1).max(1) } else { n };
-    (0..edges)
-        .map(|i| if n == 1 { o[0] } else { nearest_on_segment(o[i], o[(i + 1) % n]) })
-        .min_by(|p, q| (p[0] * p[0] + p[1] * p[1]).total_cmp(&(q[0] * q[0] + q[1] * q[1])))
-        .unwrap_or([0.0, 0.0])
+    let norm2 = |p: &P2| p[0] * p[0] + p[1] * p[1];
+    match o.len() {
+        0 => [0.0, 0.0],
+        1 => o[0],
+        2 => nearest_on_segment(o[0], o[1]),
+        n => (0..n).map(|i| nearest_on_segment(o[i], o[(i + 1) % n])).min_by(|p, q| norm2(p).total_cmp(&norm2(q))).unwrap_or(o[0]),
+    }
 }
 
 /// The pivot for a tip toward `u`: the outline's point furthest along `u` (every contact is then
 /// behind the axis, so none sinks below the plane).
-fn nearest_point_along(o: &[P2], u: [f64; 2]) -> P2 {
+fn furthest_along(o: &[P2], u: [f64; 2]) -> P2 {
     o.iter().copied().max_by(|p, q| (p[0] * u[0] + p[1] * u[1]).total_cmp(&(q[0] * u[0] + q[1] * u[1]))).unwrap_or([0.0, 0.0])
 }
 

@@ -23,21 +23,27 @@ pub fn tipping_angle(mesh: &TriMesh, centre_of_mass: Vec3) -> f64 {
     if hull.len() < 3 {
         return 0.0;
     }
-    let c = [centre_of_mass[0], centre_of_mass[2]];
-    // Signed distance to each counter-clockwise hull edge; the smallest is the distance to the
-    // nearest edge (negative if outside).
-    let mut d = f64::INFINITY;
-    for i in 0..hull.len() {
-        let (p, q) = (hull[i], hull[(i + 1) % hull.len()]);
-        let e = [q[0] - p[0], q[1] - p[1]];
-        let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        let side = (e[0] * (c[1] - p[1]) - e[1] * (c[0] - p[0])) / len;
-        d = d.min(side);
-    }
+    let (d, _) = distance_inside(&hull, [centre_of_mass[0], centre_of_mass[2]]);
     if d <= 0.0 {
         return 0.0;
     }
     d.atan2(centre_of_mass[1] - b.min[1])
+}
+
+/// How far `c` is inside a counter-clockwise convex outline of at least three points: the signed
+/// distance to its nearest edge (negative outside), and that edge's index.
+pub fn distance_inside(outline: &[[f64; 2]], c: [f64; 2]) -> (f64, usize) {
+    let (mut d, mut nearest) = (f64::INFINITY, 0);
+    for i in 0..outline.len() {
+        let (p, q) = (outline[i], outline[(i + 1) % outline.len()]);
+        let e = [q[0] - p[0], q[1] - p[1]];
+        let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
+        let side = (e[0] * (c[1] - p[1]) - e[1] * (c[0] - p[0])) / len;
+        if side < d {
+            (d, nearest) = (side, i);
+        }
+    }
+    (d, nearest)
 }
 
 #[cfg(test)]
