@@ -18,6 +18,10 @@ pub enum TableError {
     Io { path: PathBuf, reason: String },
     #[error("{path}: column `{column}` {reason}")]
     Column { path: PathBuf, column: String, reason: String },
+    /// The columns are well typed but their contents break the table's rules (a gap in the
+    /// frames, a vertex index out of range).
+    #[error("{path}: {reason}")]
+    Invalid { path: PathBuf, reason: String },
     #[error("table columns have different lengths: `{0}` has {1} rows, `{2}` has {3}")]
     Ragged(String, usize, String, usize),
 }

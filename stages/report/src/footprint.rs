@@ -4,9 +4,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use stage_api::schema::MESH_VERTICES;
 use stage_api::geometry::convex_hull;
-use stage_api::Table;
+use stage_api::schema::MeshVertices;
 
 use crate::draw::Outline;
 use crate::error::ReportError;
@@ -19,13 +18,10 @@ pub type Hull = Vec<[f64; 2]>;
 pub fn load(data_dirs: &[PathBuf], objects: &[String]) -> Result<BTreeMap<String, Hull>, ReportError> {
     let mut points: BTreeMap<String, Vec<[f64; 2]>> = BTreeMap::new();
     for dir in data_dirs {
-        let path = dir.join(MESH_VERTICES);
-        let t = Table::read_parquet(&path)?;
-        let obj = t.get_str("object_id")?;
-        let (x, z) = (t.get_numbers("x")?, t.get_numbers("z")?);
+        let t = MeshVertices::read(dir)?;
         for i in 0..t.rows() {
-            if objects.contains(&obj[i]) {
-                points.entry(obj[i].clone()).or_default().push([x[i], z[i]]);
+            if objects.contains(&t.object_id[i]) {
+                points.entry(t.object_id[i].clone()).or_default().push([t.x[i], t.z[i]]);
             }
         }
     }

@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
+use stage_api::schema::MeshVertices;
 use stage_api::{ReportTable, Stage, StageContext, Table};
 use stage_report::ReportStage;
 
@@ -92,23 +93,15 @@ fn rollouts(dir: &Path, scale: f64) {
 /// A dataset folder with the mesh of `cylinders/007`: a 12-sided prism.
 fn dataset(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
-    let mut v = (vec![], vec![], vec![], vec![], vec![]);
-    for i in 0..24 {
-        let a = (i % 12) as f64 * std::f64::consts::TAU / 12.0;
-        v.0.push("cylinders/007".to_string());
-        v.1.push(i as i64);
-        v.2.push(0.1 * a.cos());
-        v.3.push(if i < 12 { -0.1 } else { 0.1 });
-        v.4.push(0.1 * a.sin());
-    }
-    Table::new()
-        .str("object_id", v.0)
-        .i64("vertex", v.1)
-        .f64("x", v.2)
-        .f64("y", v.3)
-        .f64("z", v.4)
-        .write_parquet(&dir.join("mesh_vertices.parquet"))
-        .unwrap();
+    let prism: Vec<[f64; 3]> = (0..24)
+        .map(|i| {
+            let a = (i % 12) as f64 * std::f64::consts::TAU / 12.0;
+            [0.1 * a.cos(), if i < 12 { -0.1 } else { 0.1 }, 0.1 * a.sin()]
+        })
+        .collect();
+    let mut vertices = MeshVertices::default();
+    vertices.push_mesh("cylinders/007", &prism);
+    vertices.write(dir).unwrap();
     dir.to_path_buf()
 }
 

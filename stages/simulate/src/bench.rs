@@ -6,7 +6,8 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use serde::Serialize;
-use stage_api::{normalize_params, Table};
+use stage_api::normalize_params;
+use stage_api::schema::{Simulations, Trajectories};
 
 use crate::dataset::{generate, splits, Counters};
 use crate::error::SimError;
@@ -104,10 +105,10 @@ pub fn bench_objects(
 }
 
 /// Writes the tables as a run would (Parquet encoding is part of the cost), then removes them.
-fn write_and_discard(traj: &Table, sims: &Table) -> Result<(), SimError> {
+fn write_and_discard(traj: &Trajectories, sims: &Simulations) -> Result<(), SimError> {
     let dir = std::env::temp_dir().join(format!("simulate-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| SimError::io(&dir, e))?;
-    traj.write_parquet(&dir.join("trajectories.parquet"))?;
-    sims.write_parquet(&dir.join("simulations.parquet"))?;
+    traj.write(&dir)?;
+    sims.write(&dir)?;
     std::fs::remove_dir_all(&dir).map_err(|e| SimError::io(&dir, e))
 }

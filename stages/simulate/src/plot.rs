@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use stage_api::Table;
+use stage_api::schema::Trajectories;
 
 use crate::error::SimError;
 
@@ -18,9 +18,9 @@ pub struct Track {
 }
 
 /// The first `n` simulations of a trajectories table.
-pub fn tracks(traj: &Table, n: usize) -> Result<Vec<Track>, SimError> {
-    let (ids, obj) = (traj.get_i64("sim_id")?, traj.get_str("object_id")?);
-    let (x, z, yaw) = (traj.get_f64("x")?, traj.get_f64("z")?, traj.get_f64("yaw")?);
+pub fn tracks(traj: &Trajectories, n: usize) -> Result<Vec<Track>, SimError> {
+    let (ids, obj) = (&traj.sim_id, &traj.object_id);
+    let (x, z, yaw) = (&traj.x, &traj.z, &traj.yaw);
     let mut out: Vec<Track> = Vec::new();
     for r in 0..ids.len() {
         if r == 0 || ids[r] != ids[r - 1] {

@@ -4,8 +4,8 @@ use std::path::Path;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-use stage_api::schema;
-use stage_api::{InputSlot, TypedStage, StageContext, StageError, Table};
+use stage_api::schema::{self, Simulations, Trajectories};
+use stage_api::{InputSlot, StageContext, StageError, TypedStage};
 
 use crate::combine::combine;
 use crate::dataset::{generate, splits, Counters};
@@ -95,9 +95,7 @@ type Params = CombineParams;
         let dirs = ctx.inputs_of("datasets");
         let c = combine(dirs)?;
         ctx.log(format!("combined {} datasets: {} simulations", dirs.len(), c.simulations.rows()));
-        for (name, t) in schema::SHAPE_TABLES.iter().zip(&c.shapes) {
-            t.write_parquet(&ctx.out(name))?;
-        }
+        c.write_shapes(&ctx.out_dir)?;
         finish(ctx, &c.trajectories, &c.simulations, p.plot_trajectories)?;
         Ok(())
     }
@@ -127,9 +125,9 @@ pub fn prepare(shapes: &ShapeSet, min_scale: f64) -> Result<Vec<Prepared>, SimEr
 }
 
 /// Writes the dataset tables, the summary (also logged) and the plots.
-fn finish(ctx: &StageContext, traj: &Table, sims: &Table, plot_n: u32) -> Result<(), StageError> {
-    traj.write_parquet(&ctx.out(schema::TRAJECTORIES))?;
-    sims.write_parquet(&ctx.out(schema::SIMULATIONS))?;
+fn finish(ctx: &StageContext, traj: &Trajectories, sims: &Simulations, plot_n: u32) -> Result<(), StageError> {
+    traj.write(&ctx.out_dir)?;
+    sims.write(&ctx.out_dir)?;
     let summary = Summary::from_tables(traj, sims)?;
     write_json(&ctx.out(schema::SUMMARY), &summary)?;
     for line in summary.lines() {

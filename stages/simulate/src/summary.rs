@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
-use stage_api::Table;
+use stage_api::schema::{Simulations, Trajectories};
 
 use crate::error::SimError;
 
@@ -68,20 +68,20 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn from_tables(traj: &Table, sims: &Table) -> Result<Summary, SimError> {
+    pub fn from_tables(traj: &Trajectories, sims: &Simulations) -> Result<Summary, SimError> {
         let n = sims.rows();
         let mut splits = BTreeMap::new();
-        for s in sims.get_str("split")? {
+        for s in &sims.split {
             *splits.entry(s.clone()).or_insert(0u64) += 1;
         }
-        let objects: std::collections::BTreeSet<&String> = sims.get_str("object_id")?.iter().collect();
-        let frames: Vec<f64> = sims.get_i64("frames")?.iter().map(|&f| f as f64).collect();
-        let omega0 = sims.get_f64("omega0")?;
-        let (fells, stucks) = (sims.get_i64("redraws_fell")?, sims.get_i64("redraws_stuck")?);
+        let objects: std::collections::BTreeSet<&String> = sims.object_id.iter().collect();
+        let frames: Vec<f64> = sims.frames.iter().map(|&f| f as f64).collect();
+        let omega0 = &sims.omega0;
+        let (fells, stucks) = (&sims.redraws_fell, &sims.redraws_stuck);
         let fell: u64 = fells.iter().map(|&v| v as u64).sum();
         let stuck: u64 = stucks.iter().map(|&v| v as u64).sum();
         let mut discards_by_object: BTreeMap<String, [u64; 2]> = BTreeMap::new();
-        for (i, id) in sims.get_str("object_id")?.iter().enumerate() {
+        for (i, id) in sims.object_id.iter().enumerate() {
             if fells[i] > 0 || stucks[i] > 0 {
                 let e = discards_by_object.entry(id.clone()).or_default();
                 e[0] += fells[i] as u64;
@@ -92,12 +92,7 @@ impl Summary {
         let frac = |c: u64| if attempts == 0 { 0.0 } else { c as f64 / attempts as f64 };
 
         // The centre of mass starts above the origin.
-        let (jx, jz, cx, cz) = (
-            sims.get_f64("impulse_x")?,
-            sims.get_f64("impulse_z")?,
-            sims.get_f64("contact_x")?,
-            sims.get_f64("contact_z")?,
-        );
+        let (jx, jz, cx, cz) = (&sims.impulse_x, &sims.impulse_z, &sims.contact_x, &sims.contact_z);
         let angles: Vec<f64> = (0..n)
             .map(|i| {
                 let (dot, cross) = (-cx[i] * jx[i] - cz[i] * jz[i], -cx[i] * jz[i] + cz[i] * jx[i]);
@@ -106,7 +101,7 @@ impl Summary {
             .collect();
 
         // The last row of each simulation (rows are grouped by sim_id, frames in order).
-        let (ids, x, z, yaw) = (traj.get_i64("sim_id")?, traj.get_f64("x")?, traj.get_f64("z")?, traj.get_f64("yaw")?);
+        let (ids, x, z, yaw) = (&traj.sim_id, &traj.x, &traj.z, &traj.yaw);
         let (mut disp, mut rot) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for r in 0..ids.len() {
             if r + 1 == ids.len() || ids[r + 1] != ids[r] {
@@ -118,10 +113,10 @@ impl Summary {
             simulations: n as u64,
             objects: objects.len() as u64,
             splits,
-            perturbed: sims.get_i64("perturbed_frame")?.iter().filter(|&&f| f >= 0).count() as u64,
+            perturbed: sims.perturbed_frame.iter().filter(|&&f| f >= 0).count() as u64,
             frames: Stats::of(&frames),
-            duration_s: Stats::of(sims.get_f64("duration")?),
-            initial_speed_mps: Stats::of(sims.get_f64("v0")?),
+            duration_s: Stats::of(&sims.duration),
+            initial_speed_mps: Stats::of(&sims.v0),
             initial_spin_radps: Stats::of(omega0),
             abs_initial_spin_radps: Stats::of(&omega0.iter().map(|w| w.abs()).collect::<Vec<_>>()),
             impulse_angle_deg: Stats::of(&angles),

@@ -6,38 +6,27 @@
 use std::path::{Path, PathBuf};
 
 use rand::{Rng, SeedableRng};
-use stage_api::{StageContext, Table};
+use stage_api::schema::{FrameRow, Points, SimulationRow, Simulations, Trajectories};
+use stage_api::StageContext;
 
 /// Two objects (a cube and a long bar, 32 surface-ish points each); `n` simulations of planar
 /// sliding with Coulomb-like deceleration, every 5th one in `val`.
 pub fn write_dataset(dir: &Path, n: usize) {
     std::fs::create_dir_all(dir).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
-    let mut pts = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut points = Points::default();
     for (o, half) in [(0usize, [0.3, 0.3, 0.3]), (1, [0.6, 0.2, 0.15])] {
-        for k in 0..32 {
-            let p: [f64; 3] = std::array::from_fn(|d| half[d] * if (k >> d) & 1 == 1 { 1.0 } else { -1.0 } * (0.5 + 0.5 * ((k * 7 + d * 3) % 5) as f64 / 4.0));
-            pts.0.push(format!("obj/{o}"));
-            pts.1.push(k as i64);
-            pts.2.push(p[0]);
-            pts.3.push(p[1]);
-            pts.4.push(p[2]);
-        }
+        let cloud: Vec<[f64; 3]> = (0..32)
+            .map(|k| std::array::from_fn(|d| half[d] * if (k >> d) & 1 == 1 { 1.0 } else { -1.0 } * (0.5 + 0.5 * ((k * 7 + d * 3) % 5) as f64 / 4.0)))
+            .collect();
+        points.push_cloud(&format!("obj/{o}"), &cloud);
     }
-    Table::new()
-        .str("object_id", pts.0)
-        .i64("point", pts.1)
-        .f64("x", pts.2)
-        .f64("y", pts.3)
-        .f64("z", pts.4)
-        .write_parquet(&dir.join("points.parquet"))
-        .unwrap();
+    points.write(dir).unwrap();
 
-    let mut sims = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut tr: [Vec<f64>; 6] = Default::default();
-    let (mut tid, mut tframe, mut tt) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut sims, mut frames) = (Simulations::default(), Trajectories::default());
     for i in 0..n {
         let o = i % 2;
+        let (object, split) = (format!("obj/{o}"), if i % 5 == 4 { "val" } else { "train" });
         let scale: [f64; 3] = std::array::from_fn(|_| rng.random_range(0.5..1.5));
         let speed = rng.random_range(1.0..2.0);
         let dir = rng.random_range(0.0..std::f64::consts::TAU);
@@ -49,12 +38,7 @@ pub fn write_dataset(dir: &Path, n: usize) {
         let mut frame = 0;
         loop {
             let s = [v * dir.cos(), v * dir.sin(), w, x, z, yaw];
-            for d in 0..6 {
-                tr[d].push(s[d]);
-            }
-            tid.push(i as i64);
-            tframe.push(frame);
-            tt.push(frame as f64 * dt);
+            frames.push(FrameRow::planar(i as i64, &object, split, frame, frame as f64 * dt, s));
             frame += 1;
             if v == 0.0 && w == 0.0 {
                 break;
@@ -67,37 +51,20 @@ pub fn write_dataset(dir: &Path, n: usize) {
             v = vn;
             w = if vn == 0.0 { 0.0 } else { wn };
         }
-        sims.0.push(i as i64);
-        sims.1.push(format!("obj/{o}"));
-        sims.2.push(if i % 5 == 4 { "val".to_string() } else { "train".to_string() });
-        sims.3.push(scale[0]);
-        sims.4.push(scale[1]);
-        sims.5.push(scale[2]);
-        sims.6.push(frame);
+        sims.push(SimulationRow {
+            sim_id: i as i64,
+            object_id: object,
+            split: split.into(),
+            scale_x: scale[0],
+            scale_y: scale[1],
+            scale_z: scale[2],
+            frames: frame,
+            perturbed_frame: -1,
+            ..SimulationRow::default()
+        });
     }
-    Table::new()
-        .i64("sim_id", sims.0)
-        .str("object_id", sims.1)
-        .str("split", sims.2)
-        .f64("scale_x", sims.3)
-        .f64("scale_y", sims.4)
-        .f64("scale_z", sims.5)
-        .i64("frames", sims.6)
-        .write_parquet(&dir.join("simulations.parquet"))
-        .unwrap();
-    let [vx, vz, om, x, z, yaw] = tr;
-    Table::new()
-        .i64("sim_id", tid)
-        .i64("frame", tframe)
-        .f64("t", tt)
-        .f64("vx", vx)
-        .f64("vz", vz)
-        .f64("omega", om)
-        .f64("x", x)
-        .f64("z", z)
-        .f64("yaw", yaw)
-        .write_parquet(&dir.join("trajectories.parquet"))
-        .unwrap();
+    sims.write(dir).unwrap();
+    frames.write(dir).unwrap();
 }
 
 /// Tiny widths so a training step takes milliseconds.
