@@ -5,6 +5,7 @@ use candle_core::{DType, Device, Tensor, Var};
 use rand::{Rng, SeedableRng};
 
 use crate::cells::Recurrent;
+use crate::ops::batch_norm::BatchNormParams;
 use crate::ops::{bn_relu, lstm_cell, max_pool};
 use crate::params::Variant;
 use crate::param_store::ParamStore;
@@ -41,6 +42,11 @@ fn worst_error(inputs: &[Tensor], f: &dyn Fn(&[Tensor]) -> Tensor) -> f64 {
         }
     }
     worst
+}
+
+/// A batch norm with γ `g`, β `b` and the ε every check uses.
+fn bn<'a>(g: &'a Tensor, b: &'a Tensor) -> BatchNormParams<'a> {
+    BatchNormParams { gamma: g, beta: b, eps: 1e-3 }
 }
 
 /// A fixed random weighting of an output, so every output element's gradient is exercised.
@@ -114,18 +120,18 @@ fn fused_linear_batch_norm_matches_finite_differences_and_the_plain_ops() {
     let b = Tensor::new(&[0.3f64, 0.2, -0.1, 0.4], &Device::Cpu).unwrap();
     let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
     for relu in [false, true] {
-        let fused = |t: &[Tensor]| weighted(&linear_bn::train(&t[0], &t[1], &t[2], &t[3], 1e-3, relu).unwrap().0, 43);
+        let fused = |t: &[Tensor]| weighted(&linear_bn::train(&t[0], &t[1], bn(&t[2], &t[3]), relu).unwrap().0, 43);
         let err = worst_error(&[h.clone(), w.clone(), g.clone(), b.clone()], &fused);
         eprintln!("linear + batch norm (relu {relu}): {err:.2e}");
         assert!(err < 1e-6, "{err}");
-        let (yf, mf, vf) = linear_bn::train(&h, &w, &g, &b, 1e-3, relu).unwrap();
-        let (yp, mp, vp) = linear_bn::plain(&h, &w, &g, &b, 1e-3, relu).unwrap();
+        let (yf, mf, vf) = linear_bn::train(&h, &w, bn(&g, &b), relu).unwrap();
+        let (yp, mp, vp) = linear_bn::plain(&h, &w, bn(&g, &b), relu).unwrap();
         for (a, p) in [(&yf, &yp), (&mf, &mp), (&vf, &vp)] {
             assert!(max_diff(a, p) < 1e-12, "fused and plain differ by {}", max_diff(a, p));
         }
         let (m2, v2) = ((mp + 0.1).unwrap(), (vp * 1.5).unwrap());
-        let ev = linear_bn::eval(&h, &w, &g, &b, &m2, &v2, 1e-3, relu).unwrap();
-        let want = bn_relu::batch_norm_eval(&w.t().unwrap().matmul(&h).unwrap(), &g, &b, &m2, &v2, 1e-3, relu).unwrap();
+        let ev = linear_bn::eval(&h, &w, bn(&g, &b), &m2, &v2, relu).unwrap();
+        let want = bn_relu::batch_norm_eval(&w.t().unwrap().matmul(&h).unwrap(), bn(&g, &b), &m2, &v2, relu).unwrap();
         assert!(max_diff(&ev, &want) < 1e-12);
     }
 }
@@ -139,13 +145,13 @@ fn fused_linear_batch_norm_relu_max_matches_finite_differences_and_the_unfused_o
     // Mixed signs of γ exercise both the max and the min selection.
     let g = Tensor::new(&[1.2f64, -0.7, 0.9, -1.5, 0.4], &Device::Cpu).unwrap();
     let b = Tensor::new(&[0.3f64, 0.2, -0.1, 0.4, 0.0], &Device::Cpu).unwrap();
-    let fused = |t: &[Tensor]| weighted(&feature_max::train(&t[0], &t[1], &t[2], &t[3], 1e-3, 3).unwrap().0, 23);
+    let fused = |t: &[Tensor]| weighted(&feature_max::train(&t[0], &t[1], bn(&t[2], &t[3]), 3).unwrap().0, 23);
     let err = worst_error(&[h.clone(), w.clone(), g.clone(), b.clone()], &fused);
     eprintln!("linear + batch norm + relu + max: {err:.2e}");
     assert!(err < 1e-6, "{err}");
     let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
-    let (yf, mf, vf) = feature_max::train(&h, &w, &g, &b, 1e-3, 3).unwrap();
-    let (yp, mp, vp) = feature_max::plain(&h, &w, &g, &b, 1e-3, 3).unwrap();
+    let (yf, mf, vf) = feature_max::train(&h, &w, bn(&g, &b), 3).unwrap();
+    let (yp, mp, vp) = feature_max::plain(&h, &w, bn(&g, &b), 3).unwrap();
     for (a, p) in [(&yf, &yp), (&mf, &mp), (&vf, &vp)] {
         assert!(max_diff(a, p) < 1e-12, "fused and plain differ by {}", max_diff(a, p));
     }
@@ -153,14 +159,14 @@ fn fused_linear_batch_norm_relu_max_matches_finite_differences_and_the_unfused_o
     let vars: Vec<Var> = [&h, &w, &g, &b].iter().map(|t| Var::from_tensor(t).unwrap()).collect();
     let ts: Vec<Tensor> = vars.iter().map(|v| v.as_tensor().clone()).collect();
     let gf = fused(&ts).backward().unwrap();
-    let gp = weighted(&feature_max::plain(&ts[0], &ts[1], &ts[2], &ts[3], 1e-3, 3).unwrap().0, 23).backward().unwrap();
+    let gp = weighted(&feature_max::plain(&ts[0], &ts[1], bn(&ts[2], &ts[3]), 3).unwrap().0, 23).backward().unwrap();
     for v in &vars {
         let d = max_diff(gf.get(v.as_tensor()).unwrap(), gp.get(v.as_tensor()).unwrap());
         assert!(d < 1e-10, "gradient differs from the plain ops' by {d}");
     }
     // Inference with given statistics equals the plain linear + affine + ReLU + pool.
     let (m2, v2) = ((mp + 0.1).unwrap(), (vp * 1.5).unwrap());
-    let ev = feature_max::eval(&h, &w, &g, &b, &m2, &v2, 1e-3, 3).unwrap();
+    let ev = feature_max::eval(&h, &w, bn(&g, &b), &m2, &v2, 3).unwrap();
     let z = w.t().unwrap().matmul(&h).unwrap();
     let scale = (&g / (&v2 + 1e-3).unwrap().sqrt().unwrap()).unwrap();
     let shift = (&b - (&m2 * &scale).unwrap()).unwrap();
@@ -180,7 +186,7 @@ fn fused_feature_layer_agrees_with_the_plain_ops_at_real_widths_in_f32() {
     let run = |fused: bool| {
         let vars: Vec<Var> = [&h, &w, &g, &b].iter().map(|t| Var::from_tensor(t).unwrap()).collect();
         let f = if fused { feature_max::train } else { feature_max::plain };
-        let (y, m, v) = f(vars[0].as_tensor(), vars[1].as_tensor(), vars[2].as_tensor(), vars[3].as_tensor(), 1e-3, 50).unwrap();
+        let (y, m, v) = f(vars[0].as_tensor(), vars[1].as_tensor(), bn(vars[2].as_tensor(), vars[3].as_tensor()), 50).unwrap();
         let grads = (&y * &dy).unwrap().sum_all().unwrap().backward().unwrap();
         let mut out = vec![y, m, v];
         out.extend(vars.iter().map(|v| grads.get(v.as_tensor()).unwrap().clone()));

@@ -5,6 +5,7 @@
 use candle_core::{Tensor, Var};
 
 use crate::init::Init;
+use crate::ops::batch_norm::BatchNormParams;
 use crate::ops::linear_bn;
 use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
@@ -107,22 +108,14 @@ impl BatchNorm {
         if linear.b.is_some() {
             return Err(ModelError::Input("a linear layer before batch norm has no bias".into()));
         }
+        let bn = BatchNormParams { gamma: &self.gamma, beta: &self.beta, eps: self.eps };
         match mode {
             Mode::Train { bn_decay } => {
-                let (y, mean, var) = linear_bn::train(x, &linear.w, &self.gamma, &self.beta, self.eps, relu)?;
+                let (y, mean, var) = linear_bn::train(x, &linear.w, bn, relu)?;
                 self.update_running(&mean, &var, bn_decay)?;
                 Ok(y)
             }
-            Mode::Eval => Ok(linear_bn::eval(
-                x,
-                &linear.w,
-                &self.gamma,
-                &self.beta,
-                self.moving_mean.as_tensor(),
-                self.moving_var.as_tensor(),
-                self.eps,
-                relu,
-            )?),
+            Mode::Eval => Ok(linear_bn::eval(x, &linear.w, bn, self.moving_mean.as_tensor(), self.moving_var.as_tensor(), relu)?),
         }
     }
 }

@@ -4,19 +4,29 @@
 use std::collections::{BTreeMap, HashMap};
 
 use candle_core::backprop::GradStore;
-use candle_core::{DType, Tensor, Var};
+use candle_core::{Tensor, Var};
 use rayon::prelude::*;
 
 use crate::ops::activation::Activation;
+use crate::ops::dtype::by_dtype;
 use crate::ops::{simd, use_custom, with_all};
 
 use crate::ModelError;
 
-/// One Adam update of a CPU parameter in a single parallel pass over its elements (candle ops
-/// take ten passes, each on one thread): the new parameter, first and second moments.
-#[allow(clippy::too_many_arguments)]
-fn fused<T: Activation>(p: &Tensor, g: &Tensor, m: &Tensor, v: &Tensor, b1: f64, b2: f64, eps: f64, lr_t: f64) -> Result<(Tensor, Tensor, Tensor), ModelError> {
-    let (b1, b2, eps, lr_t) = (T::from_f64(b1), T::from_f64(b2), T::from_f64(eps), T::from_f64(lr_t));
+/// The constants of one update: the moments' decays, ε and the bias-corrected step size.
+#[derive(Clone, Copy)]
+struct Step {
+    beta1: f64,
+    beta2: f64,
+    eps: f64,
+    lr_t: f64,
+}
+
+/// One Adam update of a CPU parameter `p` with gradient `g` and moments (`m`, `v`) in a single
+/// parallel pass over its elements (candle ops take ten passes, each on one thread): the new
+/// parameter, first and second moments.
+fn fused<T: Activation>(p: &Tensor, g: &Tensor, (m, v): (&Tensor, &Tensor), step: Step) -> Result<(Tensor, Tensor, Tensor), ModelError> {
+    let (b1, b2, eps, lr_t) = (T::from_f64(step.beta1), T::from_f64(step.beta2), T::from_f64(step.eps), T::from_f64(step.lr_t));
     let (one, n) = (T::one(), p.elem_count());
     let (mut np, mut nm, mut nv) = (vec![T::zero(); n], vec![T::zero(); n], vec![T::zero(); n]);
     with_all::<T, _>(&[p, g, m, v], |t| {
@@ -67,6 +77,7 @@ impl Adam {
         self.t += 1;
         let t = self.t as i32;
         let lr_t = lr * (1.0 - self.beta2.powi(t)).sqrt() / (1.0 - self.beta1.powi(t));
+        let step = Step { beta1: self.beta1, beta2: self.beta2, eps: self.eps, lr_t };
         for (i, (_, var)) in self.vars.iter().enumerate() {
             let Some(g) = grads.get(var.as_tensor()) else { continue };
             // Gradients carry the backward graph, which holds the whole step's activations:
@@ -74,10 +85,8 @@ impl Adam {
             let g = g.detach();
             if use_custom(&g) {
                 let p = var.as_tensor();
-                let (np, nm, nv) = match p.dtype() {
-                    DType::F32 => fused::<f32>(p, &g, &self.m[i], &self.v[i], self.beta1, self.beta2, self.eps, lr_t)?,
-                    _ => fused::<f64>(p, &g, &self.m[i], &self.v[i], self.beta1, self.beta2, self.eps, lr_t)?,
-                };
+                let moments = (&self.m[i], &self.v[i]);
+                let (np, nm, nv) = by_dtype!("adam", p.dtype(), T => fused::<T>(p, &g, moments, step)?);
                 var.set(&np)?;
                 (self.m[i], self.v[i]) = (nm, nv);
                 continue;

@@ -7,27 +7,16 @@
 use candle_core::{Result, Tensor, WithDType};
 use rayon::prelude::*;
 
-use super::gemm::sum_f64;
+use super::batch_norm::{affine, channel_stats, coefficients, inv_std, BatchNormParams, Norm, Stats, Sums};
 use super::simd;
 
-/// Per-channel batch statistics of one forward pass.
-#[derive(Default, Clone)]
-pub(crate) struct Stats {
-    pub mean: Vec<f64>,
-    pub var: Vec<f64>,
-}
-
-/// Σ (x − μ)² in f64, with independent partial sums so the loop vectorises.
-#[inline(always)]
-fn sum_sq_dev<T: WithDType>(x: &[T], mu: f64) -> f64 {
-    let (chunks, tail) = x.as_chunks::<8>();
-    let mut acc = [0f64; 8];
-    for ch in chunks {
-        for (a, v) in acc.iter_mut().zip(ch) {
-            *a += (v.to_f64() - mu).powi(2);
-        }
-    }
-    acc.iter().sum::<f64>() + tail.iter().map(|v| (v.to_f64() - mu).powi(2)).sum::<f64>()
+/// The (C, N) buffers a backward reads: the layer's input x, its output y and the gradient dy
+/// reaching that output.
+#[derive(Clone, Copy)]
+pub(crate) struct Rows<'a, T> {
+    pub x: &'a [T],
+    pub y: &'a [T],
+    pub dy: &'a [T],
 }
 
 /// (Σ dy, Σ dy·(x − μ)) over the elements the ReLU passed (y > 0), or all if not `relu`.
@@ -52,7 +41,10 @@ fn masked_sums<T: WithDType>(dy: &[T], x: &[T], y: &[T], relu: bool, mu: f64) ->
     (s0, sx0)
 }
 
-pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f64, relu: bool, fixed: Option<&Stats>) -> (Vec<T>, Stats) {
+/// Normalises each channel (row of N values) of `x` with γ `g`, β `b` and the batch's statistics
+/// or `fixed` ones: the output and the statistics used.
+pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, norm: Norm, fixed: Option<&Stats>) -> (Vec<T>, Stats) {
+    let Norm { eps, relu } = norm;
     let c = g.len();
     let mut y = vec![T::zero(); c * n];
     let mut mean = vec![0f64; c];
@@ -65,14 +57,9 @@ pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f6
             simd::dispatch(#[inline(always)] || {
                 let (mu, s2) = match fixed {
                     Some(f) => (f.mean[ch], f.var[ch]),
-                    None => {
-                        let mu = sum_f64(xr) / n as f64;
-                        (mu, sum_sq_dev(xr, mu) / n as f64)
-                    }
+                    None => channel_stats(xr, n),
                 };
-                let inv = 1.0 / (s2 + eps).sqrt();
-                let scale = g[ch].to_f64() * inv;
-                let shift = b[ch].to_f64() - mu * scale;
+                let (scale, shift) = affine(g[ch].to_f64(), b[ch].to_f64(), mu, s2, eps);
                 let (scale, shift) = (T::from_f64(scale), T::from_f64(shift));
                 for (o, &a) in yr.iter_mut().zip(xr) {
                     let z = a * scale + shift;
@@ -85,17 +72,9 @@ pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, eps: f6
     (y, Stats { mean, var })
 }
 
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn backward<T: WithDType>(
-    x: &[T],
-    g: &[T],
-    y: &[T],
-    dy: &[T],
-    n: usize,
-    st: &Stats,
-    eps: f64,
-    relu: bool,
-) -> (Vec<T>, Vec<T>, Vec<T>) {
+/// The gradients (dx, dγ, dβ) of `forward` in training mode, with its statistics `st` and γ `g`.
+pub(crate) fn backward<T: WithDType>(rows: Rows<'_, T>, g: &[T], n: usize, st: &Stats, norm: Norm) -> (Vec<T>, Vec<T>, Vec<T>) {
+    let (Rows { x, y, dy }, Norm { eps, relu }) = (rows, norm);
     let c = g.len();
     let mut dx = vec![T::zero(); c * n];
     let mut dg = vec![T::zero(); c];
@@ -108,20 +87,19 @@ pub(crate) fn backward<T: WithDType>(
                 let r = ch * n..(ch + 1) * n;
                 let (xr, yr, dyr) = (&x[r.clone()], &y[r.clone()], &dy[r]);
                 let mu = st.mean[ch];
-                let inv = 1.0 / (st.var[ch] + eps).sqrt();
+                let inv = inv_std(st.var[ch], eps);
                 let (sdz, sdzx) = masked_sums(dyr, xr, yr, relu, mu);
-                let sdzx = sdzx * inv;
-                // dx = γ·inv/N · (N·dz − Σdz − x̂·Σ(dz·x̂)), written as dz·k + x·a + c0.
-                let k = g[ch].to_f64() * inv;
-                let a = -k * inv * sdzx / n as f64;
-                let c0 = -k * sdz / n as f64 - a * mu;
-                let (kt, at, ct) = (T::from_f64(k), T::from_f64(a), T::from_f64(c0));
+                let sums = Sums { dz: sdz, dz_xhat: sdzx * inv };
+                // dx = k·dz + a·(x − μ) + c, applied as dz·k + x·a + (c − a·μ).
+                let co = coefficients(g[ch].to_f64(), inv, sums, n as f64);
+                let c0 = co.c - co.a * mu;
+                let (kt, at, ct) = (T::from_f64(co.k), T::from_f64(co.a), T::from_f64(c0));
                 for ((o, &d), (&xv, &yv)) in dxr.iter_mut().zip(dyr).zip(xr.iter().zip(yr)) {
                     let dz = if !relu || yv > T::zero() { d } else { T::zero() };
                     *o = dz * kt + xv * at + ct;
                 }
-                *dgo = T::from_f64(sdzx);
-                *dbo = T::from_f64(sdz);
+                *dgo = T::from_f64(sums.dz_xhat);
+                *dbo = T::from_f64(sums.dz);
             })
         });
     (dx, dg, db)
@@ -129,9 +107,9 @@ pub(crate) fn backward<T: WithDType>(
 
 /// Inference with the running statistics `mean`, `var` (C), with plain ops (the reference for
 /// the fused inference kernels and the non-CPU path).
-pub fn batch_norm_eval(x: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor, var: &Tensor, eps: f64, relu: bool) -> Result<Tensor> {
-    let scale = (gamma / (var + eps)?.sqrt()?)?;
-    let shift = (beta - (mean * &scale)?)?;
+pub fn batch_norm_eval(x: &Tensor, bn: BatchNormParams<'_>, mean: &Tensor, var: &Tensor, relu: bool) -> Result<Tensor> {
+    let scale = (bn.gamma / (var + bn.eps)?.sqrt()?)?;
+    let shift = (bn.beta - (mean * &scale)?)?;
     let y = x.broadcast_mul(&scale.unsqueeze(1)?)?.broadcast_add(&shift.unsqueeze(1)?)?;
     if relu {
         y.relu()
@@ -141,12 +119,12 @@ pub fn batch_norm_eval(x: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor,
 }
 
 /// The same with plain candle ops (reference and non-CPU path).
-pub fn plain(x: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
+pub fn plain(x: &Tensor, bn: BatchNormParams<'_>, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
     let mean = x.mean_keepdim(1)?;
     let xc = x.broadcast_sub(&mean)?;
     let var = xc.sqr()?.mean_keepdim(1)?;
-    let inv = (var.clone() + eps)?.sqrt()?.recip()?;
-    let y = xc.broadcast_mul(&(inv.broadcast_mul(&gamma.unsqueeze(1)?)?))?.broadcast_add(&beta.unsqueeze(1)?)?;
+    let inv = (var.clone() + bn.eps)?.sqrt()?.recip()?;
+    let y = xc.broadcast_mul(&(inv.broadcast_mul(&bn.gamma.unsqueeze(1)?)?))?.broadcast_add(&bn.beta.unsqueeze(1)?)?;
     let y = if relu { y.relu()? } else { y };
     Ok((y, mean.squeeze(1)?.detach(), var.squeeze(1)?.detach()))
 }

@@ -15,11 +15,14 @@
 
 use std::sync::{Arc, Mutex};
 
-use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, Tensor, WithDType};
+use candle_core::backend::BackendStorage;
+use candle_core::{CpuStorage, CustomOp3, Device, Layout, Result, Shape, Tensor, WithDType};
 use rayon::prelude::*;
 
+use super::batch_norm::{coefficients, inv_std, BatchNormParams, Stats, Sums};
+use super::dtype::by_dtype;
 use super::gemm::{add_transposed, axpy, matmul, sum_f64, transpose, Mat};
-use super::{bn_relu, max_pool, simd, slice, stat_tensor, tensor, use_custom, with_all};
+use super::{bn_relu, max_pool, simd, slice, tensor, use_custom, with_all};
 
 /// Output channels per forward tile: about 2¹⁷ values (channels × P points), at least 512 channels
 /// so that the matrix kernel runs on large blocks — measured fastest for P from 64 to 1024.
@@ -35,8 +38,7 @@ pub(crate) struct Saved {
     /// (h − h̄)(h − h̄)ᵀ W, (K, C).
     pub gram_w: Option<Tensor>,
     /// Batch mean and biased variance per channel.
-    pub mean: Vec<f64>,
-    pub var: Vec<f64>,
+    pub stats: Stats,
     /// Per (channel, cloud): the picked point within the cloud and z − μ there.
     pick: Vec<u32>,
     centred: Vec<f64>,
@@ -45,8 +47,8 @@ pub(crate) struct Saved {
 struct FeatureMax {
     eps: f64,
     group: usize,
-    /// `Some((mean, var))` = inference with these statistics; `None` = batch statistics.
-    fixed: Option<(Vec<f64>, Vec<f64>)>,
+    /// `Some` = inference with these statistics; `None` = batch statistics.
+    fixed: Option<Stats>,
     saved: Arc<Mutex<Saved>>,
 }
 
@@ -150,15 +152,17 @@ fn moments<T: WithDType>(h: &[T], w: &[T], d: Dims) -> (Vec<T>, Vec<T>, Vec<f64>
 
 /// The forward on slices: `h` (K, N), `w` (K, C), `gb` [γ; β] (2C) → pooled (C, G) and what the
 /// backward needs; with `fixed` statistics (inference) nothing is saved for a backward.
-pub(crate) fn forward<T: WithDType>(h: &[T], w: &[T], gb: &[T], d: Dims, eps: f64, fixed: Option<&(Vec<f64>, Vec<f64>)>) -> Result<(Vec<T>, Saved)> {
+pub(crate) fn forward<T: WithDType>(h: &[T], w: &[T], gb: &[T], d: Dims, eps: f64, fixed: Option<&Stats>) -> Result<(Vec<T>, Saved)> {
     let (gamma, beta) = gb.split_at(d.c);
     let (hc, gram_w, mean, var) = match fixed {
         None => {
             let (hc, gw, m, v) = moments(h, w, d);
             (Some(hc), Some(gw), m, v)
         }
-        Some((m, v)) => (None, None, m.clone(), v.clone()),
+        Some(f) => (None, None, f.mean.clone(), f.var.clone()),
     };
+    // γ/√(σ² + ε) in one division, not `batch_norm::affine`'s γ·(1/√(σ² + ε)), which rounds
+    // twice: the pooled features keep the rounding they were trained with.
     let scale: Vec<f64> = (0..d.c).map(|ch| gamma[ch].to_f64() / (var[ch] + eps).sqrt()).collect();
     // Training reduces the centred input, so its values are z − μ; inference the raw one.
     let (pick, value) = extremes(hc.as_deref().unwrap_or(h), w, &scale, d);
@@ -174,27 +178,28 @@ pub(crate) fn forward<T: WithDType>(h: &[T], w: &[T], gb: &[T], d: Dims, eps: f6
     let saved = Saved {
         hc: hc.map(|v| Tensor::from_vec(v, (d.k, d.n), &dev)).transpose()?,
         gram_w: gram_w.map(|v| Tensor::from_vec(v, (d.k, d.c), &dev)).transpose()?,
-        mean,
-        var,
+        stats: Stats { mean, var },
         pick,
         centred: value,
     };
     Ok((y, saved))
 }
 
-/// Gradients (dh, dW, [dγ; dβ]) from the output's gradient `dy` (C, G).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn backward<T: WithDType>(
-    hc: &[T],
-    gram_w: &[T],
-    w: &[T],
-    gb: &[T],
-    y: &[T],
-    dy: &[T],
-    s: &Saved,
-    eps: f64,
-    d: Dims,
-) -> (Vec<T>, Vec<T>, Vec<T>) {
+/// The slices a backward reads: the saved centred input h − h̄ (K, N) and (h − h̄)(h − h̄)ᵀW
+/// (K, C), the kernel W (K, C), [γ; β] (2C), the output y (C, G) and its gradient dy (C, G).
+#[derive(Clone, Copy)]
+pub(crate) struct BackwardSlices<'a, T> {
+    pub hc: &'a [T],
+    pub gram_w: &'a [T],
+    pub w: &'a [T],
+    pub gb: &'a [T],
+    pub y: &'a [T],
+    pub dy: &'a [T],
+}
+
+/// Gradients (dh, dW, [dγ; dβ]) from the output's gradient, with what the forward saved.
+pub(crate) fn backward<T: WithDType>(t: BackwardSlices<'_, T>, s: &Saved, eps: f64, d: Dims) -> (Vec<T>, Vec<T>, Vec<T>) {
+    let BackwardSlices { hc, gram_w, w, gb, y, dy } = t;
     let groups = d.groups();
     let nf = d.n as f64;
     // D: the gradient at each picked point's normalised value where the ReLU passed it.
@@ -202,15 +207,17 @@ pub(crate) fn backward<T: WithDType>(
     let (mut kc, mut ac, mut c0) = (vec![0f64; d.c], vec![0f64; d.c], vec![0f64; d.c]);
     let mut dgb = vec![T::zero(); 2 * d.c];
     for ch in 0..d.c {
-        let inv = 1.0 / (s.var[ch] + eps).sqrt();
+        let inv = inv_std(s.stats.var[ch], eps);
         let row = ch * groups..(ch + 1) * groups;
-        let sdz: f64 = dd[row.clone()].iter().sum();
-        let sdzx: f64 = dd[row.clone()].iter().zip(&s.centred[row]).map(|(a, z)| a * z * inv).sum();
-        kc[ch] = gb[ch].to_f64() * inv;
-        ac[ch] = -kc[ch] * inv * sdzx / nf;
-        c0[ch] = -kc[ch] * sdz / nf;
-        dgb[ch] = T::from_f64(sdzx);
-        dgb[d.c + ch] = T::from_f64(sdz);
+        // Only the picked points carry a gradient, and their values are already centred.
+        let sums = Sums {
+            dz: dd[row.clone()].iter().sum(),
+            dz_xhat: dd[row.clone()].iter().zip(&s.centred[row]).map(|(a, z)| a * z * inv).sum(),
+        };
+        let co = coefficients(gb[ch].to_f64(), inv, sums, nf);
+        (kc[ch], ac[ch], c0[ch]) = (co.k, co.a, co.c);
+        dgb[ch] = T::from_f64(sums.dz_xhat);
+        dgb[d.c + ch] = T::from_f64(sums.dz);
     }
     let picked = |ch: usize, g: usize| g * d.p + s.pick[ch * groups + g] as usize;
 
@@ -280,18 +287,11 @@ impl CustomOp3 for FeatureMax {
             );
         }
         let d = Dims { k, n, c, p };
-        macro_rules! run {
-            ($t:ty, $wrap:path) => {{
-                let (y, s) = forward::<$t>(slice(sh, lh)?, slice(sw, lw)?, slice(sgb, lgb)?, d, self.eps, self.fixed.as_ref())?;
-                *self.saved.lock().expect("saved lock") = s;
-                Ok(($wrap(y), Shape::from((c, n / p))))
-            }};
-        }
-        match sh {
-            CpuStorage::F32(_) => run!(f32, CpuStorage::F32),
-            CpuStorage::F64(_) => run!(f64, CpuStorage::F64),
-            _ => candle_core::bail!("linear-batch-norm-relu-max: only f32 and f64"),
-        }
+        by_dtype!(self.name(), sh.dtype(), T => {
+            let (y, s) = forward::<T>(slice(sh, lh)?, slice(sw, lw)?, slice(sgb, lgb)?, d, self.eps, self.fixed.as_ref())?;
+            *self.saved.lock().expect("saved lock") = s;
+            Ok((T::to_cpu_storage_owned(y), Shape::from((c, n / p))))
+        })
     }
 
     fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
@@ -302,57 +302,46 @@ impl CustomOp3 for FeatureMax {
         let (k, n) = h.dims2()?;
         let c = w.dim(1)?;
         let d = Dims { k, n, c, p: self.group };
-        macro_rules! run {
-            ($t:ty) => {{
-                let (dh, dw, dgb) = with_all::<$t, _>(&[hc, gram_w, w, gb, y, dy], |t| {
-                    let &[hc, gw, w, gb, y, dy] = t else { unreachable!("six tensors") };
-                    backward(hc, gw, w, gb, y, dy, &s, self.eps, d)
-                })?;
-                (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
-            }};
-        }
-        let (dh, dw, dgb) = match h.dtype() {
-            DType::F32 => run!(f32),
-            DType::F64 => run!(f64),
-            _ => candle_core::bail!("linear-batch-norm-relu-max: only f32 and f64"),
-        };
+        let (dh, dw, dgb) = by_dtype!(self.name(), h.dtype(), T => {
+            let (dh, dw, dgb) = with_all::<T, _>(&[hc, gram_w, w, gb, y, dy], |t| {
+                let &[hc, gram_w, w, gb, y, dy] = t else { unreachable!("six tensors") };
+                backward(BackwardSlices { hc, gram_w, w, gb, y, dy }, &s, self.eps, d)
+            })?;
+            (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
+        });
         Ok((Some(dh), Some(dw), Some(dgb)))
     }
 }
 
-/// Training mode: `h` (K, G·P), kernel `w` (K, C), `gamma`, `beta` (C) → the pooled features
-/// (C, G), with the batch mean and (biased) variance of z = Wᵀh per channel (detached, for the
-/// running statistics).
-pub fn train(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, group: usize) -> Result<(Tensor, Tensor, Tensor)> {
+/// Training mode: `h` (K, G·P), kernel `w` (K, C) and the batch norm's γ, β (C) → the pooled
+/// features (C, G), with the batch mean and (biased) variance of z = Wᵀh per channel (detached,
+/// for the running statistics).
+pub fn train(h: &Tensor, w: &Tensor, bn: BatchNormParams<'_>, group: usize) -> Result<(Tensor, Tensor, Tensor)> {
     if !use_custom(h) {
-        return plain(h, w, gamma, beta, eps, group);
+        return plain(h, w, bn, group);
     }
     let saved = Arc::new(Mutex::new(Saved::default()));
-    let gb = Tensor::stack(&[gamma, beta], 0)?;
-    let y = h.contiguous()?.apply_op3(&w.contiguous()?, &gb, FeatureMax { eps, group, fixed: None, saved: saved.clone() })?;
-    let s = saved.lock().expect("saved lock").clone();
-    let (mean, var) = (stat_tensor(&s.mean, h)?, stat_tensor(&s.var, h)?);
+    let op = FeatureMax { eps: bn.eps, group, fixed: None, saved: saved.clone() };
+    let y = h.contiguous()?.apply_op3(&w.contiguous()?, &bn.gamma_beta()?, op)?;
+    let (mean, var) = saved.lock().expect("saved lock").stats.to_tensors(h)?;
     Ok((y, mean, var))
 }
 
 /// Inference with the running statistics `mean`, `var` (C): no backward.
-#[allow(clippy::too_many_arguments)]
-pub fn eval(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor, var: &Tensor, eps: f64, group: usize) -> Result<Tensor> {
+pub fn eval(h: &Tensor, w: &Tensor, bn: BatchNormParams<'_>, mean: &Tensor, var: &Tensor, group: usize) -> Result<Tensor> {
     if !use_custom(h) {
         let z = w.t()?.matmul(h)?;
-        let y = bn_relu::batch_norm_eval(&z, gamma, beta, mean, var, eps, true)?;
+        let y = bn_relu::batch_norm_eval(&z, bn, mean, var, true)?;
         return max_pool::plain(&y, group);
     }
-    let fixed = (mean.to_dtype(DType::F64)?.to_vec1()?, var.to_dtype(DType::F64)?.to_vec1()?);
-    let op = FeatureMax { eps, group, fixed: Some(fixed), saved: Arc::default() };
-    let gb = Tensor::stack(&[gamma.detach(), beta.detach()], 0)?;
-    h.contiguous()?.apply_op3_no_bwd(&w.detach().contiguous()?, &gb, &op)
+    let op = FeatureMax { eps: bn.eps, group, fixed: Some(Stats::from_tensors(mean, var)?), saved: Arc::default() };
+    h.contiguous()?.apply_op3_no_bwd(&w.detach().contiguous()?, &bn.gamma_beta()?.detach(), &op)
 }
 
 /// The same with plain candle ops: linear, batch norm + ReLU, group max (reference and non-CPU
 /// path).
-pub fn plain(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, group: usize) -> Result<(Tensor, Tensor, Tensor)> {
+pub fn plain(h: &Tensor, w: &Tensor, bn: BatchNormParams<'_>, group: usize) -> Result<(Tensor, Tensor, Tensor)> {
     let z = w.t()?.matmul(h)?;
-    let (y, mean, var) = bn_relu::plain(&z, gamma, beta, eps, true)?;
+    let (y, mean, var) = bn_relu::plain(&z, bn, true)?;
     Ok((max_pool::plain(&y, group)?, mean, var))
 }

@@ -6,11 +6,14 @@
 
 use std::sync::{Arc, Mutex};
 
-use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, Tensor, WithDType};
+use candle_core::backend::BackendStorage;
+use candle_core::{CpuStorage, CustomOp3, Device, Layout, Result, Shape, Tensor, WithDType};
 
-use super::bn_relu::{self, Stats};
+use super::batch_norm::{BatchNormParams, Norm, Stats};
+use super::bn_relu::{self, Rows};
+use super::dtype::by_dtype;
 use super::gemm::{matmul, Mat};
-use super::{slice, stat_tensor, tensor, use_custom, with_all};
+use super::{slice, tensor, use_custom, with_all};
 
 #[derive(Default, Clone)]
 struct Saved {
@@ -20,45 +23,49 @@ struct Saved {
 }
 
 struct LinearBn {
-    eps: f64,
-    relu: bool,
+    norm: Norm,
     /// `Some` = inference with these statistics; `None` = batch statistics.
     fixed: Option<Stats>,
     saved: Arc<Mutex<Saved>>,
 }
 
-/// The layer's forward on slices, h (K, N) and W (K, C) → (z = Wᵀh, the normalised output, the
-/// batch statistics, or `fixed` ones).
-#[allow(clippy::too_many_arguments)]
+/// One layer's operands: its input h (K, N), kernel W (K, C) and [γ; β] (2C).
+#[derive(Clone, Copy)]
+pub(crate) struct Operands<'a, T> {
+    pub h: &'a [T],
+    pub w: &'a [T],
+    pub gb: &'a [T],
+}
+
+/// The layer's forward on slices, (K, N) → (C, N): (z = Wᵀh, the normalised output, the batch
+/// statistics, or `fixed` ones).
 pub(crate) fn forward_slices<T: WithDType>(
-    h: &[T],
-    w: &[T],
-    gb: &[T],
+    op: Operands<'_, T>,
     (k, n, c): (usize, usize, usize),
-    eps: f64,
-    relu: bool,
+    norm: Norm,
     fixed: Option<&Stats>,
 ) -> (Vec<T>, Vec<T>, Stats) {
+    let Operands { h, w, gb } = op;
     let mut z = vec![T::zero(); c * n];
     matmul(&mut z, n, Mat::rows(w, k, c, c).t(), Mat::rows(h, k, n, n), false, true);
     let (g, b) = gb.split_at(c);
-    let (y, stats) = bn_relu::forward(&z, g, b, n, eps, relu, fixed);
+    let (y, stats) = bn_relu::forward(&z, g, b, n, norm, fixed);
     (z, y, stats)
 }
 
-/// The layer's backward on slices, from its input h, kernel W, [γ; β], saved z and output y and
-/// the output's gradient: (dh, dW, [dγ; dβ]), dh skipped when `with_dh` is false.
-#[allow(clippy::too_many_arguments)]
+/// The layer's backward on slices, from its operands, the batch norm's rows (the saved z as its
+/// input, the output y and the output's gradient) and statistics: (dh, dW, [dγ; dβ]), dh skipped
+/// when `with_dh` is false.
 pub(crate) fn backward_slices<T: WithDType>(
-    (h, w, gb): (&[T], &[T], &[T]),
-    (z, y, dy): (&[T], &[T], &[T]),
+    op: Operands<'_, T>,
+    rows: Rows<'_, T>,
     (k, n, c): (usize, usize, usize),
     stats: &Stats,
-    eps: f64,
-    relu: bool,
+    norm: Norm,
     with_dh: bool,
 ) -> (Option<Vec<T>>, Vec<T>, Vec<T>) {
-    let (dz, dg, db) = bn_relu::backward(z, &gb[..c], y, dy, n, stats, eps, relu);
+    let Operands { h, w, gb } = op;
+    let (dz, dg, db) = bn_relu::backward(rows, &gb[..c], n, stats, norm);
     let dzm = Mat::rows(&dz, c, n, n);
     let mut dw = vec![T::zero(); k * c];
     matmul(&mut dw, c, Mat::rows(h, k, n, n), dzm.t(), false, true);
@@ -89,20 +96,13 @@ impl CustomOp3 for LinearBn {
         if kw != k || lgb.shape().dims2()? != (2, c) {
             candle_core::bail!("linear-batch-norm: input {:?}, kernel {:?}, γβ {:?}", lh.shape(), lw.shape(), lgb.shape());
         }
-        macro_rules! run {
-            ($t:ty, $wrap:path) => {{
-                let (h, w, gb) = (slice::<$t>(sh, lh)?, slice::<$t>(sw, lw)?, slice::<$t>(sgb, lgb)?);
-                let (z, y, stats) = forward_slices(h, w, gb, (k, n, c), self.eps, self.relu, self.fixed.as_ref());
-                let z = if self.fixed.is_none() { Some(Tensor::from_vec(z, (c, n), &Device::Cpu)?) } else { None };
-                *self.saved.lock().expect("saved lock") = Saved { z, stats };
-                Ok(($wrap(y), Shape::from((c, n))))
-            }};
-        }
-        match sh {
-            CpuStorage::F32(_) => run!(f32, CpuStorage::F32),
-            CpuStorage::F64(_) => run!(f64, CpuStorage::F64),
-            _ => candle_core::bail!("linear-batch-norm: only f32 and f64"),
-        }
+        by_dtype!(self.name(), sh.dtype(), T => {
+            let op = Operands { h: slice::<T>(sh, lh)?, w: slice(sw, lw)?, gb: slice(sgb, lgb)? };
+            let (z, y, stats) = forward_slices(op, (k, n, c), self.norm, self.fixed.as_ref());
+            let z = if self.fixed.is_none() { Some(Tensor::from_vec(z, (c, n), &Device::Cpu)?) } else { None };
+            *self.saved.lock().expect("saved lock") = Saved { z, stats };
+            Ok((T::to_cpu_storage_owned(y), Shape::from((c, n))))
+        })
     }
 
     fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
@@ -112,53 +112,42 @@ impl CustomOp3 for LinearBn {
         };
         let (k, n) = h.dims2()?;
         let c = w.dim(1)?;
-        macro_rules! run {
-            ($t:ty) => {{
-                let (dh, dw, dgb) = with_all::<$t, _>(&[z, gb, y, dy, h, w], |t| {
-                    let &[z, gb, y, dy, h, w] = t else { unreachable!("six tensors") };
-                    backward_slices((h, w, gb), (z, y, dy), (k, n, c), &s.stats, self.eps, self.relu, true)
-                })?;
-                let dh = dh.expect("asked for");
-                (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
-            }};
-        }
-        let (dh, dw, dgb) = match h.dtype() {
-            DType::F32 => run!(f32),
-            DType::F64 => run!(f64),
-            _ => candle_core::bail!("linear-batch-norm: only f32 and f64"),
-        };
+        let (dh, dw, dgb) = by_dtype!(self.name(), h.dtype(), T => {
+            let (dh, dw, dgb) = with_all::<T, _>(&[z, gb, y, dy, h, w], |t| {
+                let &[z, gb, y, dy, h, w] = t else { unreachable!("six tensors") };
+                backward_slices(Operands { h, w, gb }, Rows { x: z, y, dy }, (k, n, c), &s.stats, self.norm, true)
+            })?;
+            let dh = dh.expect("asked for");
+            (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
+        });
         Ok((Some(dh), Some(dw), Some(dgb)))
     }
 }
 
-/// Training mode: h (K, N), kernel w (K, C), gamma, beta (C) → the normalised (and ReLU'd) output
-/// (C, N), with the batch mean and (biased) variance of z = Wᵀh per channel (detached).
-pub fn train(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
+/// Training mode: h (K, N), kernel w (K, C) and the batch norm's γ, β (C) → the normalised (and
+/// ReLU'd) output (C, N), with the batch mean and (biased) variance of z = Wᵀh per channel
+/// (detached).
+pub fn train(h: &Tensor, w: &Tensor, bn: BatchNormParams<'_>, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
     if !use_custom(h) {
-        return plain(h, w, gamma, beta, eps, relu);
+        return plain(h, w, bn, relu);
     }
     let saved = Arc::new(Mutex::new(Saved::default()));
-    let gb = Tensor::stack(&[gamma, beta], 0)?;
-    let op = LinearBn { eps, relu, fixed: None, saved: saved.clone() };
-    let y = h.contiguous()?.apply_op3(&w.contiguous()?, &gb, op)?;
-    let st = saved.lock().expect("saved lock").stats.clone();
-    let (mean, var) = (stat_tensor(&st.mean, h)?, stat_tensor(&st.var, h)?);
+    let op = LinearBn { norm: Norm { eps: bn.eps, relu }, fixed: None, saved: saved.clone() };
+    let y = h.contiguous()?.apply_op3(&w.contiguous()?, &bn.gamma_beta()?, op)?;
+    let (mean, var) = saved.lock().expect("saved lock").stats.to_tensors(h)?;
     Ok((y, mean, var))
 }
 
 /// Inference with the running statistics `mean`, `var` (C): no backward.
-#[allow(clippy::too_many_arguments)]
-pub fn eval(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, mean: &Tensor, var: &Tensor, eps: f64, relu: bool) -> Result<Tensor> {
+pub fn eval(h: &Tensor, w: &Tensor, bn: BatchNormParams<'_>, mean: &Tensor, var: &Tensor, relu: bool) -> Result<Tensor> {
     if !use_custom(h) {
-        return bn_relu::batch_norm_eval(&w.t()?.matmul(h)?, gamma, beta, mean, var, eps, relu);
+        return bn_relu::batch_norm_eval(&w.t()?.matmul(h)?, bn, mean, var, relu);
     }
-    let fixed = Stats { mean: mean.to_dtype(DType::F64)?.to_vec1()?, var: var.to_dtype(DType::F64)?.to_vec1()? };
-    let op = LinearBn { eps, relu, fixed: Some(fixed), saved: Arc::default() };
-    let gb = Tensor::stack(&[gamma.detach(), beta.detach()], 0)?;
-    h.contiguous()?.apply_op3_no_bwd(&w.detach().contiguous()?, &gb, &op)
+    let op = LinearBn { norm: Norm { eps: bn.eps, relu }, fixed: Some(Stats::from_tensors(mean, var)?), saved: Arc::default() };
+    h.contiguous()?.apply_op3_no_bwd(&w.detach().contiguous()?, &bn.gamma_beta()?.detach(), &op)
 }
 
 /// The same with plain candle ops (reference and non-CPU path).
-pub fn plain(h: &Tensor, w: &Tensor, gamma: &Tensor, beta: &Tensor, eps: f64, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
-    bn_relu::plain(&w.t()?.matmul(h)?, gamma, beta, eps, relu)
+pub fn plain(h: &Tensor, w: &Tensor, bn: BatchNormParams<'_>, relu: bool) -> Result<(Tensor, Tensor, Tensor)> {
+    bn_relu::plain(&w.t()?.matmul(h)?, bn, relu)
 }

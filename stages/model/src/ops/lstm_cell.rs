@@ -3,9 +3,11 @@
 //! [h | c] (B, 2H). With plain ops this is ~12 small ops per step and layer forward, and more
 //! backward; over 15 steps × 3 layers the op overhead dominates the recurrent module.
 
-use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor, WithDType};
+use candle_core::backend::BackendStorage;
+use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Tensor, WithDType};
 
 use super::activation::Activation;
+use super::dtype::by_dtype;
 use super::{slice, tensor, use_custom, with_all};
 
 struct LstmCell {
@@ -43,8 +45,19 @@ fn forward<T: Activation>(gates: &[T], c: &[T], b: usize, h: usize, fb: f64) -> 
     out
 }
 
-#[allow(clippy::too_many_arguments)]
-fn backward<T: WithDType>(gates: &[T], c: &[T], out: &[T], dout: &[T], b: usize, h: usize, fb: f64) -> (Vec<T>, Vec<T>) {
+/// The slices a step's backward reads: gate pre-activations (B, 4H), the previous cell state
+/// (B, H), the output [h | c] (B, 2H) and its gradient.
+#[derive(Clone, Copy)]
+struct BackwardSlices<'a, T> {
+    gates: &'a [T],
+    c: &'a [T],
+    out: &'a [T],
+    dout: &'a [T],
+}
+
+/// (d gates, d previous cell) for B rows of H units, with the forget gate's bias `fb`.
+fn backward<T: WithDType>(t: BackwardSlices<'_, T>, (b, h): (usize, usize), fb: f64) -> (Vec<T>, Vec<T>) {
+    let BackwardSlices { gates, c, out, dout } = t;
     let mut dg = vec![T::zero(); b * 4 * h];
     let mut dc = vec![T::zero(); b * h];
     for r in 0..b {
@@ -81,30 +94,21 @@ impl CustomOp2 for LstmCell {
             candle_core::bail!("lstm-cell: gates {:?} do not fit state {:?}", lg.shape(), lc.shape());
         }
         let shape = Shape::from((b, 2 * h));
-        match sg {
-            CpuStorage::F32(_) => Ok((CpuStorage::F32(forward::<f32>(slice(sg, lg)?, slice(sc, lc)?, b, h, self.forget_bias)), shape)),
-            CpuStorage::F64(_) => Ok((CpuStorage::F64(forward::<f64>(slice(sg, lg)?, slice(sc, lc)?, b, h, self.forget_bias)), shape)),
-            _ => candle_core::bail!("lstm-cell: only f32 and f64"),
-        }
+        by_dtype!(self.name(), sg.dtype(), T => {
+            Ok((T::to_cpu_storage_owned(forward::<T>(slice(sg, lg)?, slice(sc, lc)?, b, h, self.forget_bias)), shape))
+        })
     }
 
     fn bwd(&self, gates: &Tensor, c: &Tensor, out: &Tensor, dout: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>)> {
         let (b, g4) = gates.dims2()?;
         let h = g4 / 4;
-        macro_rules! run {
-            ($t:ty) => {{
-                let (dg, dc) = with_all::<$t, _>(&[gates, c, out, dout], |t| {
-                    let &[g, c, o, d] = t else { unreachable!("four tensors") };
-                    backward(g, c, o, d, b, h, self.forget_bias)
-                })?;
-                (tensor(dg, &[b, g4], gates)?, tensor(dc, &[b, h], gates)?)
-            }};
-        }
-        let (dg, dc) = match gates.dtype() {
-            DType::F32 => run!(f32),
-            DType::F64 => run!(f64),
-            _ => candle_core::bail!("lstm-cell: only f32 and f64"),
-        };
+        let (dg, dc) = by_dtype!(self.name(), gates.dtype(), T => {
+            let (dg, dc) = with_all::<T, _>(&[gates, c, out, dout], |t| {
+                let &[gates, c, out, dout] = t else { unreachable!("four tensors") };
+                backward(BackwardSlices { gates, c, out, dout }, (b, h), self.forget_bias)
+            })?;
+            (tensor(dg, &[b, g4], gates)?, tensor(dc, &[b, h], gates)?)
+        });
         Ok((Some(dg), Some(dc)))
     }
 }

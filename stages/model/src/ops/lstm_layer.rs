@@ -6,9 +6,11 @@
 
 use std::sync::{Arc, Mutex};
 
-use candle_core::{CpuStorage, CustomOp2, DType, Layout, Result, Shape, Tensor};
+use candle_core::backend::BackendStorage;
+use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Tensor, WithDType};
 
 use super::activation::Activation;
+use super::dtype::by_dtype;
 use super::gemm::{matmul, Mat};
 use super::simd;
 use super::{slice, tensor, use_custom, with_all};
@@ -26,6 +28,24 @@ struct LstmLayer {
     forget_bias: f64,
     saved32: Arc<Mutex<Saved<f32>>>,
     saved64: Arc<Mutex<Saved<f64>>>,
+}
+
+/// A float type the layer runs in, with the slot of the op that holds its saved forward (one
+/// per type, since the op's dtype is known only when it runs).
+trait Slot: Activation {
+    fn saved(op: &LstmLayer) -> &Mutex<Saved<Self>>;
+}
+
+impl Slot for f32 {
+    fn saved(op: &LstmLayer) -> &Mutex<Saved<f32>> {
+        &op.saved32
+    }
+}
+
+impl Slot for f64 {
+    fn saved(op: &LstmLayer) -> &Mutex<Saved<f64>> {
+        &op.saved64
+    }
 }
 
 fn forward<T: Activation>(xp: &[T], w: &[T], t: usize, b: usize, h: usize, fb: f64) -> (Vec<T>, Saved<T>) {
@@ -133,39 +153,24 @@ impl CustomOp2 for LstmLayer {
             candle_core::bail!("lstm-layer: projections {:?} do not fit kernel {:?}", lx.shape(), lw.shape());
         }
         let shape = Shape::from((t, b, h));
-        match sx {
-            CpuStorage::F32(_) => {
-                let (hs, s) = forward::<f32>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias);
-                *self.saved32.lock().expect("saved lock") = s;
-                Ok((CpuStorage::F32(hs), shape))
-            }
-            CpuStorage::F64(_) => {
-                let (hs, s) = forward::<f64>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias);
-                *self.saved64.lock().expect("saved lock") = s;
-                Ok((CpuStorage::F64(hs), shape))
-            }
-            _ => candle_core::bail!("lstm-layer: only f32 and f64"),
-        }
+        by_dtype!(self.name(), sx.dtype(), T => {
+            let (hs, s) = forward::<T>(slice(sx, lx)?, slice(sw, lw)?, t, b, h, self.forget_bias);
+            *T::saved(self).lock().expect("saved lock") = s;
+            Ok((T::to_cpu_storage_owned(hs), shape))
+        })
     }
 
     fn bwd(&self, xp: &Tensor, w: &Tensor, hs: &Tensor, dhs: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>)> {
         let (t, b, g4) = xp.dims3()?;
         let h = g4 / 4;
-        macro_rules! run {
-            ($t:ty, $saved:expr) => {{
-                let s = $saved.lock().expect("saved lock");
-                let (dx, dw) = with_all::<$t, _>(&[w, hs, dhs], |d| {
-                    let &[w, hs, dhs] = d else { unreachable!("three tensors") };
-                    backward(w, hs, dhs, &s, t, b, h)
-                })?;
-                (tensor(dx, &[t, b, g4], xp)?, tensor(dw, &[h, g4], xp)?)
-            }};
-        }
-        let (dx, dw) = match xp.dtype() {
-            DType::F32 => run!(f32, self.saved32),
-            DType::F64 => run!(f64, self.saved64),
-            _ => candle_core::bail!("lstm-layer: only f32 and f64"),
-        };
+        let (dx, dw) = by_dtype!(self.name(), xp.dtype(), T => {
+            let s = T::saved(self).lock().expect("saved lock");
+            let (dx, dw) = with_all::<T, _>(&[w, hs, dhs], |d| {
+                let &[w, hs, dhs] = d else { unreachable!("three tensors") };
+                backward(w, hs, dhs, &s, t, b, h)
+            })?;
+            (tensor(dx, &[t, b, g4], xp)?, tensor(dw, &[h, g4], xp)?)
+        });
         Ok((Some(dx), Some(dw)))
     }
 }

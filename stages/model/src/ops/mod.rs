@@ -3,7 +3,9 @@
 //! reference in the gradient checks.
 
 pub mod activation;
+pub mod batch_norm;
 pub mod bn_relu;
+pub(crate) mod dtype;
 pub mod feature_max;
 pub mod gemm;
 pub mod linear_bn;
@@ -46,11 +48,6 @@ pub(crate) fn with_all<T: WithDType, R>(ts: &[&Tensor], f: impl FnOnce(&[&[T]]) 
         }
     }
     Ok(f(&data))
-}
-
-/// Per-channel statistics computed on the host, as a (C) tensor on `like`'s device and dtype.
-pub(crate) fn stat_tensor(v: &[f64], like: &Tensor) -> Result<Tensor> {
-    Tensor::from_vec(v.to_vec(), v.len(), like.device())?.to_dtype(like.dtype())
 }
 
 /// A CPU tensor of `shape` holding `data`.

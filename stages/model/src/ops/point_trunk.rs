@@ -6,12 +6,15 @@
 
 use std::sync::{Arc, Mutex};
 
-use candle_core::{CpuStorage, CustomOp3, DType, Device, Layout, Result, Shape, Tensor, WithDType};
+use candle_core::backend::BackendStorage;
+use candle_core::{CpuStorage, CustomOp3, Device, Layout, Result, Shape, Tensor, WithDType};
 
-use super::bn_relu::Stats;
+use super::batch_norm::{BatchNormParams, Norm, Stats};
+use super::bn_relu::Rows;
+use super::dtype::by_dtype;
 use super::feature_max::{self, Dims};
-use super::linear_bn;
-use super::{slice, stat_tensor, tensor, use_custom, with_all, with_data};
+use super::linear_bn::{self, Operands};
+use super::{slice, tensor, use_custom, with_all, with_data};
 
 /// One shared per-point layer's saved pre-activation z, output a and batch statistics.
 #[derive(Clone)]
@@ -25,6 +28,17 @@ struct Layer {
 struct Saved {
     layers: Vec<Layer>,
     feature: feature_max::Saved,
+}
+
+/// The slices the trunk's backward reads: the clouds (3, N), the packed kernels and [γ; β]s, the
+/// features (C, G) and their gradient.
+#[derive(Clone, Copy)]
+struct BackwardSlices<'a, T> {
+    x: &'a [T],
+    w: &'a [T],
+    gb: &'a [T],
+    y: &'a [T],
+    dy: &'a [T],
 }
 
 struct PointTrunk {
@@ -53,11 +67,12 @@ impl PointTrunk {
         let last = self.widths.len() - 2;
         let mut layers: Vec<Layer> = Vec::with_capacity(last);
         let dev = Device::Cpu;
+        let norm = Norm { eps: self.eps, relu: true };
         for l in 0..last {
             let (k, c) = (self.widths[l], self.widths[l + 1]);
             let (wl, gbl) = (&w[wo[l]..wo[l + 1]], &gb[go[l]..go[l + 1]]);
             let fixed = self.fixed.as_ref().map(|f| &f[l]);
-            let layer = |h: &[T]| linear_bn::forward_slices(h, wl, gbl, (k, n, c), self.eps, true, fixed);
+            let layer = |h: &[T]| linear_bn::forward_slices(Operands { h, w: wl, gb: gbl }, (k, n, c), norm, fixed);
             let (z, a, stats) = match layers.last() {
                 None => layer(x),
                 Some(below) => with_data::<T, _>(&below.a, layer)?,
@@ -66,17 +81,17 @@ impl PointTrunk {
             layers.push(Layer { z, a: Tensor::from_vec(a, (c, n), &dev)?, stats });
         }
         let d = Dims { k: self.widths[last], n, c: self.widths[last + 1], p: self.group };
-        let fixed = self.fixed.as_ref().map(|f| (f[last].mean.clone(), f[last].var.clone()));
+        let fixed = self.fixed.as_ref().map(|f| &f[last]);
         let (wf, gbf) = (&w[wo[last]..], &gb[go[last]..]);
         let (y, feature) = match layers.last() {
-            None => feature_max::forward(x, wf, gbf, d, self.eps, fixed.as_ref())?,
-            Some(below) => with_data::<T, _>(&below.a, |a| feature_max::forward(a, wf, gbf, d, self.eps, fixed.as_ref()))??,
+            None => feature_max::forward(x, wf, gbf, d, self.eps, fixed)?,
+            Some(below) => with_data::<T, _>(&below.a, |a| feature_max::forward(a, wf, gbf, d, self.eps, fixed))??,
         };
         Ok((y, Saved { layers, feature }))
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn backward<T: WithDType>(&self, x: &[T], w: &[T], gb: &[T], y: &[T], dy: &[T], s: &Saved, n: usize) -> Result<(Vec<T>, Vec<T>)> {
+    fn backward<T: WithDType>(&self, t: BackwardSlices<'_, T>, s: &Saved, n: usize) -> Result<(Vec<T>, Vec<T>)> {
+        let BackwardSlices { x, w, gb, y, dy } = t;
         let (wo, go) = self.offsets();
         let last = self.widths.len() - 2;
         let (mut dw, mut dgb) = (vec![T::zero(); w.len()], vec![T::zero(); gb.len()]);
@@ -85,10 +100,12 @@ impl PointTrunk {
         };
         let d = Dims { k: self.widths[last], n, c: self.widths[last + 1], p: self.group };
         let (mut da, dwf, dgbf) = with_all::<T, _>(&[hc, gram_w], |t| {
-            feature_max::backward(t[0], t[1], &w[wo[last]..], &gb[go[last]..], y, dy, &s.feature, self.eps, d)
+            let feature = feature_max::BackwardSlices { hc: t[0], gram_w: t[1], w: &w[wo[last]..], gb: &gb[go[last]..], y, dy };
+            feature_max::backward(feature, &s.feature, self.eps, d)
         })?;
         dw[wo[last]..].copy_from_slice(&dwf);
         dgb[go[last]..].copy_from_slice(&dgbf);
+        let norm = Norm { eps: self.eps, relu: true };
         for l in (0..last).rev() {
             let (k, c) = (self.widths[l], self.widths[l + 1]);
             let layer = &s.layers[l];
@@ -97,7 +114,8 @@ impl PointTrunk {
             // The layer's input is the layer below's output, or the clouds (which need no gradient).
             let back = |h: &[T]| {
                 with_all::<T, _>(&[z, &layer.a], |t| {
-                    linear_bn::backward_slices((h, wl, gbl), (t[0], t[1], &da), (k, n, c), &layer.stats, self.eps, true, l > 0)
+                    let (op, rows) = (Operands { h, w: wl, gb: gbl }, Rows { x: t[0], y: t[1], dy: &da });
+                    linear_bn::backward_slices(op, rows, (k, n, c), &layer.stats, norm, l > 0)
                 })
             };
             let (below, dwl, dgbl) = if l == 0 { back(x)? } else { with_data::<T, _>(&s.layers[l - 1].a, back)?? };
@@ -143,37 +161,23 @@ impl CustomOp3 for PointTrunk {
                 lgb.shape()
             );
         }
-        macro_rules! run {
-            ($t:ty, $wrap:path) => {{
-                let (y, s) = self.forward::<$t>(slice(sx, lx)?, slice(sw, lw)?, slice(sgb, lgb)?, n)?;
-                *self.saved.lock().expect("saved lock") = s;
-                Ok(($wrap(y), Shape::from((c, n / p))))
-            }};
-        }
-        match sx {
-            CpuStorage::F32(_) => run!(f32, CpuStorage::F32),
-            CpuStorage::F64(_) => run!(f64, CpuStorage::F64),
-            _ => candle_core::bail!("point trunk: only f32 and f64"),
-        }
+        by_dtype!(self.name(), sx.dtype(), T => {
+            let (y, s) = self.forward::<T>(slice(sx, lx)?, slice(sw, lw)?, slice(sgb, lgb)?, n)?;
+            *self.saved.lock().expect("saved lock") = s;
+            Ok((T::to_cpu_storage_owned(y), Shape::from((c, n / p))))
+        })
     }
 
     fn bwd(&self, x: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
         let s = self.saved.lock().expect("saved lock").clone();
         let n = x.dim(1)?;
-        macro_rules! run {
-            ($t:ty) => {{
-                let (dw, dgb) = with_all::<$t, _>(&[x, w, gb, y, dy], |t| {
-                    let &[x, w, gb, y, dy] = t else { unreachable!("five tensors") };
-                    self.backward(x, w, gb, y, dy, &s, n)
-                })??;
-                (tensor(dw, w.dims(), w)?, tensor(dgb, gb.dims(), gb)?)
-            }};
-        }
-        let (dw, dgb) = match x.dtype() {
-            DType::F32 => run!(f32),
-            DType::F64 => run!(f64),
-            _ => candle_core::bail!("point trunk: only f32 and f64"),
-        };
+        let (dw, dgb) = by_dtype!(self.name(), x.dtype(), T => {
+            let (dw, dgb) = with_all::<T, _>(&[x, w, gb, y, dy], |t| {
+                let &[x, w, gb, y, dy] = t else { unreachable!("five tensors") };
+                self.backward(BackwardSlices { x, w, gb, y, dy }, &s, n)
+            })??;
+            (tensor(dw, w.dims(), w)?, tensor(dgb, gb.dims(), gb)?)
+        });
         // The clouds are data: no gradient.
         Ok((None, Some(dw), Some(dgb)))
     }
@@ -200,13 +204,7 @@ pub fn trunk(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, runn
     widths.extend(layers.iter().map(|l| l.kernel.dim(1)).collect::<Result<Vec<_>>>()?);
     let w = Tensor::cat(&layers.iter().map(|l| l.kernel.flatten_all()).collect::<Result<Vec<_>>>()?, 0)?;
     let gb = Tensor::cat(&layers.iter().flat_map(|l| [l.gamma.clone(), l.beta.clone()]).collect::<Vec<_>>(), 0)?;
-    let fixed = running
-        .map(|r| {
-            r.iter()
-                .map(|(m, v)| Ok(Stats { mean: m.to_dtype(DType::F64)?.to_vec1()?, var: v.to_dtype(DType::F64)?.to_vec1()? }))
-                .collect::<Result<Vec<_>>>()
-        })
-        .transpose()?;
+    let fixed = running.map(|r| r.iter().map(|(m, v)| Stats::from_tensors(m, v)).collect::<Result<Vec<_>>>()).transpose()?;
     let inference = fixed.is_some();
     let saved = Arc::new(Mutex::new(Saved::default()));
     let op = PointTrunk { widths, eps, group, fixed, saved: saved.clone() };
@@ -215,10 +213,9 @@ pub fn trunk(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, runn
         return Ok((x.apply_op3_no_bwd(&w.detach(), &gb.detach(), &op)?, Vec::new()));
     }
     let y = x.apply_op3(&w, &gb, op)?;
-    let s = saved.lock().expect("saved lock").clone();
-    let to = |mean: &[f64], var: &[f64]| Ok((stat_tensor(mean, &x)?, stat_tensor(var, &x)?));
-    let mut stats = s.layers.iter().map(|l| to(&l.stats.mean, &l.stats.var)).collect::<Result<Vec<_>>>()?;
-    stats.push(to(&s.feature.mean, &s.feature.var)?);
+    let s = saved.lock().expect("saved lock");
+    let mut stats = s.layers.iter().map(|l| l.stats.to_tensors(&x)).collect::<Result<Vec<_>>>()?;
+    stats.push(s.feature.stats.to_tensors(&x)?);
     Ok((y, stats))
 }
 
@@ -229,12 +226,12 @@ pub fn plain(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, runn
     let mut h = x.clone();
     let mut stats = Vec::new();
     for (l, layer) in layers.iter().enumerate() {
-        let (k, g, b) = (layer.kernel, layer.gamma, layer.beta);
+        let (k, bn) = (layer.kernel, BatchNormParams { gamma: layer.gamma, beta: layer.beta, eps });
         h = match (running, l == last) {
-            (Some(r), false) => super::linear_bn::eval(&h, k, g, b, &r[l].0, &r[l].1, eps, true)?,
-            (Some(r), true) => feature_max::eval(&h, k, g, b, &r[l].0, &r[l].1, eps, group)?,
+            (Some(r), false) => linear_bn::eval(&h, k, bn, &r[l].0, &r[l].1, true)?,
+            (Some(r), true) => feature_max::eval(&h, k, bn, &r[l].0, &r[l].1, group)?,
             (None, last) => {
-                let (y, m, v) = if last { feature_max::train(&h, k, g, b, eps, group)? } else { super::linear_bn::train(&h, k, g, b, eps, true)? };
+                let (y, m, v) = if last { feature_max::train(&h, k, bn, group)? } else { linear_bn::train(&h, k, bn, true)? };
                 stats.push((m, v));
                 y
             }
