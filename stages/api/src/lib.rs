@@ -3,6 +3,7 @@
 //! between stages.
 
 pub mod context;
+pub mod dynamics;
 pub mod error;
 pub mod geometry;
 pub mod mass;
@@ -16,6 +17,7 @@ pub mod state;
 pub mod table;
 
 pub use context::StageContext;
+pub use dynamics::{Dynamics, DynamicsKind};
 pub use error::StageError;
 pub use mass::MassProperties;
 pub use params::{normalize_params, ParamError, Params};

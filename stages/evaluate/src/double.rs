@@ -3,7 +3,8 @@
 
 use std::cell::Cell;
 
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
+use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
+
 use crate::metrics::speed;
 use crate::state::{padded, State, OMEGA, X, YAW, Z};
 

@@ -3,9 +3,9 @@
 //! every step of a long rollout, and the rollouts kept for figures.
 
 use serde::Serialize;
+use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
 
 use crate::dataset::{TrajectorySet, Trajectory};
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
 use crate::metrics::{average_errors, final_errors, rest_errors, single_errors, state_errors};
 use crate::params::EvaluateParams;
 use crate::state::{at_rest, padded, State};

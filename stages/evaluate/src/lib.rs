@@ -4,7 +4,6 @@
 
 pub mod anomaly;
 pub mod dataset;
-pub mod dynamics;
 pub mod evaluation;
 pub mod metrics;
 mod model_loader;

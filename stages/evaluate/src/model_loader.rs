@@ -3,9 +3,8 @@
 
 use std::path::Path;
 
+use stage_api::dynamics::Dynamics;
 use stage_api::{PoseIntegration, RestRule, StageError};
-
-use crate::dynamics::Dynamics;
 
 /// What evaluation may change in how a trained step model rolls out (`None` = as trained; the
 /// physics baseline integrates its own pose and stops by its own friction).

@@ -3,9 +3,9 @@
 use std::path::Path;
 
 use serde::Serialize;
+use stage_api::dynamics::DynamicsKind;
 use stage_api::{StageError, Table};
 
-use crate::dynamics::DynamicsKind;
 use crate::evaluation::{Evaluation, FinalRow, HorizonErrors, HorizonRow, Rollout, StepRow, StopRow};
 use crate::metrics::frame_time_s;
 

@@ -4,9 +4,9 @@
 use std::path::Path;
 
 use stage_api::StageError;
+use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use stage_baseline::Physics;
 
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use crate::state::State;
 
 /// Whether `dir` is a baseline artifact.

@@ -1,11 +1,11 @@
 //! The `evaluate` stage: a trained model against the test split of a dataset.
 
+use stage_api::dynamics::Dynamics;
 use stage_api::rng::derive_seed;
 use stage_api::schema::TEST;
 use stage_api::{InputSlot, TypedStage, StageContext, StageError};
 
 use crate::dataset;
-use crate::dynamics::Dynamics;
 use crate::evaluation::evaluate;
 use crate::model_loader;
 use crate::outputs;
@@ -72,7 +72,7 @@ mod tests {
     use super::*;
     use crate::dataset::{fixture, Trajectory};
     use crate::double::OffsetModel;
-    use crate::dynamics::DynamicsKind;
+    use stage_api::dynamics::DynamicsKind;
     use crate::testdata::sliding;
     use stage_api::Table;
 

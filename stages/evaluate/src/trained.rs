@@ -2,12 +2,11 @@
 
 use std::path::Path;
 
+use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use stage_api::StageError;
-use stage_model::trained::ModelKind as Kind;
 use stage_model::TrainedModel;
 
 use crate::model_loader::Overrides;
-use crate::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
 use crate::state::State;
 
 /// Loads the model of a train artifact folder onto `device`.
@@ -33,11 +32,7 @@ fn err(e: impl std::fmt::Display) -> DynamicsError {
 
 impl Dynamics for Trained {
     fn kind(&self) -> DynamicsKind {
-        match self.0.kind() {
-            Kind::Recurrent => DynamicsKind::Recurrent,
-            Kind::Mlp => DynamicsKind::Mlp,
-            Kind::NoRnn => DynamicsKind::NoRnn,
-        }
+        self.0.kind()
     }
 
     fn prepare_cloud(&self, canonical: &[[f32; 3]], scale: [f64; 3]) -> Cloud {
@@ -65,8 +60,7 @@ impl Dynamics for Trained {
     }
 
     fn teacher_forced(&self, clouds: &[Cloud], trajectories: &[Vec<State>]) -> Result<TeacherForced, DynamicsError> {
-        let tf = self.0.teacher_forced(clouds, trajectories).map_err(err)?;
-        Ok(TeacherForced { means: tf.means, log_likelihood: tf.log_likelihood })
+        self.0.teacher_forced(clouds, trajectories).map_err(err)
     }
 
     fn predict_final(&self, clouds: &[Cloud], initial: &[State]) -> Result<Vec<[f64; 3]>, DynamicsError> {

@@ -40,7 +40,7 @@ fn main() {
     println!("{:?}", m.normaliser());
     // Mean rollouts of the validation simulations from frame 0: position error after 1, 5, 10 steps.
     let ds = stage_model::data::dataset::TrainingSet::load(&data).unwrap();
-    if m.kind() != stage_model::ModelKind::NoRnn && !ds.val.is_empty() {
+    if m.kind() != stage_model::DynamicsKind::NoRnn && !ds.val.is_empty() {
         let clouds: Vec<_> = ds.val.iter().map(|s| m.prepare_cloud(&ds.clouds[s.cloud], s.scale)).collect();
         let init: Vec<_> = ds.val.iter().map(|s| s.frames[0]).collect();
         let t = Instant::now();

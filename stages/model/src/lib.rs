@@ -49,4 +49,4 @@ pub use params::{TrainParams, Variant};
 pub use process::tune_process;
 pub use stage_api::rollout_rules::{PoseIntegration, RestRule};
 pub use stage::TrainStage;
-pub use trained::{ModelKind, State, TeacherForced, TrainedModel};
+pub use trained::{DynamicsKind, State, TeacherForced, TrainedModel};

@@ -21,33 +21,13 @@ use stage_api::rollout_rules::{PoseIntegration, RestRule};
 use crate::param_store::ParamStore;
 use crate::ModelError;
 
+pub use stage_api::dynamics::{DynamicsKind, TeacherForced};
 pub use stage_api::State;
 
 /// Clouds per encoder pass at inference (bounds the (1024, N·P) activations to ~128 MB).
 const CLOUD_CHUNK: usize = 32;
 /// Trajectories per rollout pass.
 const ROW_CHUNK: usize = 1024;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ModelKind {
-    /// rnn, gru or lstm: Gaussian next-state model with memory.
-    Recurrent,
-    /// Per-step MLP: Gaussian next-state model without memory.
-    Mlp,
-    /// Direct regression of the rest pose.
-    NoRnn,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct TeacherForced {
-    /// Per trajectory, per step t in 0..T: true state t plus the predicted mean change (SI).
-    pub means: Vec<Vec<State>>,
-    /// Per trajectory: Σ over the T steps and 6 dims of log N(Δ_true; μ, σ²), in normalised units
-    /// (as the original computed it). The original's anomaly rule "real if the summed NLL of the
-    /// 25 transitions is below −200" reads `log_likelihood > 200` here. Convert with
-    /// `TrainedModel::log_likelihood_to_si` for the density of the SI changes.
-    pub log_likelihood: Vec<f64>,
-}
 
 pub struct TrainedModel {
     net: Network,
@@ -74,11 +54,11 @@ impl TrainedModel {
         TrainedModel { net, file, device }
     }
 
-    pub fn kind(&self) -> ModelKind {
+    pub fn kind(&self) -> DynamicsKind {
         match self.file.config.variant {
-            Variant::Mlp => ModelKind::Mlp,
-            Variant::NoRnn => ModelKind::NoRnn,
-            _ => ModelKind::Recurrent,
+            Variant::Mlp => DynamicsKind::Mlp,
+            Variant::NoRnn => DynamicsKind::NoRnn,
+            _ => DynamicsKind::Recurrent,
         }
     }
 
@@ -246,7 +226,7 @@ impl TrainedModel {
 
     /// Mean (most likely) rollout: returns, per trajectory, steps+1 states (index 0 = initial).
     pub fn rollout_mean(&self, clouds: &[Vec<[f32; 3]>], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, ModelError> {
-        self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
+        self.need(self.kind() != DynamicsKind::NoRnn, "recurrent or mlp")?;
         Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
         if clouds.is_empty() {
             return Ok(Vec::new());
@@ -274,7 +254,7 @@ impl TrainedModel {
         samples: usize,
         seed: u64,
     ) -> Result<Vec<Vec<Vec<State>>>, ModelError> {
-        self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
+        self.need(self.kind() != DynamicsKind::NoRnn, "recurrent or mlp")?;
         Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
         if clouds.is_empty() || samples == 0 {
             return Ok(vec![Vec::new(); clouds.len()]);
@@ -307,7 +287,7 @@ impl TrainedModel {
     /// state at each of the T steps, and the log-likelihood of each trajectory (see
     /// `TeacherForced`). Trajectories may differ in length; equal lengths are batched together.
     pub fn teacher_forced(&self, clouds: &[Vec<[f32; 3]>], trajectories: &[Vec<State>]) -> Result<TeacherForced, ModelError> {
-        self.need(self.kind() != ModelKind::NoRnn, "recurrent or mlp")?;
+        self.need(self.kind() != DynamicsKind::NoRnn, "recurrent or mlp")?;
         Self::check_lengths(clouds.len(), trajectories.len(), "trajectories")?;
         let n = &self.file.normaliser;
         let mut means = vec![Vec::new(); trajectories.len()];
@@ -371,7 +351,7 @@ impl TrainedModel {
     /// no_rnn only: predicted rest [x, z, total yaw] (SI) from the initial state: the initial pose
     /// plus the predicted change.
     pub fn predict_final(&self, clouds: &[Vec<[f32; 3]>], initial: &[State]) -> Result<Vec<[f64; 3]>, ModelError> {
-        self.need(self.kind() == ModelKind::NoRnn, "no_rnn")?;
+        self.need(self.kind() == DynamicsKind::NoRnn, "no_rnn")?;
         Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
         if clouds.is_empty() {
             return Ok(Vec::new());

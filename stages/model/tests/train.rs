@@ -5,7 +5,7 @@ mod common;
 
 use stage_api::{Stage, StageError, Table};
 use stage_model::train::{train, Outcome};
-use stage_model::{ModelKind, TrainParams, TrainStage, TrainedModel};
+use stage_model::{DynamicsKind, TrainParams, TrainStage, TrainedModel};
 
 fn losses(dir: &std::path::Path) -> Vec<f64> {
     Table::read_parquet(&dir.join("loss.parquet")).unwrap().get_f64("loss").unwrap().to_vec()
@@ -35,7 +35,7 @@ fn a_tiny_lstm_fits_a_tiny_dataset_and_its_api_is_consistent() {
     assert_eq!(val.iter().filter(|v| v.is_finite()).count(), 4);
 
     let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
-    assert_eq!(m.kind(), ModelKind::Recurrent);
+    assert_eq!(m.kind(), DynamicsKind::Recurrent);
     let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let sims = &data.train[..3];
     let clouds: Vec<_> = sims.iter().map(|s| m.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
@@ -165,7 +165,7 @@ fn the_no_rnn_baseline_regresses_the_rest_pose() {
     eprintln!("no_rnn MSE falls by {factor:.1}x");
     assert!(factor > 5.0, "{l:?}");
     let m = TrainedModel::load(&ctx.out_dir, "cpu").unwrap();
-    assert_eq!(m.kind(), ModelKind::NoRnn);
+    assert_eq!(m.kind(), DynamicsKind::NoRnn);
     let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let s = &data.train[0];
     let cloud = m.prepare_cloud(&data.clouds[s.cloud], s.scale);

@@ -2,9 +2,10 @@
 //! winding number (the sum of signed solid angles of all triangles, over 4π) exceeds one half.
 
 use rayon::prelude::*;
+use stage_api::mass::Moments;
 
 use crate::error::MeshProblem;
-use crate::mass::{Moments, Solid};
+use crate::mass::Solid;
 use crate::mesh::TriMesh;
 use crate::vec3::{self, Vec3};
 
@@ -71,7 +72,7 @@ pub fn voxel_solid(mesh: &TriMesh, voxel_size: f64) -> Result<Solid, MeshProblem
         }
         total.second[a][a] += count * cell * h * h / 12.0;
     }
-    Ok(total.solid(origin))
+    Ok(Solid::from_moments(&total, origin))
 }
 
 /// Sums of weight, weight·d and weight·d dᵀ (d = centre − origin, m; a whole voxel weighs 1)

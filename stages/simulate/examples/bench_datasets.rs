@@ -17,7 +17,7 @@ fn main() {
             "mugs",
             vec![meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48), meshes::mug("mugs/001", 0.25, 0.5, 0.02, 0.04, 48)],
         ),
-        ("trashcans", vec![meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48)]),
+        ("trashcans", vec![meshes::bin_on_foot("trashcans/000", meshes::Bin::TALL, 48)]),
     ];
     for (name, objects) in sets {
         let prepared = prepare(&ShapeSet { objects }, 0.5).unwrap();

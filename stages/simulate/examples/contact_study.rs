@@ -17,8 +17,8 @@ fn main() {
         (meshes::cup("cup", 0.3, 0.7, 0.03, 0.05, 48), [1.0, 1.0, 1.0]),
         (meshes::cup("cup", 0.3, 0.7, 0.03, 0.05, 48), [0.6, 1.2, 1.3]),
         (meshes::mug("mug", 0.3, 0.7, 0.03, 0.05, 48), [1.0, 1.0, 1.0]),
-        (meshes::bin_on_foot("bin", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48), [1.0, 1.0, 1.0]),
-        (meshes::bin_on_foot("bin", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48), [1.3, 0.9, 0.8]),
+        (meshes::bin_on_foot("bin", meshes::Bin::TALL, 48), [1.0, 1.0, 1.0]),
+        (meshes::bin_on_foot("bin", meshes::Bin::TALL, 48), [1.3, 0.9, 0.8]),
     ];
     for kind in [
         FrictionKind::Points,

@@ -1,7 +1,5 @@
 //! Small exact geometry on meshes and planar point sets: convex hulls, bounding rectangles, ray
-//! hits, mesh slicing and the mass properties of closed meshes.
-
-use stage_api::MassProperties;
+//! hits and mesh slicing.
 
 /// The convex hull the simulation's footprints use: counter-clockwise, points that rounding leaves
 /// within 1e-15 of an edge dropped.
@@ -160,34 +158,6 @@ pub fn points_above(vertices: &[P3], triangles: &[[u32; 3]], y0: f64) -> Vec<P3>
         }
     }
     out
-}
-
-/// Volume, centroid and second moments about the centroid of a closed, outward-oriented mesh at
-/// density 1 (sum over signed tetrahedra from the origin).
-pub fn mesh_mass_properties(vertices: &[P3], triangles: &[[u32; 3]]) -> (MassProperties, P3) {
-    let mut vol = 0.0;
-    let mut first = [0.0; 3];
-    let mut second = [[0.0; 3]; 3];
-    for t in triangles {
-        let (a, b, c) = (vertices[t[0] as usize], vertices[t[1] as usize], vertices[t[2] as usize]);
-        let det = dot(a, cross(b, c));
-        vol += det / 6.0;
-        let s = [a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2]];
-        for i in 0..3 {
-            first[i] += det / 24.0 * s[i];
-            for j in 0..3 {
-                // ∫ x_i x_j over the tetrahedron (0, a, b, c) = det/120 · (Σ p_i p_j + s_i s_j).
-                second[i][j] += det / 120.0 * (a[i] * a[j] + b[i] * b[j] + c[i] * c[j] + s[i] * s[j]);
-            }
-        }
-    }
-    let com = [first[0] / vol, first[1] / vol, first[2] / vol];
-    for i in 0..3 {
-        for j in 0..3 {
-            second[i][j] -= vol * com[i] * com[j];
-        }
-    }
-    (MassProperties { volume: vol, second_moments: second }, com)
 }
 
 pub fn sub(a: P3, b: P3) -> P3 {

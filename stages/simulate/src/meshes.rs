@@ -1,7 +1,9 @@
 //! Closed test objects built in code (box, cylinder, cup, mug, bin on a foot ring), centred on
 //! their centre of mass with exact mass properties: for tests and benchmarks without a shapes stage.
 
-use crate::geometry::{cross, dot, mesh_mass_properties, sub, P3};
+use stage_api::mass::Moments;
+
+use crate::geometry::{cross, dot, sub, P3};
 use crate::shapes::ShapeRecord;
 
 /// A mesh under construction: one or more closed shells.
@@ -14,7 +16,7 @@ struct Mesh {
 impl Mesh {
     /// Appends a shell and orients it outward (positive signed volume).
     fn add_shell(&mut self, vertices: Vec<P3>, mut triangles: Vec<[u32; 3]>) {
-        let (mp, _) = mesh_mass_properties(&vertices, &triangles);
+        let (mp, _) = Moments::of_closed_mesh(&vertices, &triangles, [0.0; 3]).about_centre();
         if mp.volume < 0.0 {
             for t in &mut triangles {
                 t.swap(1, 2);
@@ -26,7 +28,7 @@ impl Mesh {
     }
 
     fn into_object(mut self, id: &str) -> ShapeRecord {
-        let (mass, com) = mesh_mass_properties(&self.vertices, &self.triangles);
+        let (mass, com) = Moments::of_closed_mesh(&self.vertices, &self.triangles, [0.0; 3]).about_centre();
         for v in &mut self.vertices {
             *v = sub(*v, com);
         }
@@ -152,20 +154,28 @@ pub fn mug(id: &str, radius: f64, height: f64, wall: f64, base: f64, segments: u
     m.into_object(id)
 }
 
-/// A bin (open cup) raised on a foot ring: only the ring, of radii `foot_inner`..`foot_outer` and
-/// height `foot_height`, touches the plane.
-#[allow(clippy::too_many_arguments)]
-pub fn bin_on_foot(
-    id: &str,
-    radius: f64,
-    height: f64,
-    wall: f64,
-    base: f64,
-    foot_outer: f64,
-    foot_inner: f64,
-    foot_height: f64,
-    segments: usize,
-) -> ShapeRecord {
+/// A bin (open cup) raised on a foot ring (m): only the ring, of radii
+/// `foot_inner`..`foot_outer` and height `foot_height`, touches the plane.
+#[derive(Debug, Clone, Copy)]
+pub struct Bin {
+    pub radius: f64,
+    pub height: f64,
+    pub wall: f64,
+    pub base: f64,
+    pub foot_outer: f64,
+    pub foot_inner: f64,
+    pub foot_height: f64,
+}
+
+impl Bin {
+    /// The bin the tests and studies use: 0.3 m across, 0.8 m tall.
+    pub const TALL: Bin =
+        Bin { radius: 0.3, height: 0.8, wall: 0.02, base: 0.04, foot_outer: 0.27, foot_inner: 0.22, foot_height: 0.04 };
+}
+
+/// The mesh of a [`Bin`], lathed with `segments` sides.
+pub fn bin_on_foot(id: &str, bin: Bin, segments: usize) -> ShapeRecord {
+    let Bin { radius, height, wall, base, foot_outer, foot_inner, foot_height } = bin;
     let mut m = Mesh::default();
     let ring = [(foot_inner, 0.0), (foot_outer, 0.0), (foot_outer, foot_height), (foot_inner, foot_height)];
     let (v, t) = lathe(&ring, true, segments);

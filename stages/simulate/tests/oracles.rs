@@ -16,7 +16,7 @@ fn objects() -> Vec<ShapeRecord> {
         meshes::cylinder("cylinders/000", 0.3, 0.6, 48),
         meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48),
         meshes::mug("mugs/001", 0.3, 0.7, 0.03, 0.05, 48),
-        meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48),
+        meshes::bin_on_foot("trashcans/000", meshes::Bin::TALL, 48),
     ]
 }
 
@@ -169,7 +169,7 @@ fn cup_and_bin_spinning_fast_in_place_stay_upright() {
     for o in [
         meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48),
         meshes::mug("mugs/001", 0.2, 0.5, 0.02, 0.03, 48),
-        meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48),
+        meshes::bin_on_foot("trashcans/000", meshes::Bin::TALL, 48),
     ] {
         let prep = Prepared::new(o, 0.5).unwrap();
         for s in SCALES {

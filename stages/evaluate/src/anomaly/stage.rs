@@ -2,6 +2,7 @@
 //! threshold chosen on the validation split, and its confusion matrix and ROC on the test split.
 
 use serde::Serialize;
+use stage_api::dynamics::Dynamics;
 use stage_api::schema::{TEST, VAL};
 use stage_api::{InputSlot, TypedStage, StageContext, StageError, Table};
 
@@ -9,7 +10,6 @@ use super::classify::{best_threshold, Confusion, ConfusionPct};
 use super::params::AnomalyParams;
 use super::roc::{auc, roc, RocPoint};
 use crate::dataset::{self, TrajectorySet, Trajectory};
-use crate::dynamics::Dynamics;
 use crate::model_loader;
 use crate::state::{padded, State};
 
@@ -227,7 +227,7 @@ mod tests {
     use super::*;
     use crate::dataset::fixture;
     use crate::double::OffsetModel;
-    use crate::dynamics::DynamicsKind;
+    use stage_api::dynamics::DynamicsKind;
     use crate::testdata::{kicked, sliding};
 
     #[test]

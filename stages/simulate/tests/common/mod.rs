@@ -37,8 +37,12 @@ pub fn cups() -> Vec<ShapeRecord> {
 }
 
 pub fn bins() -> Vec<ShapeRecord> {
-    let mut a = meshes::bin_on_foot("trashcans/000", 0.3, 0.8, 0.02, 0.04, 0.27, 0.22, 0.04, 48);
-    let mut b = meshes::bin_on_foot("trashcans/001", 0.25, 0.6, 0.02, 0.03, 0.24, 0.2, 0.03, 48);
+    let mut a = meshes::bin_on_foot("trashcans/000", meshes::Bin::TALL, 48);
+    let mut b = meshes::bin_on_foot(
+        "trashcans/001",
+        meshes::Bin { radius: 0.25, height: 0.6, wall: 0.02, base: 0.03, foot_outer: 0.24, foot_inner: 0.2, foot_height: 0.03 },
+        48,
+    );
     a.split = "train".into();
     b.split = "val".into();
     vec![a, b]

@@ -1,5 +1,5 @@
-//! What the evaluation needs from a trained model, as a trait, so that the metrics can be tested
-//! with exact stand-ins and the trained model plugs in through one adapter (`trained.rs`).
+//! What an evaluation asks of a dynamics model, as a trait: the trained networks and the physics
+//! baseline answer it alike, and the metrics are tested with exact stand-ins.
 
 use crate::state::State;
 
@@ -29,7 +29,12 @@ impl DynamicsKind {
 /// transitions, and the log-likelihood of the whole trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TeacherForced {
+    /// Per trajectory, per step t in 0..T: true state t plus the predicted mean change (SI).
     pub means: Vec<Vec<State>>,
+    /// Per trajectory: Σ over the T steps and 6 dims of log N(Δ_true; μ, σ²), in the model's
+    /// units. For the trained networks these are the normalised units the original computed it
+    /// in: its anomaly rule "real if the summed NLL of the 25 transitions is below −200" reads
+    /// `log_likelihood > 200`.
     pub log_likelihood: Vec<f64>,
 }
 
