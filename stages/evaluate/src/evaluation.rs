@@ -10,9 +10,8 @@ use crate::metrics::{average_errors, final_errors, rest_errors, single_errors, s
 use crate::params::EvaluateParams;
 use crate::state::{at_rest, padded, State};
 
-/// Errors of one trajectory at one horizon.
-/// The errors measured at a horizon: of one trajectory, or their means over trajectories. The
-/// one place their names are written (`NAMES` gives the tables' columns and the summary's keys).
+/// The errors measured at a horizon: of one trajectory, or their means over trajectories. Their
+/// names are the per-trajectory table's columns (`NAMES`), which the summary's keys follow.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct HorizonErrors {
     /// Teacher-forced, mean over the `horizon` transitions, Euclidean, cm.
@@ -29,16 +28,8 @@ pub struct HorizonErrors {
 }
 
 impl HorizonErrors {
-    /// The errors' names, in the order of `values`.
-    pub const NAMES: [&'static str; 7] = [
-        "single_pos_cm",
-        "single_coord_pos_cm",
-        "single_rot_deg",
-        "multi_pos_cm",
-        "multi_rot_deg",
-        "multi_avg_pos_cm",
-        "multi_avg_rot_deg",
-    ];
+    /// The errors' names, in the order of `values`: the error columns of the per-trajectory table.
+    pub const NAMES: &'static [&'static str] = stage_api::schema::evaluation::PerTrajectory::ERRORS;
 
     pub fn values(&self) -> [f64; 7] {
         [

@@ -4,7 +4,8 @@ use std::path::Path;
 
 use serde::Serialize;
 use stage_api::dynamics::DynamicsKind;
-use stage_api::{StageError, Table};
+use stage_api::schema::evaluation::{self as schema, FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, Stopping};
+use stage_api::StageError;
 
 use crate::evaluation::{Evaluation, FinalRow, HorizonErrors, HorizonRow, Rollout, StepRow, StopRow};
 use crate::metrics::frame_time_s;
@@ -14,77 +15,101 @@ pub use stage_api::schema::SUMMARY;
 
 /// Writes the five tables and `summary.json` into `dir`.
 pub fn write(dir: &Path, ev: &Evaluation) -> Result<(), StageError> {
-    horizon_table(&ev.horizons).write_parquet(&dir.join(PER_TRAJECTORY))?;
-    final_table(&ev.finals).write_parquet(&dir.join(FINAL_STATE))?;
-    step_table(&ev.steps).write_parquet(&dir.join(PER_STEP))?;
-    rollout_table(&ev.rollouts).write_parquet(&dir.join(ROLLOUTS))?;
-    stop_table(&ev.stops).write_parquet(&dir.join(STOPPING))?;
+    horizon_table(&ev.horizons).write(dir)?;
+    final_table(&ev.finals).write(dir)?;
+    step_table(&ev.steps).write(dir)?;
+    rollout_table(&ev.rollouts).write(dir)?;
+    stop_table(&ev.stops).write(dir)?;
     let path = dir.join(SUMMARY);
     let json = serde_json::to_string_pretty(&summary(ev)).expect("summary serialises");
     std::fs::write(&path, json + "\n").map_err(|e| StageError::io(path, e))
 }
 
-fn col<T, U>(rows: &[T], f: impl Fn(&T) -> U) -> Vec<U> {
-    rows.iter().map(f).collect()
+fn horizon_table(rows: &[HorizonRow]) -> PerTrajectory {
+    let mut t = PerTrajectory::default();
+    for r in rows {
+        let e = &r.errors;
+        t.push(HorizonErrorRow {
+            sim_id: r.sim_id,
+            object_id: r.object_id.clone(),
+            frames: r.frames as i64,
+            horizon: r.horizon as i64,
+            single_pos_cm: e.single_pos_cm,
+            single_coord_pos_cm: e.single_coord_pos_cm,
+            single_rot_deg: e.single_rot_deg,
+            multi_pos_cm: e.multi_pos_cm,
+            multi_rot_deg: e.multi_rot_deg,
+            multi_avg_pos_cm: e.multi_avg_pos_cm,
+            multi_avg_rot_deg: e.multi_avg_rot_deg,
+        });
+    }
+    t
 }
 
-fn horizon_table(r: &[HorizonRow]) -> Table {
-    let table = Table::new()
-        .i64("sim_id", col(r, |r| r.sim_id))
-        .str("object_id", col(r, |r| r.object_id.clone()))
-        .i64("frames", col(r, |r| r.frames as i64))
-        .i64("horizon", col(r, |r| r.horizon as i64));
-    HorizonErrors::NAMES.iter().enumerate().fold(table, |t, (k, name)| t.f64(name, col(r, |r| r.errors.values()[k])))
+fn final_table(rows: &[FinalRow]) -> FinalState {
+    let mut t = FinalState::default();
+    for r in rows {
+        t.push(FinalStateRow {
+            sim_id: r.sim_id,
+            object_id: r.object_id.clone(),
+            frames: r.frames as i64,
+            steps: r.steps as i64,
+            final_pos_cm: r.final_pos_cm,
+            final_rot_deg: r.final_rot_deg,
+        });
+    }
+    t
 }
 
-fn final_table(r: &[FinalRow]) -> Table {
-    Table::new()
-        .i64("sim_id", col(r, |r| r.sim_id))
-        .str("object_id", col(r, |r| r.object_id.clone()))
-        .i64("frames", col(r, |r| r.frames as i64))
-        .i64("steps", col(r, |r| r.steps as i64))
-        .f64("final_pos_cm", col(r, |r| r.final_pos_cm))
-        .f64("final_rot_deg", col(r, |r| r.final_rot_deg))
+fn step_table(rows: &[StepRow]) -> PerStep {
+    let mut t = PerStep::default();
+    for r in rows {
+        t.push(StepErrorRow { sim_id: r.sim_id, step: r.step as i64, t_s: frame_time_s(r.step), pos_cm: r.pos_cm, rot_deg: r.rot_deg });
+    }
+    t
 }
 
-fn step_table(r: &[StepRow]) -> Table {
-    Table::new()
-        .i64("sim_id", col(r, |r| r.sim_id))
-        .i64("step", col(r, |r| r.step as i64))
-        .f64("t_s", col(r, |r| frame_time_s(r.step)))
-        .f64("pos_cm", col(r, |r| r.pos_cm))
-        .f64("rot_deg", col(r, |r| r.rot_deg))
-}
-
-fn stop_table(r: &[StopRow]) -> Table {
-    Table::new()
-        .i64("sim_id", col(r, |r| r.sim_id))
-        .i64("frames", col(r, |r| r.frames as i64))
-        .i64("step", col(r, |r| r.step as i64))
-        .f64("speed_cm_s", col(r, |r| r.speed_cm_s))
-        .f64("omega_rad_s", col(r, |r| r.omega_rad_s))
+fn stop_table(rows: &[StopRow]) -> Stopping {
+    let mut t = Stopping::default();
+    for r in rows {
+        t.push(schema::StopRow {
+            sim_id: r.sim_id,
+            frames: r.frames as i64,
+            step: r.step as i64,
+            speed_cm_s: r.speed_cm_s,
+            omega_rad_s: r.omega_rad_s,
+        });
+    }
+    t
 }
 
 /// One row per stored state.
-fn rollout_table(rollouts: &[Rollout]) -> Table {
-    let rows: Vec<(&Rollout, usize)> = rollouts.iter().flat_map(|r| (0..r.states.len()).map(move |i| (r, i))).collect();
-    let state = |k: usize| col(&rows, |(r, i)| r.states[*i][k]);
-    Table::new()
-        .i64("sim_id", col(&rows, |(r, _)| r.sim_id))
-        .str("object_id", col(&rows, |(r, _)| r.object_id.clone()))
-        .str("source", col(&rows, |(r, _)| r.source.label().to_string()))
-        .i64("sample", col(&rows, |(r, _)| r.sample as i64))
-        .i64("frame", col(&rows, |(r, i)| (r.first_frame + i) as i64))
-        .f64("t_s", col(&rows, |(r, i)| frame_time_s(r.first_frame + i)))
-        .f64("x", state(3))
-        .f64("z", state(4))
-        .f64("yaw", state(5))
-        .f64("vx", state(0))
-        .f64("vz", state(1))
-        .f64("omega", state(2))
-        .f64("scale_x", col(&rows, |(r, _)| r.scale[0]))
-        .f64("scale_y", col(&rows, |(r, _)| r.scale[1]))
-        .f64("scale_z", col(&rows, |(r, _)| r.scale[2]))
+fn rollout_table(rollouts: &[Rollout]) -> Rollouts {
+    let mut t = Rollouts::default();
+    for r in rollouts {
+        for (i, s) in r.states.iter().enumerate() {
+            let frame = r.first_frame + i;
+            let [vx, vz, omega, x, z, yaw] = *s;
+            t.push(RolloutRow {
+                sim_id: r.sim_id,
+                object_id: r.object_id.clone(),
+                source: r.source.label().to_string(),
+                sample: r.sample as i64,
+                frame: frame as i64,
+                t_s: frame_time_s(frame),
+                x,
+                z,
+                yaw,
+                vx,
+                vz,
+                omega,
+                scale_x: r.scale[0],
+                scale_y: r.scale[1],
+                scale_z: r.scale[2],
+            });
+        }
+    }
+    t
 }
 
 #[derive(Debug, Serialize)]
@@ -271,20 +296,26 @@ mod tests {
             }],
         };
         write(dir.path(), &ev).unwrap();
-        let t = Table::read_parquet(&dir.path().join(ROLLOUTS)).unwrap();
-        assert_eq!(t.get_f64("x").unwrap(), &[0.0, 4.0]);
-        assert_eq!(t.get_f64("yaw").unwrap(), &[0.0, 6.0]);
-        assert_eq!(t.get_i64("frame").unwrap(), &[0, 1]);
-        assert_eq!(t.get_str("source").unwrap()[1], "sample");
-        let s = Table::read_parquet(&dir.path().join(PER_STEP)).unwrap();
-        assert_eq!(s.get_f64("t_s").unwrap(), &[1.0]);
-        assert_eq!(Table::read_parquet(&dir.path().join(FINAL_STATE)).unwrap().rows(), 0);
+        let t = Rollouts::read(dir.path()).unwrap();
+        assert_eq!(t.x, [0.0, 4.0]);
+        assert_eq!(t.yaw, [0.0, 6.0]);
+        assert_eq!(t.frame, [0, 1]);
+        assert_eq!(t.source[1], "sample");
+        assert_eq!(PerStep::read(dir.path()).unwrap().t_s, [1.0]);
+        assert_eq!(FinalState::read(dir.path()).unwrap().rows(), 0);
+        // The summary's keys are the per-trajectory table's error columns.
+        let keys: Vec<&str> = PerTrajectory::ERRORS.to_vec();
+        let mut summary_keys: Vec<String> = serde_json::to_value(ev.horizons[0].errors).unwrap().as_object().unwrap().keys().cloned().collect();
+        summary_keys.sort();
+        let mut sorted = keys.clone();
+        sorted.sort();
+        assert_eq!(summary_keys, sorted, "HorizonErrors' fields are the columns {keys:?}");
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.path().join(SUMMARY)).unwrap()).unwrap();
         assert_eq!(json["horizons"][0]["multi_pos_cm"], 1.5);
         assert_eq!(json["model_kind"], "recurrent");
         assert!(json["final_state"].is_null());
         assert_eq!(json["stopping"]["speed_cm_s"], 0.5);
-        assert_eq!(Table::read_parquet(&dir.path().join(STOPPING)).unwrap().get_f64("omega_rad_s").unwrap(), &[0.01]);
+        assert_eq!(Stopping::read(dir.path()).unwrap().omega_rad_s, [0.01]);
     }
 }

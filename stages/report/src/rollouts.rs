@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use stage_api::schema::evaluation::Rollouts;
 use stage_api::Table;
 
 use crate::aggregate::evaluation_file;
@@ -52,16 +53,10 @@ impl Shown {
 /// The stored trajectories with truth and a rollout, ascending by sim_id.
 pub fn read(dir: &Path) -> Result<Vec<Shown>, ReportError> {
     let path = evaluation_file(dir, ROLLOUTS)?;
-    let t = Table::read_parquet(&path)?;
-    let (sim, obj, source, sample, frame) = (
-        t.get_i64("sim_id")?,
-        t.get_str("object_id")?,
-        t.get_str("source")?,
-        t.get_i64("sample")?,
-        t.get_i64("frame")?,
-    );
-    let (x, z, yaw) = (t.get_f64("x")?, t.get_f64("z")?, t.get_f64("yaw")?);
-    let (sx, sy, sz) = (t.get_f64("scale_x")?, t.get_f64("scale_y")?, t.get_f64("scale_z")?);
+    let t = Rollouts::from_table(&Table::read_parquet(&path)?)?;
+    let (sim, obj, source, sample, frame) = (&t.sim_id, &t.object_id, &t.source, &t.sample, &t.frame);
+    let (x, z, yaw) = (&t.x, &t.z, &t.yaw);
+    let (sx, sy, sz) = (&t.scale_x, &t.scale_y, &t.scale_z);
     // (sim, source, sample) → frames
     let mut series: BTreeMap<(i64, String, i64), Vec<(i64, Pose)>> = BTreeMap::new();
     let mut meta: BTreeMap<i64, (String, [f64; 3])> = BTreeMap::new();

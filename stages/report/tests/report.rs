@@ -2,8 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
+use stage_api::schema::evaluation::{FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, StopRow, Stopping};
 use stage_api::schema::MeshVertices;
-use stage_api::{ReportTable, Stage, StageContext, Table};
+use stage_api::{ReportTable, Stage, StageContext};
 use stage_report::ReportStage;
 
 /// Each metric column is `scale · horizon · sim · factor` with these factors, so that the mean
@@ -22,41 +23,42 @@ const FACTORS: [(&str, f64); 7] = [
 fn evaluation(dir: &Path, scale: f64, horizons: &[i64]) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let rows: Vec<(i64, i64)> = horizons.iter().rev().flat_map(|&h| [(2, h), (1, h)]).collect();
-    let mut t = Table::new()
-        .i64("sim_id", rows.iter().map(|r| r.0).collect())
-        .str("object_id", rows.iter().map(|_| "cylinders/007".to_string()).collect())
-        .i64("frames", rows.iter().map(|_| 20).collect())
-        .i64("horizon", rows.iter().map(|r| r.1).collect());
-    for (name, k) in FACTORS {
-        t = t.f64(name, rows.iter().map(|&(s, h)| scale * h as f64 * s as f64 * k).collect());
+    // Each error column is the horizon times the sim id times its factor.
+    let mut t = PerTrajectory::default();
+    for &(sim, h) in &rows {
+        let e = |name: &str| scale * h as f64 * sim as f64 * FACTORS.iter().find(|f| f.0 == name).unwrap().1;
+        t.push(HorizonErrorRow {
+            sim_id: sim,
+            object_id: "cylinders/007".into(),
+            frames: 20,
+            horizon: h,
+            single_pos_cm: e("single_pos_cm"),
+            single_coord_pos_cm: e("single_coord_pos_cm"),
+            single_rot_deg: e("single_rot_deg"),
+            multi_pos_cm: e("multi_pos_cm"),
+            multi_rot_deg: e("multi_rot_deg"),
+            multi_avg_pos_cm: e("multi_avg_pos_cm"),
+            multi_avg_rot_deg: e("multi_avg_rot_deg"),
+        });
     }
-    t.write_parquet(&dir.join("per_trajectory.parquet")).unwrap();
-    Table::new()
-        .i64("sim_id", vec![1, 2])
-        .str("object_id", vec!["cylinders/007".into(), "cylinders/007".into()])
-        .i64("frames", vec![20, 20])
-        .i64("steps", vec![30, 30])
-        .f64("final_pos_cm", vec![2.0 * scale, 6.0 * scale])
-        .f64("final_rot_deg", vec![scale, 2.0 * scale])
-        .write_parquet(&dir.join("final_state.parquet"))
-        .unwrap();
-    let steps: Vec<(i64, i64)> = (0..=40).flat_map(|s| [(1, s), (2, s)]).collect();
-    Table::new()
-        .i64("sim_id", steps.iter().map(|r| r.0).collect())
-        .i64("step", steps.iter().map(|r| r.1).collect())
-        .f64("t_s", steps.iter().map(|r| r.1 as f64 / 6.0).collect())
-        .f64("pos_cm", steps.iter().map(|&(s, k)| scale * (k * s) as f64).collect())
-        .f64("rot_deg", steps.iter().map(|&(s, k)| scale * 2.0 * (k * s) as f64).collect())
-        .write_parquet(&dir.join("per_step.parquet"))
-        .unwrap();
-    Table::new()
-        .i64("sim_id", vec![1, 2])
-        .i64("frames", vec![20, 20])
-        .i64("step", vec![40, 40])
-        .f64("speed_cm_s", vec![scale, 3.0 * scale])
-        .f64("omega_rad_s", vec![0.1 * scale, 0.3 * scale])
-        .write_parquet(&dir.join("stopping.parquet"))
-        .unwrap();
+    t.write(dir).unwrap();
+    let mut finals = FinalState::default();
+    for (sim, pos, rot) in [(1, 2.0, 1.0), (2, 6.0, 2.0)] {
+        let row = FinalStateRow { sim_id: sim, object_id: "cylinders/007".into(), frames: 20, steps: 30, final_pos_cm: pos * scale, final_rot_deg: rot * scale };
+        finals.push(row);
+    }
+    finals.write(dir).unwrap();
+    let mut steps = PerStep::default();
+    for (sim, k) in (0..=40).flat_map(|s| [(1, s), (2, s)]) {
+        let pos_cm = scale * (k * sim) as f64;
+        steps.push(StepErrorRow { sim_id: sim, step: k, t_s: k as f64 / 6.0, pos_cm, rot_deg: 2.0 * pos_cm });
+    }
+    steps.write(dir).unwrap();
+    let mut stops = Stopping::default();
+    for (sim, k) in [(1, 1.0), (2, 3.0)] {
+        stops.push(StopRow { sim_id: sim, frames: 20, step: 40, speed_cm_s: k * scale, omega_rad_s: 0.1 * k * scale });
+    }
+    stops.write(dir).unwrap();
     rollouts(dir, scale);
     dir.to_path_buf()
 }
@@ -72,22 +74,12 @@ fn rollouts(dir: &Path, scale: f64) {
             }
         }
     }
-    let n = rows.len();
-    Table::new()
-        .i64("sim_id", rows.iter().map(|r| r.0).collect())
-        .str("object_id", rows.iter().map(|_| "cylinders/007".to_string()).collect())
-        .str("source", rows.iter().map(|r| r.1.to_string()).collect())
-        .i64("sample", vec![0; n])
-        .i64("frame", rows.iter().map(|r| r.2).collect())
-        .f64("t_s", rows.iter().map(|r| r.2 as f64 / 6.0).collect())
-        .f64("x", rows.iter().map(|r| r.3).collect())
-        .f64("z", rows.iter().map(|r| r.4).collect())
-        .f64("yaw", rows.iter().map(|r| r.5).collect())
-        .f64("scale_x", vec![1.2; n])
-        .f64("scale_y", vec![1.0; n])
-        .f64("scale_z", vec![0.7; n])
-        .write_parquet(&dir.join("rollouts.parquet"))
-        .unwrap();
+    let mut t = Rollouts::default();
+    for (sim_id, source, frame, x, z, yaw) in rows {
+        let (object_id, source, t_s) = ("cylinders/007".to_string(), source.to_string(), frame as f64 / 6.0);
+        t.push(RolloutRow { sim_id, object_id, source, frame, t_s, x, z, yaw, scale_x: 1.2, scale_y: 1.0, scale_z: 0.7, ..RolloutRow::default() });
+    }
+    t.write(dir).unwrap();
 }
 
 /// A dataset folder with the mesh of `cylinders/007`: a 12-sided prism.

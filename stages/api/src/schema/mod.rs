@@ -7,14 +7,13 @@
 //! artifact); every stage reads and writes them through those types. A dataset also holds
 //! `summary.json`: its statistics and discard counts.
 //!
-//! An `evaluate` artifact holds `per_trajectory.parquet` (errors per test trajectory and horizon),
-//! `final_state.parquet`, `per_step.parquet`, `rollouts.parquet` (truth and predictions of the
-//! qualitative trajectories), `stopping.parquet` and `summary.json` (their means, with the
-//! definitions); their columns are written by evaluate's `outputs.rs`. An `anomaly` artifact
-//! holds `anomaly.json`.
+//! An `evaluate` artifact holds the five tables of [`evaluation`] (errors per test trajectory and
+//! horizon, final states, per-step errors, the stored rollouts, whether the model stops) and
+//! `summary.json` (their means, with the definitions). An `anomaly` artifact holds `anomaly.json`.
 
 pub mod dataset;
 pub mod define;
+pub mod evaluation;
 pub mod shapes;
 
 pub use dataset::{read_recorded, FrameRow, Recorded, SimulationRow, Simulations, Trajectories};
@@ -27,17 +26,6 @@ pub const MESH_TRIANGLES: &str = MeshTriangles::FILE;
 pub const TRAJECTORIES: &str = Trajectories::FILE;
 pub const SIMULATIONS: &str = Simulations::FILE;
 pub const SUMMARY: &str = "summary.json";
-
-/// The tables of an `evaluate` artifact (its `summary.json` is [`SUMMARY`]).
-pub mod evaluation {
-    pub const PER_TRAJECTORY: &str = "per_trajectory.parquet";
-    pub const FINAL_STATE: &str = "final_state.parquet";
-    pub const PER_STEP: &str = "per_step.parquet";
-    pub const ROLLOUTS: &str = "rollouts.parquet";
-    pub const STOPPING: &str = "stopping.parquet";
-    /// The classification of an `anomaly` artifact.
-    pub const ANOMALY: &str = "anomaly.json";
-}
 
 /// The tables a dataset artifact carries over from its shapes.
 pub const SHAPE_TABLES: [&str; 4] = [OBJECTS, POINTS, MESH_VERTICES, MESH_TRIANGLES];
