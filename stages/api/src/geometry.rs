@@ -1,4 +1,5 @@
-//! Planar geometry every stage that needs an outline shares: the convex hull.
+//! Planar geometry every stage that needs an outline shares: the convex hull, polygon areas and
+//! whether a point lies inside a convex outline.
 
 /// A point in a plane (the ground's x–z, or a plot's axes).
 pub type P2 = [f64; 2];
@@ -32,6 +33,33 @@ pub fn convex_hull(mut points: Vec<P2>, collinear: f64) -> Vec<P2> {
         hull.pop();
     }
     hull
+}
+
+/// Signed area (positive for counter-clockwise) and area centroid of a simple polygon.
+pub fn polygon_area_centroid(poly: &[P2]) -> (f64, P2) {
+    let (mut a, mut cx, mut cz) = (0.0, 0.0, 0.0);
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        let c = p[0] * q[1] - q[0] * p[1];
+        a += c;
+        cx += (p[0] + q[0]) * c;
+        cz += (p[1] + q[1]) * c;
+    }
+    a *= 0.5;
+    if a.abs() < 1e-300 {
+        return (0.0, poly.first().copied().unwrap_or([0.0, 0.0]));
+    }
+    (a, [cx / (6.0 * a), cz / (6.0 * a)])
+}
+
+/// Whether `p` lies inside a counter-clockwise convex polygon, at least `margin` from its edges.
+pub fn inside_convex(poly: &[P2], p: P2, margin: f64) -> bool {
+    poly.len() >= 3
+        && (0..poly.len()).all(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            turn(a, b, p) >= margin * len
+        })
 }
 
 #[cfg(test)]

@@ -13,6 +13,7 @@ pub mod rng;
 pub mod rollout_rules;
 pub mod schema;
 pub mod stage;
+pub mod standing;
 pub mod state;
 pub mod table;
 

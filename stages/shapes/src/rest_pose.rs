@@ -9,7 +9,8 @@
 //! several such faces: [`distinct_rest_poses`] keeps each once. The rotations are built from
 //! square roots alone (no trigonometry), so the poses are the same to the bit on every machine.
 
-use stage_api::geometry::{convex_hull, P2};
+use stage_api::geometry::{convex_hull, polygon_area_centroid, P2};
+use stage_api::standing::{self, MIN_AREA_FRACTION};
 
 use crate::error::MeshProblem;
 use crate::stability::distance_inside;
@@ -19,15 +20,6 @@ use crate::vec3::{self, Vec3};
 /// margin for rounding (meshes are often stored in single precision), so each tip lands on a face
 /// of the convex hull.
 const CONTACT_TOL_REL: f64 = 1e-6;
-/// The simulator's footprint rule: the vertices within 0.5 % of the height (at least 0.1 mm) of
-/// the lowest one, spanning some area, with the vertical through the centre of mass inside them by
-/// 2 % of the square root of their area. A pose that passes it stands, although its face may be a
-/// hair off the plane (a mesh's "flat" bottom rarely is).
-const FOOT_TOL_REL: f64 = 0.005;
-const FOOT_TOL_MIN: f64 = 1e-4;
-const MARGIN_FRACTION: f64 = 0.02;
-/// A support smaller than this fraction of the object's plan area is a point or an edge.
-const MIN_AREA_FRACTION: f64 = 1e-4;
 /// Two poses rest on the same face when the body's downward directions differ by less than this
 /// (about 0.6°).
 const SAME_FACE: f64 = 0.01;
@@ -117,9 +109,9 @@ struct Support {
     /// a corner or an edge.
     outline: Vec<P2>,
     area: f64,
-    /// The simulator's footprint: the outline of the vertices near the plane.
-    footprint: Vec<P2>,
-    footprint_area: f64,
+    /// The simulator accepts the pose (`stage_api::standing`): it stands, although its face may
+    /// be a hair off the plane (a mesh's "flat" bottom rarely is).
+    accepted: bool,
     /// Plan area of the whole object, for what counts as a point or an edge.
     plan_area: f64,
     tol: f64,
@@ -136,14 +128,12 @@ impl Support {
         let near = |tol: f64| convex_hull(vertices.iter().filter(|v| v[1] <= ground + tol).map(|v| [v[0], v[2]]).collect(), 0.0);
         let tol = CONTACT_TOL_REL * height;
         let outline = near(tol);
-        let footprint = near((FOOT_TOL_REL * height).max(FOOT_TOL_MIN));
         let plan = convex_hull(vertices.iter().map(|v| [v[0], v[2]]).collect(), 0.0);
         Ok(Support {
             ground,
             area: polygon_area(&outline),
             outline,
-            footprint_area: polygon_area(&footprint),
-            footprint,
+            accepted: standing::footing(vertices).is_ok(),
             plan_area: polygon_area(&plan),
             tol,
         })
@@ -160,19 +150,16 @@ impl Support {
     }
 
     /// The horizontal direction the object tips toward, or `None` if it stands: the vertical
-    /// through its centre of mass (the origin) passes inside the contacts, or inside the
-    /// simulator's footprint with its margin. An object never tips while it stands, so each tip
-    /// lowers its centre of mass and the tipping ends.
+    /// through its centre of mass (the origin) passes inside the contacts, or the simulator's rule
+    /// accepts the pose. An object never tips while it stands, so each tip lowers its centre of
+    /// mass and the tipping ends.
     fn tipping_direction(&self) -> Option<[f64; 2]> {
         let o = &self.outline;
         let (inside, edge) = Support::inside(o);
         if inside > 0.0 && self.area >= MIN_AREA_FRACTION * self.plan_area {
             return None;
         }
-        let (foot_inside, _) = Support::inside(&self.footprint);
-        if self.footprint_area >= MIN_AREA_FRACTION * self.plan_area
-            && foot_inside > MARGIN_FRACTION * self.footprint_area.sqrt()
-        {
+        if self.accepted {
             return None;
         }
         if inside > 0.0 {
@@ -278,12 +265,12 @@ fn furthest_along(o: &[P2], u: [f64; 2]) -> P2 {
     o.iter().copied().max_by(|p, q| (p[0] * u[0] + p[1] * u[1]).total_cmp(&(q[0] * u[0] + q[1] * u[1]))).unwrap_or([0.0, 0.0])
 }
 
+/// The area of a convex outline (0 for a point or an edge).
 fn polygon_area(o: &[P2]) -> f64 {
     if o.len() < 3 {
         return 0.0;
     }
-    let twice: f64 = (0..o.len()).map(|i| stage_api::geometry::turn([0.0, 0.0], o[i], o[(i + 1) % o.len()])).sum();
-    twice.abs() / 2.0
+    polygon_area_centroid(o).0.abs()
 }
 
 #[cfg(test)]

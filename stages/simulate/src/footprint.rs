@@ -1,14 +1,10 @@
 //! The part of an object's surface that rests on the plane, found from the mesh vertices near its
 //! lowest point, and classified as rectangular, round or a small polygon.
 
-use crate::geometry::{
-    convex_hull_2d, inside_convex, min_area_rect, polygon_area_centroid, polygon_second_moments, Rect, P2, P3,
-};
+use stage_api::standing::{self, Footing};
 
-/// Vertices this close to the lowest one (relative to the object's height, with a floor in metres)
-/// belong to the footprint: meshes of real objects are rarely perfectly flat underneath.
-const FOOT_TOL_REL: f64 = 0.005;
-const FOOT_TOL_MIN: f64 = 1e-4;
+use crate::geometry::{inside_convex, min_area_rect, polygon_second_moments, Rect, P2, P3};
+
 /// Hull area / enclosing-rectangle area above which a footprint is a rectangle. An ellipse gives
 /// π/4 ≈ 0.785, a rectangle 1.
 const RECT_FILL: f64 = 0.9;
@@ -51,30 +47,11 @@ pub struct Footprint {
 }
 
 impl Footprint {
-    /// Finds the footprint of a COM-centred mesh; the error says why the object cannot stand.
+    /// Finds the footprint of a COM-centred mesh; the error says why the object cannot stand
+    /// (`stage_api::standing`, the rule the shapes stage settles meshes by).
     pub fn detect(vertices: &[P3], volume: f64) -> Result<Footprint, String> {
-        let min_y = vertices.iter().map(|v| v[1]).fold(f64::MAX, f64::min);
-        let max_y = vertices.iter().map(|v| v[1]).fold(f64::MIN, f64::max);
+        let Footing { hull, area, min_y, max_y, tol, plan: all } = standing::footing(vertices).map_err(|e| e.to_string())?;
         let height = max_y - min_y;
-        if !(height > 0.0) {
-            return Err("the mesh is flat".into());
-        }
-        let tol = (FOOT_TOL_REL * height).max(FOOT_TOL_MIN);
-        let foot: Vec<P2> = vertices.iter().filter(|v| v[1] <= min_y + tol).map(|v| [v[0], v[2]]).collect();
-        let hull = convex_hull_2d(&foot);
-        let (area, _) = if hull.len() >= 3 { polygon_area_centroid(&hull) } else { (0.0, [0.0, 0.0]) };
-        let all: Vec<P2> = vertices.iter().map(|v| [v[0], v[2]]).collect();
-        let all_hull = convex_hull_2d(&all);
-        let (all_area, _) = polygon_area_centroid(&all_hull);
-        if hull.len() < 3 || area < 1e-4 * all_area.max(1e-12) {
-            return Err("it has no flat bottom: the vertices near its lowest point span no area".into());
-        }
-        // The vertical through the centre of mass must meet the support with some margin, or the
-        // object tips over by itself.
-        let margin = 0.02 * area.sqrt();
-        if !inside_convex(&hull, [0.0, 0.0], margin) {
-            return Err("its centre of mass is not above its footprint".into());
-        }
         let rect = min_area_rect(&hull);
         let kind = if area >= RECT_FILL * rect.area() {
             FootKind::Rect

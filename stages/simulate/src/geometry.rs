@@ -1,35 +1,8 @@
-//! Small exact geometry on meshes and planar point sets: convex hulls, bounding rectangles, ray
-//! hits and mesh slicing.
+//! Small exact geometry on meshes and planar point sets: area moments, bounding rectangles, ray
+//! hits and mesh slicing (hulls and areas are `stage_api::geometry`'s).
 
-/// The convex hull the simulation's footprints use: counter-clockwise, points that rounding leaves
-/// within 1e-15 of an edge dropped.
-pub fn convex_hull_2d(points: &[P2]) -> Vec<P2> {
-    stage_api::geometry::convex_hull(points.to_vec(), 1e-15)
-}
-
-pub use stage_api::geometry::P2;
+pub use stage_api::geometry::{inside_convex, polygon_area_centroid, P2};
 pub type P3 = [f64; 3];
-
-fn cross2(o: P2, a: P2, b: P2) -> f64 {
-    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-}
-
-/// Signed area (positive for counter-clockwise) and area centroid of a simple polygon.
-pub fn polygon_area_centroid(poly: &[P2]) -> (f64, P2) {
-    let (mut a, mut cx, mut cz) = (0.0, 0.0, 0.0);
-    for i in 0..poly.len() {
-        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
-        let c = p[0] * q[1] - q[0] * p[1];
-        a += c;
-        cx += (p[0] + q[0]) * c;
-        cz += (p[1] + q[1]) * c;
-    }
-    a *= 0.5;
-    if a.abs() < 1e-300 {
-        return (0.0, poly.first().copied().unwrap_or([0.0, 0.0]));
-    }
-    (a, [cx / (6.0 * a), cz / (6.0 * a)])
-}
 
 /// Area second moments of a simple counter-clockwise polygon about its centroid:
 /// (area, centroid, [∫x² dA, ∫x z dA, ∫z² dA]).
@@ -45,16 +18,6 @@ pub fn polygon_second_moments(poly: &[P2]) -> (f64, P2, [f64; 3]) {
         m[2] += w * (p[1] * p[1] + p[1] * q[1] + q[1] * q[1]) / 12.0;
     }
     (area, c, m)
-}
-
-/// Whether `p` lies inside a counter-clockwise convex polygon, at least `margin` from its edges.
-pub fn inside_convex(poly: &[P2], p: P2, margin: f64) -> bool {
-    poly.len() >= 3
-        && (0..poly.len()).all(|i| {
-            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
-            let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-            cross2(a, b, p) >= margin * len
-        })
 }
 
 /// A rectangle in the plane: centre, half extents along its own axes, and the angle of its first
@@ -181,7 +144,7 @@ mod tests {
     #[test]
     fn hull_of_square_with_inner_points() {
         let pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5], [0.5, 0.0]];
-        let h = convex_hull_2d(&pts);
+        let h = stage_api::geometry::convex_hull(pts.to_vec(), 1e-15);
         assert_eq!(h.len(), 4);
         let (a, c) = polygon_area_centroid(&h);
         assert!((a - 1.0).abs() < 1e-12 && (c[0] - 0.5).abs() < 1e-12 && (c[1] - 0.5).abs() < 1e-12);
@@ -196,7 +159,7 @@ mod tests {
             .iter()
             .map(|p| [p[0] * a.cos() - p[1] * a.sin() + 2.0, p[0] * a.sin() + p[1] * a.cos()])
             .collect();
-        let r = min_area_rect(&convex_hull_2d(&sq));
+        let r = min_area_rect(&stage_api::geometry::convex_hull(sq.to_vec(), 1e-15));
         assert!((r.area() - 4.0).abs() < 1e-9, "{r:?}");
         assert!((r.center[0] - 2.0).abs() < 1e-9 && r.center[1].abs() < 1e-9);
     }
