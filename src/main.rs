@@ -1,7 +1,8 @@
 //! `pipeline`: the command-line entry point. Parses arguments, runs one command, prints the whole
-//! error chain and maps it to an exit code in one place.
+//! error chain and exits with the code its kind of error gives.
 
 mod cli;
+mod cli_error;
 mod commands;
 mod console;
 mod error_chain;
@@ -22,24 +23,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-/// What can go wrong, by exit code.
-#[derive(Debug, thiserror::Error)]
-pub enum CliError {
-    /// Bad usage or a bad manifest: exit 2, nothing run.
-    #[error("{0}")]
-    Usage(String),
-    #[error(transparent)]
-    Manifest(#[from] manifest::ManifestError),
-    /// A stage or a check failed: exit 1.
-    #[error("{0}")]
-    Failed(String),
-    /// The store could not be locked (or another run holds it and waiting was refused): exit 1.
-    #[error(transparent)]
-    Lock(#[from] store::lock::LockError),
-    /// A Slurm command failed: exit 1.
-    #[error(transparent)]
-    Slurm(#[from] slurm::commands::SlurmError),
-}
+pub use cli_error::CliError;
 
 fn main() -> ExitCode {
     // Output piped into `head` and the like: end quietly when the reader goes away, as other
@@ -56,10 +40,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", error_chain::chain(&e));
-            match e {
-                CliError::Failed(_) | CliError::Lock(_) | CliError::Slurm(_) => ExitCode::from(1),
-                CliError::Usage(_) | CliError::Manifest(_) => ExitCode::from(2),
-            }
+            ExitCode::from(e.exit_code())
         }
     }
 }

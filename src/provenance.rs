@@ -3,7 +3,7 @@
 //! and a store (the proof that a rerun elsewhere produced the same bytes).
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +35,23 @@ pub struct StageRecord {
     pub cpu: String,
 }
 
+/// A provenance record that exists but cannot be used; each names its file.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{}", path.display())]
+    Unreadable {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}", path.display())]
+    Invalid {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
+}
+
 impl RunRecord {
     /// The record of the stages `built` in a run of `plan`.
     pub fn of_run(plan: &Plan, built: &BTreeMap<usize, ArtifactManifest>, commit: String, generated: String) -> Self {
@@ -59,12 +76,12 @@ impl RunRecord {
     }
 
     /// The record in `dir`, `None` if there is none; an unreadable one is an error naming it.
-    pub fn read(dir: &Path) -> Result<Option<Self>, String> {
+    pub fn read(dir: &Path) -> Result<Option<Self>, RecordError> {
         let path = dir.join(FILE);
         match std::fs::read_to_string(&path) {
-            Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: {e}", path.display())),
+            Ok(text) => serde_json::from_str(&text).map(Some).map_err(|source| RecordError::Invalid { path, source }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(format!("{}: {e}", path.display())),
+            Err(source) => Err(RecordError::Unreadable { path, source }),
         }
     }
 }
@@ -130,4 +147,22 @@ pub fn compare(record: &RunRecord, plan: &Plan, store: &Store, resolved: &BTreeM
             (r.stage.clone(), agreement)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error_chain::chain;
+
+    #[test]
+    fn no_record_is_none_and_a_broken_one_names_its_file_and_the_parser_s_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(RunRecord::read(dir.path()).unwrap().is_none());
+        std::fs::write(dir.path().join(FILE), "{\"profile\": 1}").unwrap();
+        let e = RunRecord::read(dir.path()).unwrap_err();
+        let RecordError::Invalid { path, source } = &e else { panic!("invalid: {e:?}") };
+        assert_eq!(path, &dir.path().join(FILE));
+        assert_eq!(chain(&e), format!("{}: {source}", path.display()));
+        assert!(chain(&e).contains("invalid type: integer `1`"), "{}", chain(&e));
+    }
 }

@@ -2,7 +2,9 @@
 //! without running anything.
 
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 
+use crate::error_chain::chain;
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::registry;
@@ -33,8 +35,18 @@ impl Resolved {
     }
 }
 
+/// An outside input (a mesh folder, a recorded file) a stage's parameters name, which cannot be
+/// read to digest it; the path is as the parameters give it.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot read `{}`", path.display())]
+pub struct UnreadableInput {
+    pub path: PathBuf,
+    #[source]
+    pub source: std::io::Error,
+}
+
 /// The fingerprint record of stage `i`, given the content digests of its inputs.
-pub fn record_for(plan: &Plan, i: usize, digests: &BTreeMap<usize, String>) -> Result<Option<FingerprintRecord>, String> {
+pub fn record_for(plan: &Plan, i: usize, digests: &BTreeMap<usize, String>) -> Result<Option<FingerprintRecord>, UnreadableInput> {
     let s = &plan.stages[i];
     let mut inputs = BTreeMap::new();
     for (slot, ups) in &s.inputs {
@@ -50,7 +62,7 @@ pub fn record_for(plan: &Plan, i: usize, digests: &BTreeMap<usize, String>) -> R
     let mut external = BTreeMap::new();
     for p in s.kind.external_inputs(&s.params) {
         let full = if p.is_absolute() { p.clone() } else { plan.dir.join(&p) };
-        let d = path_digest(&full).map_err(|e| format!("cannot read `{}`: {e}", p.display()))?;
+        let d = path_digest(&full).map_err(|source| UnreadableInput { path: p.clone(), source })?;
         external.insert(p.to_string_lossy().to_string(), d);
     }
     let registration = registry::registration(s.kind.kind());
@@ -73,7 +85,7 @@ pub fn resolve(plan: &Plan, store: &Store, selection: &[usize]) -> BTreeMap<usiz
     for &i in selection {
         let s = &plan.stages[i];
         let r = match record_for(plan, i, &digests) {
-            Err(message) => Resolved::Unreadable { message },
+            Err(e) => Resolved::Unreadable { message: chain(&e) },
             Ok(None) => Resolved::Blocked {
                 waits_on: s.inputs.values().flatten().filter(|u| !digests.contains_key(*u)).map(|&u| plan.stages[u].name.clone()).collect(),
             },

@@ -215,7 +215,7 @@ fn decide(plan: &Plan, store: &Store, opts: &RunOptions, i: usize, digests: &BTr
     let record = match record_for(plan, i, digests) {
         Ok(Some(r)) => r,
         Ok(None) => unreachable!("inputs are built"),
-        Err(message) => return Decision::Fail(message),
+        Err(e) => return Decision::Fail(chain(&e)),
     };
     let fingerprint = record.fingerprint();
     let lock = if opts.stage_locks {

@@ -556,6 +556,20 @@ fn a_stage_without_the_input_it_works_on_is_refused_at_validation() {
 }
 
 #[test]
+fn a_refused_part_of_the_manifest_is_named_with_its_line_context_and_cause_once() {
+    // The executor settings of a profile other than the one asked for: named once, with the key.
+    let executor = "stages:\n  - name: probe/a\nprofiles:\n  ci:\n    executor: {kind: slurm, partiton: gpu}\n";
+    let msg = bad(executor, &["status"]);
+    assert!(msg.starts_with("error: experiments.yaml:5: profile `ci`: `executor`: unknown field `partiton`, expected one of"), "{msg}");
+    let msg = bad("stages:\n  - name: probe/a\nexpectations:\n  default:\n    - {cell: probe/a value, value: 1, abs: 1}\n", &["status"]);
+    assert_eq!(msg, "error: experiments.yaml:4: expectation under `default`: cell `probe/a value` must be written `STAGE ROW COLUMN`");
+    let msg = bad(CHAIN, &["sweep", "--sweep", "probe.value=1,,2"]);
+    assert_eq!(msg, "error: --sweep `probe.value=1,,2`: expected KEY=V1,V2,… with no empty value");
+    let msg = bad(CHAIN, &["sweep", "--sweep", "probe.value=1,2", "--cell", "probe/c value"]);
+    assert_eq!(msg, "error: --cell: cell `probe/c value` must be written `STAGE ROW COLUMN`");
+}
+
+#[test]
 fn names_that_would_leave_the_store_are_refused() {
     for (manifest, says) in [
         ("stages:\n  - name: probe/a\nprofiles:\n  ../../esc: {}\n", "profile name `../../esc`"),

@@ -21,7 +21,7 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             }
             // The shapes the dataset is made of are built (or found in the store) first.
             let shapes = stage.inputs["shapes"][0];
-            let selection = plan.select(&[plan.stages[shapes].name.clone()]).map_err(CliError::Usage)?;
+            let selection = plan.select(&[plan.stages[shapes].name.clone()])?;
             let summary = {
                 let _lock = lock::acquire(&store.root, true)?;
                 scheduler::run(&plan, store, &selection, &RunOptions { jobs: 2, force: Default::default(), device: "cpu".into(), prebuilt: Default::default(), stage_locks: false }, &Console::new())
@@ -31,7 +31,7 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             let mut params = stage.params.as_object().cloned().unwrap_or_default();
             params.insert("simulations".into(), serde_json::json!(simulations));
             let threads = threads.unwrap_or(2);
-            let report = stage_simulate::bench(&dir, &params, threads).map_err(|e| CliError::Failed(e.to_string()))?;
+            let report = stage_simulate::bench(&dir, &params, threads)?;
             println!("{name} ({simulations} simulations, profile `{}`, {})", plan.profile, crate::store::record::cpu_model());
             println!("{report}");
             Ok(())

@@ -24,7 +24,7 @@ pub const JSON_SCHEMA: &str = "pipeline-check/1";
 /// is the same.
 pub fn check(plan: &Plan, store: &Store, reports: &Path, strict: bool, json: bool, md: bool) -> Result<(), CliError> {
     // The record is read and the stages resolved once, for both halves of the check.
-    let record = RunRecord::read(reports).map_err(CliError::Failed)?;
+    let record = RunRecord::read(reports)?;
     let resolved = resolve(plan, store, &plan.order);
     let out = Out { json, md };
     // A profile without expectations can still be checked against its provenance record.
@@ -219,12 +219,26 @@ pub(crate) fn load_tables(plan: &Plan, store: &Store, resolved: &BTreeMap<usize,
     out
 }
 
+/// Why a cell an expectation reads has no value to compare; the text fills the table's `got`
+/// column, beside the cell's name, so it does not repeat it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub(crate) enum LookupError {
+    #[error("`{stage}` is not built")]
+    NotBuilt { stage: String },
+    /// The stage's tables have no such row and column.
+    #[error("no cell {} {}", cell.row, cell.column)]
+    NoCell { cell: CellRef },
+    /// The cell is there, but its value could not be computed.
+    #[error("no value")]
+    NoValue { cell: CellRef },
+}
+
 /// The cell a reference names: its mean and its replicates.
-pub(crate) fn lookup<'a>(cell: &CellRef, tables: &'a BTreeMap<String, Vec<ReportTable>>) -> Result<&'a ReportCell, String> {
-    let ts = tables.get(&cell.stage).ok_or_else(|| format!("`{}` is not built", cell.stage))?;
-    let c = ts.iter().find_map(|t| t.cell(&cell.row, &cell.column)).ok_or_else(|| format!("no cell {} {}", cell.row, cell.column))?;
+pub(crate) fn lookup<'a>(cell: &CellRef, tables: &'a BTreeMap<String, Vec<ReportTable>>) -> Result<&'a ReportCell, LookupError> {
+    let ts = tables.get(&cell.stage).ok_or_else(|| LookupError::NotBuilt { stage: cell.stage.clone() })?;
+    let c = ts.iter().find_map(|t| t.cell(&cell.row, &cell.column)).ok_or_else(|| LookupError::NoCell { cell: cell.clone() })?;
     if c.ours.is_none() {
-        return Err("no value".into());
+        return Err(LookupError::NoValue { cell: cell.clone() });
     }
     Ok(c)
 }
@@ -285,7 +299,7 @@ fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> Ver
             };
             match lookup(cell, tables) {
                 Ok(c) => plain(fmt(*value), c, tol_text, (c.ours.unwrap_or(f64::NAN) - value).abs() <= tol),
-                Err(m) => missing(fmt(*value), tol_text, m),
+                Err(m) => missing(fmt(*value), tol_text, m.to_string()),
             }
         }
         Expectation::Bound { cell, min, max } => {
@@ -300,16 +314,16 @@ fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> Ver
                     let got = c.ours.unwrap_or(f64::NAN);
                     plain(expected, c, "-".into(), min.is_none_or(|m| got >= m) && max.is_none_or(|m| got <= m))
                 }
-                Err(m) => missing(expected, "-".into(), m),
+                Err(m) => missing(expected, "-".into(), m.to_string()),
             }
         }
         Expectation::Order { cells, alpha } => {
             let expected = "ascending".to_string();
             let tolerance = format!("Welch, α = {alpha}");
-            let got: Result<Vec<&ReportCell>, String> = cells.iter().map(|c| lookup(c, tables)).collect();
+            let got: Result<Vec<&ReportCell>, LookupError> = cells.iter().map(|c| lookup(c, tables)).collect();
             let got = match got {
                 Ok(g) => g,
-                Err(m) => return missing(expected, tolerance, m),
+                Err(m) => return missing(expected, tolerance, m.to_string()),
             };
             // Each neighbouring pair must be resolved as ordered; the verdict is the worst pair's.
             let mut verdicts = Vec::new();
@@ -349,5 +363,26 @@ fn fmt_p(p: f64) -> String {
         format!("{p:.1e}")
     } else {
         format!("{p:.4}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifest::expectations::parse_cell;
+
+    #[test]
+    fn a_missing_cell_says_whether_the_stage_the_cell_or_its_value_is_missing() {
+        let cell = |row: &str, ours: Option<f64>| ReportCell { row: row.into(), column: "pos_cm".into(), ours, ..ReportCell::default() };
+        let table = ReportTable { name: "table1".into(), title: "t".into(), cells: vec![cell("gru", Some(2.5)), cell("rnn", None)] };
+        let tables = BTreeMap::from([("report/t".to_string(), vec![table])]);
+        assert_eq!(lookup(&parse_cell("report/t gru pos_cm").unwrap(), &tables).unwrap().ours, Some(2.5));
+        let e = lookup(&parse_cell("report/u gru pos_cm").unwrap(), &tables).unwrap_err();
+        assert_eq!((e.to_string(), e), ("`report/u` is not built".into(), LookupError::NotBuilt { stage: "report/u".into() }));
+        let lstm = parse_cell("report/t lstm pos_cm").unwrap();
+        let e = lookup(&lstm, &tables).unwrap_err();
+        assert_eq!((e.to_string(), e), ("no cell lstm pos_cm".into(), LookupError::NoCell { cell: lstm }));
+        let rnn = parse_cell("report/t rnn pos_cm").unwrap();
+        assert_eq!(lookup(&rnn, &tables).unwrap_err(), LookupError::NoValue { cell: rnn });
     }
 }

@@ -40,7 +40,7 @@ pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> 
         let size = tree_size(&path);
         println!("{} {kind}/{fp} ({})", if dry_run { "would remove" } else { "removed" }, human(size));
         if !dry_run {
-            std::fs::remove_dir_all(&path).map_err(|e| CliError::Failed(format!("cannot remove {}: {e}", path.display())))?;
+            std::fs::remove_dir_all(&path).map_err(CliError::io(format!("cannot remove {}", path.display())))?;
         }
         freed += size;
         removed += 1;
@@ -61,7 +61,7 @@ pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> 
             println!("{} {n} lock file(s) of finished one-stage runs", if dry_run { "would remove" } else { "removed" });
         }
         if !dry_run {
-            std::fs::remove_dir_all(&locks).map_err(|e| CliError::Failed(format!("cannot remove {}: {e}", locks.display())))?;
+            std::fs::remove_dir_all(&locks).map_err(CliError::io(format!("cannot remove {}", locks.display())))?;
         }
     }
     // Checkpoints belong to trainings that have not finished (a finished one removes its own):

@@ -12,6 +12,8 @@ mod status;
 mod sweep;
 mod verify;
 
+pub use sweep::AxisError;
+
 use std::path::{Path, PathBuf};
 
 use crate::cli::{Cli, Command};
@@ -52,14 +54,14 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
                     }
                 }
                 settings.args.extend(slurm.slurm_arg);
-                let manifest = std::fs::canonicalize(&cli.manifest).map_err(|e| CliError::Failed(format!("{}: {e}", cli.manifest.display())))?;
+                let manifest = std::fs::canonicalize(&cli.manifest).map_err(CliError::io(cli.manifest.display().to_string()))?;
                 let opts = slurm::SlurmRun { manifest, settings, device, jobs, detach, reports, targets: &targets };
                 return slurm::run(&plan, &store, &opts);
             }
             run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only, quiet: false })
         }
         Command::Sweep { targets, profile, sweep: axes, cell, jobs, json } => {
-            let axes = axes.iter().map(|a| sweep::parse_axis(a)).collect::<Result<Vec<_>, _>>().map_err(CliError::Usage)?;
+            let axes = axes.iter().map(|a| sweep::parse_axis(a)).collect::<Result<Vec<_>, _>>()?;
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
             let store = store_for(&cli.manifest);
             sweep::sweep(&store, sweep::SweepOptions { manifest: &cli.manifest, profile: &profile, axes, cells: cell, targets: &targets, jobs, json })

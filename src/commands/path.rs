@@ -27,7 +27,7 @@ pub fn stage_index(plan: &Plan, stage: &str) -> Result<usize, CliError> {
 /// The artifact folder of the stage's current fingerprint; a failure (exit 1) if it is not built.
 pub fn built_dir(plan: &Plan, store: &Store, stage: &str) -> Result<PathBuf, CliError> {
     let i = stage_index(plan, stage)?;
-    let selection = plan.select(&[stage.to_string()]).map_err(CliError::Usage)?;
+    let selection = plan.select(&[stage.to_string()])?;
     match resolve(plan, store, &selection).remove(&i) {
         Some(Resolved::Fresh { fingerprint, .. }) => Ok(store.artifact_dir(plan.stages[i].kind.kind(), &fingerprint)),
         Some(other) => Err(CliError::Failed(format!("`{stage}` is not built: {}", other.sentence()))),

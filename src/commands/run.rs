@@ -34,16 +34,16 @@ pub struct Options {
 pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Result<(), CliError> {
     check_device(&opts.device)?;
     let (selection, prebuilt) = if opts.only {
-        let named = plan.matched(targets).map_err(CliError::Usage)?;
+        let named = plan.matched(targets)?;
         let selection: Vec<usize> = plan.order.iter().copied().filter(|i| named.contains(i)).collect();
         (selection.clone(), built_inputs(plan, store, &selection)?)
     } else {
-        (plan.select(targets).map_err(CliError::Usage)?, BTreeMap::new())
+        (plan.select(targets)?, BTreeMap::new())
     };
     let forced: BTreeSet<usize> = if opts.force_upstream {
         selection.iter().copied().collect()
     } else if opts.force {
-        plan.matched(targets).map_err(CliError::Usage)?
+        plan.matched(targets)?
     } else {
         BTreeSet::new()
     };
@@ -51,10 +51,10 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         return dry_run(plan, store, &selection, &forced, opts.json);
     }
     let _lock = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) }?;
-    store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", store.root.display())))?;
+    store.mark().map_err(CliError::io(format!("cannot mark {} as a store", store.root.display())))?;
     // Other one-stage runs may be writing beside this one; each clears its own partial folder.
     if !opts.only {
-        store.clear_partials().map_err(|e| CliError::Failed(format!("cannot clear unfinished outputs: {e}")))?;
+        store.clear_partials().map_err(CliError::io("cannot clear unfinished outputs"))?;
     }
     let started = std::time::Instant::now();
     let wall_start = std::time::SystemTime::now();
@@ -98,8 +98,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     match (&opts.reports, reports.is_empty()) {
         (_, true) => {}
         (Some(dest), false) => {
-            publish_reports::publish(plan, store, &summary.built, &reports, dest)
-                .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", dest.display())))?;
+            publish_reports::publish(plan, store, &summary.built, &reports, dest).map_err(CliError::io(format!("cannot write {}", dest.display())))?;
             display.say(&format!("reports written to {}", dest.display()));
         }
         (None, false) => display.say("reports not written: the store is not the default one (give --reports DIR to write them)"),
@@ -154,7 +153,7 @@ fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<us
 fn built_inputs(plan: &Plan, store: &Store, selection: &[usize]) -> Result<BTreeMap<usize, ArtifactManifest>, CliError> {
     let chosen: BTreeSet<usize> = selection.iter().copied().collect();
     let outside: BTreeSet<usize> = selection.iter().flat_map(|&i| plan.stages[i].inputs.values().flatten().copied()).filter(|u| !chosen.contains(u)).collect();
-    let needed = plan.select(&outside.iter().map(|&u| plan.stages[u].name.clone()).collect::<Vec<_>>()).map_err(CliError::Usage)?;
+    let needed = plan.select(&outside.iter().map(|&u| plan.stages[u].name.clone()).collect::<Vec<_>>())?;
     let resolved = resolve(plan, store, &needed);
     let mut out = BTreeMap::new();
     for u in outside {

@@ -29,7 +29,7 @@ fn model_and_data(plan: &Plan, store: &Store, model: &str, data: Option<&str>) -
         None => plan.stages[plan.stages[i].inputs["data"][0]].name.clone(),
     };
     let dir = built_dir(plan, store, model)?;
-    let m = TrainedModel::load(&dir, "cpu").map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+    let m = TrainedModel::load(&dir, "cpu").map_err(|source| CliError::ModelUnreadable { dir: dir.clone(), source })?;
     Ok((m, built_dir(plan, store, &data)?))
 }
 
@@ -37,7 +37,7 @@ fn model_and_data(plan: &Plan, store: &Store, model: &str, data: Option<&str>) -
 /// its object's cloud; a simulation the dataset lacks, or one without frames, is an error.
 fn read_simulation(dir: &Path, sim: i64) -> Result<Simulation, CliError> {
     let set = stage_evaluate::dataset::load(dir, &[schema::TRAIN, schema::VAL, schema::TEST])
-        .map_err(|e| CliError::Failed(format!("{}: {e}", dir.display())))?;
+        .map_err(|source| CliError::DatasetUnreadable { dir: dir.to_path_buf(), source })?;
     let t = set
         .trajectories
         .into_iter()
@@ -68,9 +68,8 @@ pub fn sample(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: 
     let (m, dir) = model_and_data(plan, store, model, data)?;
     let s = read_simulation(&dir, sim)?;
     let cloud = vec![m.prepare_cloud(&s.canonical, s.scale)];
-    let fail = |e: stage_model::ModelError| CliError::Failed(e.to_string());
-    let mean = m.rollout_mean(&cloud, &[s.states[0]], steps).map_err(fail)?.remove(0);
-    let drawn = m.rollout_sample(&cloud, &[s.states[0]], steps, samples, seed).map_err(fail)?.remove(0);
+    let mean = m.rollout_mean(&cloud, &[s.states[0]], steps)?.remove(0);
+    let drawn = m.rollout_sample(&cloud, &[s.states[0]], steps, samples, seed)?.remove(0);
     println!("source,sample,frame,vx,vz,omega,x,z,yaw");
     let print = |source: &str, k: usize, states: &[State]| {
         for (f, st) in states.iter().enumerate() {
@@ -80,7 +79,7 @@ pub fn sample(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: 
     let truth: Vec<State> = (0..=steps).map(|f| *s.states.get(f).unwrap_or(s.states.last().unwrap())).collect();
     print("truth", 0, &truth);
     // Teacher-forced: the expected next state given the true state at every step.
-    let forced = m.teacher_forced(&cloud, &[truth.clone()]).map_err(fail)?.means.remove(0);
+    let forced = m.teacher_forced(&cloud, &[truth.clone()])?.means.remove(0);
     print("single", 0, &[&truth[..1], &forced[..]].concat());
     print("mean", 0, &mean);
     for (k, d) in drawn.iter().enumerate() {
@@ -94,7 +93,7 @@ pub fn score(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: i
     let (m, dir) = model_and_data(plan, store, model, data)?;
     let s = read_simulation(&dir, sim)?;
     let cloud = vec![m.prepare_cloud(&s.canonical, s.scale)];
-    let tf = m.teacher_forced(&cloud, &[s.states.clone()]).map_err(|e| CliError::Failed(e.to_string()))?;
+    let tf = m.teacher_forced(&cloud, &[s.states.clone()])?;
     let (transitions, ll) = (s.states.len() - 1, tf.log_likelihood[0]);
     if json {
         let si = m.log_likelihood_to_si(ll, transitions);

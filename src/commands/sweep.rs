@@ -22,9 +22,24 @@ pub struct Axis {
     pub values: Vec<String>,
 }
 
+/// A `--sweep` that is not `KEY=V1,V2,…`; each names the axis as given (`spec`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AxisError {
+    /// No `=`, or nothing before it.
+    #[error("--sweep `{spec}`: expected KEY=V1,V2,…")]
+    Syntax { spec: String },
+    /// The value at `position` (from 0) is empty, as in `a=1,,2` or `a=1,`.
+    #[error("--sweep `{spec}`: expected KEY=V1,V2,… with no empty value")]
+    EmptyValue { spec: String, position: usize },
+}
+
 /// Parses `KEY=V1,V2,…`. Commas inside brackets or braces belong to a value (`[0.1,0.2]`).
-pub fn parse_axis(spec: &str) -> Result<Axis, String> {
-    let (key, rest) = spec.split_once('=').ok_or_else(|| format!("--sweep `{spec}`: expected KEY=V1,V2,…"))?;
+pub fn parse_axis(spec: &str) -> Result<Axis, AxisError> {
+    let syntax = || AxisError::Syntax { spec: spec.to_string() };
+    let (key, rest) = spec.split_once('=').ok_or_else(syntax)?;
+    if key.trim().is_empty() {
+        return Err(syntax());
+    }
     let (mut values, mut depth, mut current) = (Vec::new(), 0i32, String::new());
     for ch in rest.chars() {
         match ch {
@@ -39,8 +54,8 @@ pub fn parse_axis(spec: &str) -> Result<Axis, String> {
         current.push(ch);
     }
     values.push(current.trim().to_string());
-    if key.trim().is_empty() || values.iter().any(String::is_empty) {
-        return Err(format!("--sweep `{spec}`: expected KEY=V1,V2,… with no empty value"));
+    if let Some(position) = values.iter().position(String::is_empty) {
+        return Err(AxisError::EmptyValue { spec: spec.to_string(), position });
     }
     Ok(Axis { key: key.trim().to_string(), values })
 }
@@ -128,9 +143,9 @@ fn chosen_cells(plan: &Plan, given: &[String], targets: &[String]) -> Result<Vec
         }
         seen
     } else {
-        given.iter().map(|s| parse_cell(s)).collect::<Result<_, _>>().map_err(|e| CliError::Usage(format!("--cell: {e}")))?
+        given.iter().map(|s| parse_cell(s)).collect::<Result<_, _>>()?
     };
-    let selected = plan.select(targets).map_err(CliError::Usage)?;
+    let selected = plan.select(targets)?;
     let names: Vec<&str> = selected.iter().map(|&i| plan.stages[i].name.as_str()).collect();
     let kept: Vec<CellRef> = cells.into_iter().filter(|c| names.contains(&c.stage.as_str())).collect();
     if kept.is_empty() {
@@ -162,8 +177,16 @@ mod tests {
         let a = parse_axis("shapes.cylinder.radius=[0.1,0.2],[0.2, 0.3]").unwrap();
         assert_eq!(a.key, "shapes.cylinder.radius");
         assert_eq!(a.values, vec!["[0.1,0.2]", "[0.2, 0.3]"]);
-        assert!(parse_axis("train.steps").is_err());
-        assert!(parse_axis("train.steps=1,,2").is_err());
+    }
+
+    #[test]
+    fn bad_axes_name_the_spec_and_the_empty_value() {
+        assert_eq!(parse_axis("train.steps"), Err(AxisError::Syntax { spec: "train.steps".into() }));
+        assert_eq!(parse_axis(" =1,2"), Err(AxisError::Syntax { spec: " =1,2".into() }));
+        let e = parse_axis("train.steps=1,,2").unwrap_err();
+        assert_eq!(e, AxisError::EmptyValue { spec: "train.steps=1,,2".into(), position: 1 });
+        assert_eq!(e.to_string(), "--sweep `train.steps=1,,2`: expected KEY=V1,V2,… with no empty value");
+        assert_eq!(parse_axis("a=1,"), Err(AxisError::EmptyValue { spec: "a=1,".into(), position: 1 }));
     }
 
     #[test]

@@ -33,6 +33,35 @@ pub struct ExecutorSettings {
 /// The key a profile's executor settings sit under, beside its kinds and stages.
 pub const KEY: &str = "executor";
 
-pub fn parse(value: &serde_yaml::Mapping) -> Result<ExecutorSettings, String> {
-    serde_yaml::from_value(serde_yaml::Value::Mapping(value.clone())).map_err(|e| format!("`executor`: {e}"))
+/// A profile's `executor` entry that does not read as [`ExecutorSettings`]; the source says which
+/// key or value (an unknown key with the valid ones, an unknown `kind`, a value of the wrong type).
+#[derive(Debug, thiserror::Error)]
+#[error("`{}`", KEY)]
+pub struct ExecutorError {
+    #[source]
+    pub source: serde_yaml::Error,
+}
+
+pub fn parse(value: &serde_yaml::Mapping) -> Result<ExecutorSettings, ExecutorError> {
+    serde_yaml::from_value(serde_yaml::Value::Mapping(value.clone())).map_err(|source| ExecutorError { source })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error_chain::chain;
+
+    fn parsed(yaml: &str) -> Result<ExecutorSettings, ExecutorError> {
+        parse(&serde_yaml::from_str(yaml).unwrap())
+    }
+
+    #[test]
+    fn settings_are_read_and_bad_ones_name_the_key() {
+        let s = parsed("{kind: slurm, partition: gpu, args: [--gres=gpu:1]}").unwrap();
+        assert_eq!((s.kind, s.partition.as_deref(), s.args.len()), (ExecutorKind::Slurm, Some("gpu"), 1));
+        let e = chain(&parsed("{kind: slurm, partiton: gpu}").unwrap_err());
+        assert!(e.starts_with("`executor`: unknown field `partiton`, expected one of"), "{e}");
+        let e = chain(&parsed("{kind: slurmm}").unwrap_err());
+        assert!(e.starts_with("`executor`: ") && e.contains("unknown variant `slurmm`"), "{e}");
+    }
 }

@@ -57,55 +57,87 @@ impl Expectation {
     }
 }
 
-pub fn parse_cell(s: &str) -> Result<CellRef, String> {
+/// A cell reference that is not three words.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cell `{text}` must be written `STAGE ROW COLUMN`")]
+pub struct CellRefError {
+    pub text: String,
+}
+
+pub fn parse_cell(s: &str) -> Result<CellRef, CellRefError> {
     let parts: Vec<&str> = s.split_whitespace().collect();
     match parts.as_slice() {
         [stage, row, column] => Ok(CellRef { stage: stage.to_string(), row: row.to_string(), column: column.to_string() }),
-        _ => Err(format!("cell `{s}` must be written `STAGE ROW COLUMN`")),
+        _ => Err(CellRefError { text: s.to_string() }),
     }
 }
 
 /// The significance level of an `order` unless the manifest gives one.
 pub const DEFAULT_ALPHA: f64 = 0.05;
 
+/// Why an expectation, as written, is not one `check` can verify.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExpectationError {
+    #[error("`{field}` must be a finite number")]
+    NotFinite { field: &'static str, value: f64 },
+    #[error("`order` cannot be combined with `cell`, `value`, `min` or `max`")]
+    OrderWithCell,
+    #[error("`order` needs at least two cells")]
+    OrderTooShort { cells: usize },
+    #[error("`alpha` must lie in (0, 0.5), got {alpha}")]
+    AlphaOutOfRange { alpha: f64 },
+    #[error("`alpha` is the level of an `order`")]
+    AlphaWithoutOrder,
+    #[error("an expectation needs `cell` (or `order`)")]
+    NoCell,
+    #[error(transparent)]
+    Cell(#[from] CellRefError),
+    #[error("tolerance `{field}` must be ≥ 0")]
+    NegativeTolerance { field: &'static str, value: f64 },
+    #[error("`value` needs a tolerance: `abs`, `rel` or both")]
+    NoTolerance,
+    #[error("give either `value` (with `abs`/`rel`) or `min`/`max`")]
+    NoTarget,
+}
+
 /// Checks the shape of one expectation.
-pub fn validate(raw: &RawExpectation) -> Result<Expectation, String> {
-    for (name, v) in [("value", raw.value), ("abs", raw.abs), ("rel", raw.rel), ("min", raw.min), ("max", raw.max), ("alpha", raw.alpha)] {
-        if matches!(v, Some(x) if !x.is_finite()) {
-            return Err(format!("`{name}` must be a finite number"));
+pub fn validate(raw: &RawExpectation) -> Result<Expectation, ExpectationError> {
+    for (field, v) in [("value", raw.value), ("abs", raw.abs), ("rel", raw.rel), ("min", raw.min), ("max", raw.max), ("alpha", raw.alpha)] {
+        if let Some(value) = v.filter(|x| !x.is_finite()) {
+            return Err(ExpectationError::NotFinite { field, value });
         }
     }
     if let Some(order) = &raw.order {
         if raw.cell.is_some() || raw.value.is_some() || raw.min.is_some() || raw.max.is_some() {
-            return Err("`order` cannot be combined with `cell`, `value`, `min` or `max`".into());
+            return Err(ExpectationError::OrderWithCell);
         }
         if order.len() < 2 {
-            return Err("`order` needs at least two cells".into());
+            return Err(ExpectationError::OrderTooShort { cells: order.len() });
         }
         let alpha = raw.alpha.unwrap_or(DEFAULT_ALPHA);
         if !(alpha > 0.0 && alpha < 0.5) {
-            return Err(format!("`alpha` must lie in (0, 0.5), got {alpha}"));
+            return Err(ExpectationError::AlphaOutOfRange { alpha });
         }
         return Ok(Expectation::Order { cells: order.iter().map(|c| parse_cell(c)).collect::<Result<_, _>>()?, alpha });
     }
     if raw.alpha.is_some() {
-        return Err("`alpha` is the level of an `order`".into());
+        return Err(ExpectationError::AlphaWithoutOrder);
     }
-    let cell = parse_cell(raw.cell.as_deref().ok_or("an expectation needs `cell` (or `order`)")?)?;
-    for (name, v) in [("abs", raw.abs), ("rel", raw.rel)] {
-        if matches!(v, Some(t) if !(t >= 0.0)) {
-            return Err(format!("tolerance `{name}` must be ≥ 0"));
+    let cell = parse_cell(raw.cell.as_deref().ok_or(ExpectationError::NoCell)?)?;
+    for (field, v) in [("abs", raw.abs), ("rel", raw.rel)] {
+        if let Some(value) = v.filter(|t| !(*t >= 0.0)) {
+            return Err(ExpectationError::NegativeTolerance { field, value });
         }
     }
     match (raw.value, raw.min, raw.max) {
         (Some(value), None, None) => {
             if raw.abs.is_none() && raw.rel.is_none() {
-                return Err("`value` needs a tolerance: `abs`, `rel` or both".into());
+                return Err(ExpectationError::NoTolerance);
             }
             Ok(Expectation::Near { cell, value, abs: raw.abs, rel: raw.rel })
         }
         (None, min, max) if min.is_some() || max.is_some() => Ok(Expectation::Bound { cell, min, max }),
-        _ => Err("give either `value` (with `abs`/`rel`) or `min`/`max`".into()),
+        _ => Err(ExpectationError::NoTarget),
     }
 }
 
@@ -119,9 +151,10 @@ mod tests {
 
     #[test]
     fn non_finite_numbers_are_refused() {
-        for yaml in ["{cell: s r c, value: .nan, abs: 1}", "{cell: s r c, value: 1, abs: .inf}", "{cell: s r c, max: .nan}"] {
+        for (yaml, field) in [("{cell: s r c, value: .nan, abs: 1}", "value"), ("{cell: s r c, value: 1, abs: .inf}", "abs"), ("{cell: s r c, max: .nan}", "max")] {
             let e = validate(&raw(yaml)).unwrap_err();
-            assert!(e.contains("finite"), "{yaml}: {e}");
+            assert!(matches!(e, ExpectationError::NotFinite { field: f, .. } if f == field), "{yaml}: {e:?}");
+            assert_eq!(e.to_string(), format!("`{field}` must be a finite number"));
         }
     }
 
@@ -131,7 +164,20 @@ mod tests {
         assert_eq!(alpha, DEFAULT_ALPHA);
         let Expectation::Order { alpha, .. } = validate(&raw("{order: [s r a, s r b], alpha: 0.01}")).unwrap() else { panic!("an order") };
         assert_eq!(alpha, 0.01);
-        assert!(validate(&raw("{order: [s r a, s r b], alpha: 0.7}")).unwrap_err().contains("alpha"));
-        assert!(validate(&raw("{cell: s r c, max: 1, alpha: 0.1}")).unwrap_err().contains("order"));
+        let e = validate(&raw("{order: [s r a, s r b], alpha: 0.7}")).unwrap_err();
+        assert_eq!((e.clone(), e.to_string()), (ExpectationError::AlphaOutOfRange { alpha: 0.7 }, "`alpha` must lie in (0, 0.5), got 0.7".into()));
+        assert_eq!(validate(&raw("{cell: s r c, max: 1, alpha: 0.1}")).unwrap_err(), ExpectationError::AlphaWithoutOrder);
+        assert_eq!(validate(&raw("{order: [s r a]}")).unwrap_err(), ExpectationError::OrderTooShort { cells: 1 });
+    }
+
+    #[test]
+    fn cells_are_three_words_and_tolerances_not_negative() {
+        let e = validate(&raw("{order: [s r a, s r]}")).unwrap_err();
+        assert_eq!(e, ExpectationError::Cell(CellRefError { text: "s r".into() }));
+        assert_eq!(e.to_string(), "cell `s r` must be written `STAGE ROW COLUMN`");
+        assert_eq!(validate(&raw("{cell: s r c, value: 1, rel: -0.5}")).unwrap_err(), ExpectationError::NegativeTolerance { field: "rel", value: -0.5 });
+        assert_eq!(validate(&raw("{cell: s r c, value: 1}")).unwrap_err(), ExpectationError::NoTolerance);
+        assert_eq!(validate(&raw("{cell: s r c}")).unwrap_err(), ExpectationError::NoTarget);
+        assert_eq!(validate(&raw("{value: 1, abs: 1}")).unwrap_err(), ExpectationError::NoCell);
     }
 }

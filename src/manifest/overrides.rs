@@ -28,11 +28,55 @@ impl Override {
     }
 }
 
+/// Why a `--set` was refused; each names the override as given (`text`).
+#[derive(Debug, thiserror::Error)]
+pub enum OverrideError {
+    /// No `=`, or an empty key (`train..steps=1`).
+    #[error("`--set {text}`: expected SCOPE.KEY=VALUE, e.g. `train.steps=5000` or `train/cylinders-gru.steps=5000`")]
+    Syntax { text: String },
+    /// What comes before the key is neither a kind nor a stage.
+    #[error("`--set {text}`: `{scope}` is neither a stage kind nor a stage{}", did_you_mean(suggestion))]
+    UnknownScope { text: String, scope: String, suggestion: Option<String> },
+    #[error("`--set {text}`: unknown stage kind `{kind}`")]
+    UnknownKind { text: String, kind: String },
+    #[error("`--set {text}`: the value is not YAML")]
+    NotYaml {
+        text: String,
+        #[source]
+        source: serde_yaml::Error,
+    },
+    /// YAML that JSON cannot hold (a mapping with non-string keys, say).
+    #[error("`--set {text}`: the value cannot be a parameter")]
+    NotAParameter {
+        text: String,
+        #[source]
+        source: serde_json::Error,
+    },
+    #[error("`--set {text}`: no value after `=` (write `null` to unset a parameter)")]
+    NoValue { text: String },
+    /// A dotted key goes through a parameter that holds a value, not keys.
+    #[error("`--set {text}`: `{parent}` is not a mapping, so it has no key `{key}`")]
+    NotAMapping { text: String, parent: String, key: String },
+    /// The stage's kind refused the parameters the override made.
+    #[error("`--set {text}`: stage `{stage}`")]
+    Refused {
+        text: String,
+        stage: String,
+        #[source]
+        source: stage_api::ParamError,
+    },
+}
+
+/// `; did you mean `x`?` when there is a near name.
+fn did_you_mean(suggestion: &Option<String>) -> String {
+    suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default()
+}
+
 /// Parses `text` against the known kinds and stage names. The scope is the longest known kind or
 /// stage name followed by `.` (stage names may themselves hold dots).
-pub fn parse<'a>(text: &str, kinds: &[&'a str], stages: &[&'a str]) -> Result<Override, String> {
-    let usage = || format!("`--set {text}`: expected SCOPE.KEY=VALUE, e.g. `train.steps=5000` or `train/cylinders-gru.steps=5000`");
-    let (lhs, rhs) = text.split_once('=').ok_or_else(usage)?;
+pub fn parse<'a>(text: &str, kinds: &[&'a str], stages: &[&'a str]) -> Result<Override, OverrideError> {
+    let syntax = || OverrideError::Syntax { text: text.to_string() };
+    let (lhs, rhs) = text.split_once('=').ok_or_else(syntax)?;
     let scope = kinds
         .iter()
         .chain(stages)
@@ -41,25 +85,25 @@ pub fn parse<'a>(text: &str, kinds: &[&'a str], stages: &[&'a str]) -> Result<Ov
         .copied();
     let Some(scope) = scope else {
         let first = lhs.rsplit_once('.').map(|(s, _)| s).unwrap_or(lhs);
-        let hint = nearest(first, kinds.iter().chain(stages).copied()).map(|s| format!("; did you mean `{s}`?")).unwrap_or_default();
-        return Err(format!("`--set {text}`: `{first}` is neither a stage kind nor a stage{hint}"));
+        let suggestion = nearest(first, kinds.iter().chain(stages).copied());
+        return Err(OverrideError::UnknownScope { text: text.to_string(), scope: first.to_string(), suggestion });
     };
     let path: Vec<String> = lhs[scope.len() + 1..].split('.').map(str::to_string).collect();
     if path.iter().any(String::is_empty) {
-        return Err(usage());
+        return Err(syntax());
     }
     let yaml: serde_yaml::Value =
-        serde_yaml::from_str(rhs).map_err(|e| format!("`--set {text}`: the value is not YAML: {e}"))?;
-    let value = serde_json::to_value(yaml).map_err(|e| format!("`--set {text}`: the value cannot be a parameter: {e}"))?;
+        serde_yaml::from_str(rhs).map_err(|source| OverrideError::NotYaml { text: text.to_string(), source })?;
+    let value = serde_json::to_value(yaml).map_err(|source| OverrideError::NotAParameter { text: text.to_string(), source })?;
     // An empty value is YAML's null: say so rather than set a parameter to null by accident.
     if rhs.trim().is_empty() {
-        return Err(format!("`--set {text}`: no value after `=` (write `null` to unset a parameter)"));
+        return Err(OverrideError::NoValue { text: text.to_string() });
     }
     Ok(Override { scope: scope.to_string(), path, value, text: text.to_string() })
 }
 
 /// Sets the override's value in `params`, creating nested maps as needed.
-pub fn apply(o: &Override, params: &mut Map<String, Value>) -> Result<(), String> {
+pub fn apply(o: &Override, params: &mut Map<String, Value>) -> Result<(), OverrideError> {
     let mut map = params;
     for (i, key) in o.path.iter().enumerate() {
         if i + 1 == o.path.len() {
@@ -67,8 +111,10 @@ pub fn apply(o: &Override, params: &mut Map<String, Value>) -> Result<(), String
             return Ok(());
         }
         let entry = map.entry(key.clone()).or_insert_with(|| Value::Object(Map::new()));
-        map = entry.as_object_mut().ok_or_else(|| {
-            format!("`--set {}`: `{}` is not a mapping, so it has no key `{}`", o.text, o.path[..=i].join("."), o.path[i + 1])
+        map = entry.as_object_mut().ok_or_else(|| OverrideError::NotAMapping {
+            text: o.text.clone(),
+            parent: o.path[..=i].join("."),
+            key: o.path[i + 1].clone(),
         })?;
     }
     unreachable!("paths are not empty")
@@ -77,6 +123,7 @@ pub fn apply(o: &Override, params: &mut Map<String, Value>) -> Result<(), String
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error_chain::chain;
 
     const KINDS: [&str; 2] = ["train", "shapes"];
     const STAGES: [&str; 2] = ["train/cylinders-gru", "train/a.b"];
@@ -99,12 +146,28 @@ mod tests {
 
     #[test]
     fn bad_overrides_say_what_was_expected() {
-        assert!(parse("train.steps", &KINDS, &STAGES).unwrap_err().contains("SCOPE.KEY=VALUE"));
-        assert!(parse("trian.steps=3", &KINDS, &STAGES).unwrap_err().contains("did you mean `train`?"));
-        assert!(parse("train.steps=", &KINDS, &STAGES).unwrap_err().contains("no value"));
-        assert!(parse("train..steps=1", &KINDS, &STAGES).is_err());
+        let text = |e: OverrideError| chain(&e);
+        assert!(matches!(parse("train.steps", &KINDS, &STAGES), Err(OverrideError::Syntax { text }) if text == "train.steps"));
+        assert!(text(parse("train.steps", &KINDS, &STAGES).unwrap_err()).contains("SCOPE.KEY=VALUE"));
+        assert!(matches!(parse("train..steps=1", &KINDS, &STAGES), Err(OverrideError::Syntax { .. })));
+        let e = parse("trian.steps=3", &KINDS, &STAGES).unwrap_err();
+        assert!(matches!(&e, OverrideError::UnknownScope { scope, suggestion: Some(s), .. } if scope == "trian" && s == "train"), "{e:?}");
+        assert_eq!(text(e), "`--set trian.steps=3`: `trian` is neither a stage kind nor a stage; did you mean `train`?");
+        assert!(matches!(parse("train.steps=", &KINDS, &STAGES), Err(OverrideError::NoValue { .. })));
         let o = parse("train.steps.inner=1", &KINDS, &STAGES).unwrap();
         let mut m = serde_json::json!({"steps": 5}).as_object().unwrap().clone();
-        assert!(apply(&o, &mut m).unwrap_err().contains("`steps` is not a mapping"));
+        let e = apply(&o, &mut m).unwrap_err();
+        assert!(matches!(&e, OverrideError::NotAMapping { parent, key, .. } if parent == "steps" && key == "inner"), "{e:?}");
+        assert_eq!(text(e), "`--set train.steps.inner=1`: `steps` is not a mapping, so it has no key `inner`");
+    }
+
+    #[test]
+    fn a_value_that_is_not_yaml_keeps_the_parser_s_reason() {
+        let e = parse("train.steps=[1", &KINDS, &STAGES).unwrap_err();
+        let OverrideError::NotYaml { source, .. } = &e else { panic!("not YAML: {e:?}") };
+        let said = source.to_string();
+        assert!(!said.is_empty());
+        // The reason is printed once, after the override it is about.
+        assert_eq!(chain(&e), format!("`--set train.steps=[1`: the value is not YAML: {said}"));
     }
 }

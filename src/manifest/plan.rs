@@ -8,13 +8,13 @@ use std::path::{Path, PathBuf};
 use serde_json::{Map, Value};
 use stage_api::Stage;
 
-use super::error::ManifestError;
+use super::error::{Cause, ManifestError};
 use super::expand::{expand, ExpandedStage};
 use super::expectations::{self, Expectation};
 use super::executor::{self, ExecutorSettings};
 use super::limits;
 use super::locate;
-use super::overrides::{self, Override};
+use super::overrides::{self, Override, OverrideError};
 use super::raw::RawManifest;
 use super::replicate::{replicate, Unit};
 use crate::registry;
@@ -67,6 +67,15 @@ pub struct Plan {
     pub device: String,
 }
 
+/// A target (of `run`, `path`, `sweep` …) that names no stage.
+#[derive(Debug, thiserror::Error)]
+#[error("no stage matches `{target}`{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
+pub struct TargetError {
+    pub target: String,
+    /// The nearest stage name, if one is near.
+    pub suggestion: Option<String>,
+}
+
 impl Plan {
     /// The `--set` overrides that reach stage `name` of kind `kind`, as given.
     pub fn overrides_of(&self, name: &str, kind: &str) -> Vec<String> {
@@ -80,7 +89,7 @@ impl Plan {
 
     /// The stages that `targets` name themselves: `all`, a full name (with its replicates), a
     /// kind, or a name prefix such as `train/` or `train/cylinders-`.
-    pub fn matched(&self, targets: &[String]) -> Result<BTreeSet<usize>, String> {
+    pub fn matched(&self, targets: &[String]) -> Result<BTreeSet<usize>, TargetError> {
         let mut wanted = BTreeSet::new();
         for t in targets {
             let matched: Vec<usize> = if t == "all" {
@@ -100,10 +109,8 @@ impl Plan {
                     .collect()
             };
             if matched.is_empty() {
-                let hint = nearest(t, self.stages.iter().map(|s| s.name.as_str()))
-                    .map(|s| format!(" (did you mean `{s}`?)"))
-                    .unwrap_or_default();
-                return Err(format!("no stage matches `{t}`{hint}"));
+                let suggestion = nearest(t, self.stages.iter().map(|s| s.name.as_str()));
+                return Err(TargetError { target: t.clone(), suggestion });
             }
             wanted.extend(matched);
         }
@@ -111,7 +118,7 @@ impl Plan {
     }
 
     /// The stages that `targets` name, with everything they need, in dependency order.
-    pub fn select(&self, targets: &[String]) -> Result<Vec<usize>, String> {
+    pub fn select(&self, targets: &[String]) -> Result<Vec<usize>, TargetError> {
         let mut closure = BTreeSet::new();
         let mut todo: Vec<usize> = self.matched(targets)?.into_iter().collect();
         while let Some(i) = todo.pop() {
@@ -130,7 +137,7 @@ pub fn load(file: &Path, profile: &str) -> Result<Plan, ManifestError> {
 
 /// Reads and validates the manifest under `profile` with `--set` overrides laid over it.
 pub fn load_with(file: &Path, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
-    let bytes = std::fs::read(file).map_err(|e| ManifestError::new(file, None, format!("cannot read the manifest: {e}")))?;
+    let bytes = std::fs::read(file).map_err(|e| ManifestError::caused(file, None, "", Cause::Unreadable(e)))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
@@ -152,10 +159,7 @@ pub fn parse(file: &Path, text: &str, profile: &str) -> Result<Plan, ManifestErr
 pub fn parse_with(file: &Path, text: &str, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
     let plan = parse_profile(file, text, profile, overrides)?;
     for other in plan.profiles.iter().filter(|p| *p != profile) {
-        parse_profile(file, text, other, &[]).map_err(|mut e| {
-            e.message = format!("profile `{other}`: {}", e.message);
-            e
-        })?;
+        parse_profile(file, text, other, &[]).map_err(|e| e.within(&format!("profile `{other}`")))?;
     }
     Ok(plan)
 }
@@ -169,6 +173,11 @@ struct Source<'a> {
 impl Source<'_> {
     fn err(&self, line: Option<usize>, message: String) -> ManifestError {
         ManifestError::new(self.file, line, message)
+    }
+
+    /// An error that `cause` says, found in `context` (empty when the cause says where).
+    fn caused(&self, line: Option<usize>, context: String, cause: impl Into<Cause>) -> ManifestError {
+        ManifestError::caused(self.file, line, context, cause)
     }
 }
 
@@ -296,7 +305,7 @@ fn overlay_of(
     }
     let mut overlay = raw.profiles.get(profile).cloned().unwrap_or_default();
     let executor = match overlay.remove(executor::KEY) {
-        Some(m) => executor::parse(&m).map_err(|e| src.err(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`: {e}")))?,
+        Some(m) => executor::parse(&m).map_err(|e| src.caused(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`"), e))?,
         None => ExecutorSettings::default(),
     };
     for (p, entries) in &raw.profiles {
@@ -320,11 +329,11 @@ fn parse_overrides(src: &Source, overrides: &[String], names: &BTreeSet<String>)
     let kind_names = registry::kind_names();
     let stage_names: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut parsed: Vec<Override> =
-        overrides.iter().map(|o| overrides::parse(o, &kind_names, &stage_names)).collect::<Result<_, _>>().map_err(|m| src.err(None, m))?;
+        overrides.iter().map(|o| overrides::parse(o, &kind_names, &stage_names)).collect::<Result<_, _>>().map_err(|e| src.caused(None, String::new(), e))?;
     parsed.sort_by_key(|o| !o.is_kind());
     for o in parsed.iter().filter(|o| o.is_kind()) {
         if registry::kind(&o.scope).is_none() {
-            return Err(src.err(None, format!("`--set {}`: unknown stage kind `{}`", o.text, o.scope)));
+            return Err(src.caused(None, String::new(), OverrideError::UnknownKind { text: o.text.clone(), kind: o.scope.clone() }));
         }
     }
     Ok(parsed)
@@ -357,7 +366,7 @@ fn merge_params(
             merged.extend(m);
         }
         for o in parsed.iter().filter(|o| o.scope == kind.kind() || o.scope == s.name) {
-            overrides::apply(o, &mut merged).map_err(|m| src.err(None, m))?;
+            overrides::apply(o, &mut merged).map_err(|e| src.caused(None, String::new(), e))?;
         }
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
@@ -415,14 +424,14 @@ fn plan_stages(
         let params = kind.params(&u.params).map_err(|e| {
             let from_cli = parsed.iter().find(|o| o.key() == e.key() && (o.scope == kind.kind() || u.name.starts_with(&o.scope)));
             if let Some(o) = from_cli {
-                return src.err(None, format!("`--set {}`: stage `{}`: {e}", o.text, u.name));
+                return src.caused(None, String::new(), OverrideError::Refused { text: o.text.clone(), stage: u.name.clone(), source: e });
             }
             let line = locate::key_line(text, &s.written_name, e.key())
                 .filter(|_| s.params.contains_key(e.key()))
                 .or_else(|| locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key()))))
                 .or_else(|| locate::section_key_line(text, "defaults", e.key()))
                 .or_else(|| locate::stage_line(text, &s.written_name));
-            src.err(line, format!("stage `{}`: {e}", u.name))
+            src.caused(line, String::new(), Cause::Param { stage: u.name.clone(), source: e })
         })?;
         stages.push(PlannedStage { name: u.name.clone(), kind, params, inputs, seed: stage_api::rng::derive_seed(raw.seed, &u.name) });
     }
@@ -445,7 +454,7 @@ fn plan_expectations(
             return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectations for unknown profile `{p}`")));
         }
         for e in list {
-            let ex = expectations::validate(e).map_err(|m| src.err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`: {m}")))?;
+            let ex = expectations::validate(e).map_err(|m| src.caused(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`"), m))?;
             for c in ex.cells() {
                 if !index.contains_key(c.stage.as_str()) {
                     return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}` reads unknown stage `{}`", c.stage)));
@@ -534,7 +543,7 @@ fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
             None => format!("line {l}"),
         };
         let within = message.split(": duplicate key").next().unwrap_or("").to_string();
-        return ManifestError { file: file.into(), line, column, message: format!("duplicate key `{key}` in `{within}` ({both}): the second would silently replace the first") };
+        return ManifestError { file: file.into(), line, column, message: format!("duplicate key `{key}` in `{within}` ({both}): the second would silently replace the first"), cause: None };
     }
     if !message.contains("unknown field") && !message.contains("invalid type") && !message.contains("missing field") {
         message = format!("YAML syntax error: {message}");
@@ -546,5 +555,5 @@ fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
             message.push_str(&format!(" (did you mean `{s}`?)"));
         }
     }
-    ManifestError { file: file.into(), line, column, message }
+    ManifestError { file: file.into(), line, column, message, cause: None }
 }

@@ -12,7 +12,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::console::state;
-use crate::error_chain::chain;
 use crate::manifest::executor::ExecutorSettings;
 use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
@@ -48,13 +47,13 @@ extern "C" fn on_interrupt(_: libc::c_int) {
 const POLL: Duration = Duration::from_millis(500);
 
 pub fn run(plan: &Plan, store: &Store, opts: &SlurmRun) -> Result<(), CliError> {
-    let selection = plan.select(opts.targets).map_err(CliError::Usage)?;
+    let selection = plan.select(opts.targets)?;
     let resolved = resolve(plan, store, &selection);
     let folders = Folders::prepare(store)?;
     let started = Instant::now();
     let submitted = submit(plan, &selection, &resolved, &folders, opts)?;
     let record: Vec<Submitted> = submitted.iter().map(|(_, s)| s.clone()).collect();
-    jobs::write(store, &record).map_err(|e| CliError::Failed(format!("cannot record the submitted jobs: {e}")))?;
+    jobs::write(store, &record).map_err(CliError::io("cannot record the submitted jobs"))?;
     if submitted.is_empty() {
         println!("nothing to run: all {} stage(s) are fresh (profile `{}`)", selection.len(), plan.profile);
         return publish(plan, store, &selection, opts);
@@ -95,11 +94,11 @@ impl Folders {
             std::fs::create_dir_all(&store.root)?;
             std::fs::canonicalize(&store.root)
         });
-        let root = root.map_err(|e| CliError::Failed(format!("cannot create the store {}: {e}", store.root.display())))?;
-        store.mark().map_err(|e| CliError::Failed(format!("cannot mark {} as a store: {e}", root.display())))?;
+        let root = root.map_err(CliError::io(format!("cannot create the store {}", store.root.display())))?;
+        store.mark().map_err(CliError::io(format!("cannot mark {} as a store", root.display())))?;
         let (logs, scripts) = (root.join("logs").join("slurm"), root.join("slurm").join("scripts"));
         for d in [&logs, &scripts] {
-            std::fs::create_dir_all(d).map_err(|e| CliError::Failed(format!("cannot create {}: {e}", d.display())))?;
+            std::fs::create_dir_all(d).map_err(CliError::io(format!("cannot create {}", d.display())))?;
         }
         Ok(Folders { root, logs, scripts })
     }
@@ -114,7 +113,7 @@ fn submit(
     folders: &Folders,
     opts: &SlurmRun,
 ) -> Result<Vec<(usize, Submitted)>, CliError> {
-    let exe = std::env::current_exe().map_err(|e| CliError::Failed(format!("cannot find this program's path: {e}")))?;
+    let exe = std::env::current_exe().map_err(CliError::io("cannot find this program's path"))?;
     let mut submitted: Vec<(usize, Submitted)> = Vec::new();
     let mut job_of: BTreeMap<usize, u64> = BTreeMap::new();
     for &i in selection {
@@ -127,7 +126,7 @@ fn submit(
         let safe = s.name.replace('/', "__");
         let script = folders.scripts.join(format!("{safe}.sh"));
         std::fs::write(&script, job_script(&exe, &opts.manifest, &folders.root, plan, &s.name, threads, &opts.device))
-            .map_err(|e| CliError::Failed(format!("cannot write {}: {e}", script.display())))?;
+            .map_err(CliError::io(format!("cannot write {}", script.display())))?;
         let deps: Vec<u64> = s.inputs.values().flatten().filter_map(|u| job_of.get(u).copied()).collect();
         let args = sbatch_args(&s.name, &folders.logs.join(format!("{safe}-%j.log")), threads, &deps, &opts.settings, &script);
         let job = match commands::sbatch(&args) {
@@ -136,7 +135,7 @@ fn submit(
                 // Nothing half-submitted is left running.
                 let ids: Vec<u64> = submitted.iter().map(|(_, s)| s.job).collect();
                 commands::scancel(&ids).ok();
-                return Err(CliError::Failed(format!("submitting `{}`: {}", s.name, chain(&e))));
+                return Err(CliError::Submit { stage: s.name.clone(), source: e });
             }
         };
         job_of.insert(i, job);
@@ -246,7 +245,7 @@ fn publish(plan: &Plan, store: &Store, selection: &[usize], opts: &SlurmRun) -> 
     if reports.is_empty() {
         return Ok(());
     }
-    crate::publish_reports::publish(plan, store, &built, &reports, dest).map_err(|e| CliError::Failed(format!("cannot write {}: {e}", dest.display())))?;
+    crate::publish_reports::publish(plan, store, &built, &reports, dest).map_err(CliError::io(format!("cannot write {}", dest.display())))?;
     println!("reports written to {}", dest.display());
     Ok(())
 }
