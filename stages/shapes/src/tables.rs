@@ -12,28 +12,14 @@ use crate::object::ShapeObject;
 pub fn objects_table(objects: &[ShapeObject], splits: &[&str]) -> Objects {
     let mut t = Objects::default();
     for (o, split) in objects.iter().zip(splits) {
-        let m = o.solid.second_moments;
-        let (lo, hi) = (o.bounds.min, o.bounds.max);
         t.push(ObjectRow {
             object_id: o.id.clone(),
             family: o.family.clone(),
             split: split.to_string(),
-            volume: o.solid.volume,
-            sxx: m[0][0],
-            syy: m[1][1],
-            szz: m[2][2],
-            sxy: m[0][1],
-            sxz: m[0][2],
-            syz: m[1][2],
-            min_x: lo[0],
-            min_y: lo[1],
-            min_z: lo[2],
-            max_x: hi[0],
-            max_y: hi[1],
-            max_z: hi[2],
             method: o.method.name().to_string(),
             triangles: o.mesh.triangles.len() as i64,
             source: o.source.clone(),
+            ..ObjectRow::measured(&o.solid.mass_properties(), o.bounds.min, o.bounds.max)
         });
     }
     t

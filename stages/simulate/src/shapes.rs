@@ -70,27 +70,15 @@ impl ShapeSet {
         let (mut clouds, mut vertices, mut triangles) = (Points::default(), MeshVertices::default(), MeshTriangles::default());
         for (o, pts) in self.objects.iter().zip(points) {
             let bound = |axis: usize, pick: fn(f64, f64) -> f64, from: f64| o.vertices.iter().map(|v| v[axis]).fold(from, pick);
-            let m = o.mass.second_moments;
+            let (min, max) = ([0, 1, 2].map(|k| bound(k, f64::min, f64::MAX)), [0, 1, 2].map(|k| bound(k, f64::max, f64::MIN)));
             objects.push(ObjectRow {
                 object_id: o.id.clone(),
                 family: o.family.clone(),
                 split: o.split.clone(),
-                volume: o.mass.volume,
-                sxx: m[0][0],
-                syy: m[1][1],
-                szz: m[2][2],
-                sxy: m[0][1],
-                sxz: m[0][2],
-                syz: m[1][2],
-                min_x: bound(0, f64::min, f64::MAX),
-                min_y: bound(1, f64::min, f64::MAX),
-                min_z: bound(2, f64::min, f64::MAX),
-                max_x: bound(0, f64::max, f64::MIN),
-                max_y: bound(1, f64::max, f64::MIN),
-                max_z: bound(2, f64::max, f64::MIN),
                 method: "exact".into(),
                 triangles: o.triangles.len() as i64,
                 source: "generated".into(),
+                ..ObjectRow::measured(&o.mass, min, max)
             });
             clouds.push_cloud(&o.id, pts);
             vertices.push_mesh(&o.id, &o.vertices);

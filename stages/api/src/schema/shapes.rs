@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::columns;
+use crate::mass::MassProperties;
 use crate::table::TableError;
 
 columns! {
@@ -72,6 +73,28 @@ fn invalid(dir: &Path, file: &str, reason: String) -> TableError {
 }
 
 impl ObjectRow {
+    /// A row of an object with these mass properties and bounding box (centre-of-mass frame);
+    /// its identity, split, method, triangle count and source are set by the caller.
+    pub fn measured(mass: &MassProperties, min: [f64; 3], max: [f64; 3]) -> ObjectRow {
+        let m = mass.second_moments;
+        ObjectRow {
+            volume: mass.volume,
+            sxx: m[0][0],
+            syy: m[1][1],
+            szz: m[2][2],
+            sxy: m[0][1],
+            sxz: m[0][2],
+            syz: m[1][2],
+            min_x: min[0],
+            min_y: min[1],
+            min_z: min[2],
+            max_x: max[0],
+            max_y: max[1],
+            max_z: max[2],
+            ..ObjectRow::default()
+        }
+    }
+
     /// The symmetric second-moment matrix.
     pub fn second_moments(&self) -> [[f64; 3]; 3] {
         [[self.sxx, self.sxy, self.sxz], [self.sxy, self.syy, self.syz], [self.sxz, self.syz, self.szz]]

@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use super::batch_norm::{coefficients, inv_std, BatchNormParams, Stats, Sums};
 use super::dtype::by_dtype;
 use super::gemm::{add_transposed, axpy, matmul, sum_f64, transpose, Mat};
-use super::{bn_relu, max_pool, simd, slice, tensor, use_custom, with_all};
+use super::{bn_relu, linear_bn_gradients, max_pool, simd, slice, use_custom, with_all, Gradients};
 
 /// Output channels per forward tile: about 2¹⁷ values (channels × P points), at least 512 channels
 /// so that the matrix kernel runs on large blocks — measured fastest for P from 64 to 1024.
@@ -294,7 +294,7 @@ impl CustomOp3 for FeatureMax {
         })
     }
 
-    fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+    fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<Gradients> {
         let s = self.saved.lock().expect("saved lock").clone();
         let (Some(hc), Some(gram_w)) = (&s.hc, &s.gram_w) else {
             candle_core::bail!("linear-batch-norm-relu-max: no backward with fixed statistics");
@@ -302,14 +302,13 @@ impl CustomOp3 for FeatureMax {
         let (k, n) = h.dims2()?;
         let c = w.dim(1)?;
         let d = Dims { k, n, c, p: self.group };
-        let (dh, dw, dgb) = by_dtype!(self.name(), h.dtype(), T => {
+        by_dtype!(self.name(), h.dtype(), T => {
             let (dh, dw, dgb) = with_all::<T, _>(&[hc, gram_w, w, gb, y, dy], |t| {
                 let &[hc, gram_w, w, gb, y, dy] = t else { unreachable!("six tensors") };
                 backward(BackwardSlices { hc, gram_w, w, gb, y, dy }, &s, self.eps, d)
             })?;
-            (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
-        });
-        Ok((Some(dh), Some(dw), Some(dgb)))
+            linear_bn_gradients(dh, dw, dgb, (k, n, c), h)
+        })
     }
 }
 

@@ -13,7 +13,7 @@ use super::batch_norm::{BatchNormParams, Norm, Stats};
 use super::bn_relu::{self, Rows};
 use super::dtype::by_dtype;
 use super::gemm::{matmul, Mat};
-use super::{slice, tensor, use_custom, with_all};
+use super::{linear_bn_gradients, slice, use_custom, with_all, Gradients};
 
 #[derive(Default, Clone)]
 struct Saved {
@@ -105,22 +105,20 @@ impl CustomOp3 for LinearBn {
         })
     }
 
-    fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+    fn bwd(&self, h: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<Gradients> {
         let s = self.saved.lock().expect("saved lock").clone();
         let Some(z) = &s.z else {
             candle_core::bail!("linear-batch-norm: no backward with fixed statistics");
         };
         let (k, n) = h.dims2()?;
         let c = w.dim(1)?;
-        let (dh, dw, dgb) = by_dtype!(self.name(), h.dtype(), T => {
+        by_dtype!(self.name(), h.dtype(), T => {
             let (dh, dw, dgb) = with_all::<T, _>(&[z, gb, y, dy, h, w], |t| {
                 let &[z, gb, y, dy, h, w] = t else { unreachable!("six tensors") };
                 backward_slices(Operands { h, w, gb }, Rows { x: z, y, dy }, (k, n, c), &s.stats, self.norm, true)
             })?;
-            let dh = dh.expect("asked for");
-            (tensor(dh, &[k, n], h)?, tensor(dw, &[k, c], h)?, tensor(dgb, &[2, c], h)?)
-        });
-        Ok((Some(dh), Some(dw), Some(dgb)))
+            linear_bn_gradients(dh.expect("asked for"), dw, dgb, (k, n, c), h)
+        })
     }
 }
 

@@ -54,3 +54,11 @@ pub(crate) fn with_all<T: WithDType, R>(ts: &[&Tensor], f: impl FnOnce(&[&[T]]) 
 pub(crate) fn tensor<T: WithDType>(data: Vec<T>, shape: &[usize], like: &Tensor) -> Result<Tensor> {
     Tensor::from_vec(data, shape, like.device())
 }
+
+/// The gradients of a fused linear + batch-norm op as its backward returns them: of the input
+/// `h` (K, N), of the kernel (K, C) and of [γ; β] (2, C), on `h`'s device.
+pub(crate) type Gradients = (Option<Tensor>, Option<Tensor>, Option<Tensor>);
+
+pub(crate) fn linear_bn_gradients<T: WithDType>(dh: Vec<T>, dw: Vec<T>, dgb: Vec<T>, (k, n, c): (usize, usize, usize), h: &Tensor) -> Result<Gradients> {
+    Ok((Some(tensor(dh, &[k, n], h)?), Some(tensor(dw, &[k, c], h)?), Some(tensor(dgb, &[2, c], h)?)))
+}
