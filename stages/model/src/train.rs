@@ -163,32 +163,13 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
         norm
     ));
 
-    let mut history: Vec<LossRow> = Vec::new();
-    let mut start = 0;
-    match resume(ctx, &params_json, &net, &mut adam) {
-        Ok(Some((step, hist))) => {
-            history = hist;
-            start = step;
-            ctx.log(format!("resuming from the checkpoint after step {start}"));
-        }
-        Ok(None) => {}
-        Err(e) => {
-            let aside = checkpoint::set_aside(&ctx.checkpoint_dir)?;
-            ctx.log(format!(
-                "warning: the checkpoint in {} cannot be read ({e}); it is kept as {} and the training starts over",
-                ctx.checkpoint_dir.display(),
-                aside.display()
-            ));
-            // A restore that failed half-way may have overwritten some weights: start afresh.
-            net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
-            adam = Adam::new(net.store.trainable())?;
-        }
-    }
+    let (start, mut history) = start_or_resume(ctx, &cfg, &params_json, &mut net, &mut adam)?;
 
     let maker = BatchMaker { data: &data, norm, points: p.points, window: p.window, device: dev.clone(), dtype: DType::F32 };
     let k = p.windows_per_cloud();
     let sampler = Sampler::new(ctx.seed, data.train.len(), p.batch / k);
     let validation = Validation::new(&data, p, ctx.seed);
+    let batches = Batches { data: &data, maker: &maker, sampler: &sampler, p, seed: ctx.seed };
     let save_checkpoint = |step: usize, history: &[LossRow], adam: &Adam| -> Result<(), StageError> {
         let mut tensors = net.store.tensors();
         tensors.extend(adam.state());
@@ -202,21 +183,7 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
     let t0 = Instant::now();
     for step in start..p.steps {
         let lr = learning_rate(p, step);
-        let mode = Mode::Train { bn_decay: bn_decay(p, step) };
-        let sims: Vec<&Sim> = sampler.sims_for_step(step).iter().map(|&i| &data.train[i]).collect();
-        let (loss, ids) = batch_loss(&net, &maker, p, &sims, mode, ctx.seed, step)?;
-        let value = scalar(&loss)?;
-        if !value.is_finite() {
-            let mut ids = ids;
-            ids.dedup();
-            return Err(StageError::Numerical(format!(
-                "training loss is {value} at step {} (learning rate {lr:.3e}); the batch's simulations: {ids:?}",
-                step + 1
-            )));
-        }
-        let grads = loss.backward().map_err(crate::ModelError::from)?;
-        adam.step(&grads, lr)?;
-        drop(grads);
+        let value = train_step(&net, &mut adam, &batches, step, lr)?;
 
         let done = step + 1;
         let val_loss = if (p.val_every > 0 && done % p.val_every == 0) || done == p.steps {
@@ -243,6 +210,59 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
 
     write_outputs(ctx, p, &net, norm, &data, &history)?;
     Ok(Outcome::Finished)
+}
+
+/// Where the training starts: step 0 with an empty history, or the checkpoint of an interrupted
+/// run of the same parameters. A checkpoint that cannot be read is set aside and the training
+/// starts over from freshly initialised weights (a restore that failed half-way may have
+/// overwritten some).
+fn start_or_resume(ctx: &StageContext, cfg: &ModelConfig, params_json: &serde_json::Value, net: &mut Network, adam: &mut Adam) -> Result<(usize, Vec<LossRow>), StageError> {
+    match resume(ctx, params_json, net, adam) {
+        Ok(Some((step, history))) => {
+            ctx.log(format!("resuming from the checkpoint after step {step}"));
+            Ok((step, history))
+        }
+        Ok(None) => Ok((0, Vec::new())),
+        Err(e) => {
+            let aside = checkpoint::set_aside(&ctx.checkpoint_dir)?;
+            ctx.log(format!(
+                "warning: the checkpoint in {} cannot be read ({e}); it is kept as {} and the training starts over",
+                ctx.checkpoint_dir.display(),
+                aside.display()
+            ));
+            *net = Network::init(cfg, ctx.seed, DType::F32, &net.store.device.clone())?;
+            *adam = Adam::new(net.store.trainable())?;
+            Ok((0, Vec::new()))
+        }
+    }
+}
+
+/// What every training step draws its batch from.
+struct Batches<'a> {
+    data: &'a TrainingSet,
+    maker: &'a BatchMaker<'a>,
+    sampler: &'a Sampler,
+    p: &'a TrainParams,
+    seed: u64,
+}
+
+/// One optimiser step on the step's batch at learning rate `lr`; the batch's loss, which must be
+/// finite.
+fn train_step(net: &Network, adam: &mut Adam, b: &Batches, step: usize, lr: f64) -> Result<f64, StageError> {
+    let mode = Mode::Train { bn_decay: bn_decay(b.p, step) };
+    let sims: Vec<&Sim> = b.sampler.sims_for_step(step).iter().map(|&i| &b.data.train[i]).collect();
+    let (loss, mut ids) = batch_loss(net, b.maker, b.p, &sims, mode, b.seed, step)?;
+    let value = scalar(&loss)?;
+    if !value.is_finite() {
+        ids.dedup();
+        return Err(StageError::Numerical(format!(
+            "training loss is {value} at step {} (learning rate {lr:.3e}); the batch's simulations: {ids:?}",
+            step + 1
+        )));
+    }
+    let grads = loss.backward().map_err(crate::ModelError::from)?;
+    adam.step(&grads, lr)?;
+    Ok(value)
 }
 
 fn write_outputs(
