@@ -3,6 +3,7 @@
 //! every step of a long rollout, and the rollouts kept for figures.
 
 use serde::Serialize;
+use stage_api::schema::evaluation::{FinalStateRow, StoppingRow};
 use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
 
 use crate::dataset::{TrajectorySet, Trajectory};
@@ -58,18 +59,6 @@ pub struct HorizonRow {
     pub errors: HorizonErrors,
 }
 
-/// Error of the predicted final state against the simulator's rest state.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FinalRow {
-    pub sim_id: i64,
-    pub object_id: String,
-    pub frames: usize,
-    /// Rollout steps taken (0 for a model that predicts the rest pose directly).
-    pub steps: usize,
-    pub final_pos_cm: f64,
-    pub final_rot_deg: f64,
-}
-
 /// Error at one step of the long mean rollout.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepRow {
@@ -77,20 +66,6 @@ pub struct StepRow {
     pub step: usize,
     pub pos_cm: f64,
     pub rot_deg: f64,
-}
-
-/// Whether the model stops: its predicted motion late in the rollout of a simulation that has
-/// come to rest early.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StopRow {
-    pub sim_id: i64,
-    pub frames: usize,
-    /// Rollout step the motion is read at.
-    pub step: usize,
-    /// Predicted speed ‖(vx, vz)‖, cm/s.
-    pub speed_cm_s: f64,
-    /// Predicted |yaw rate|, rad/s.
-    pub omega_rad_s: f64,
 }
 
 /// Where a stored trajectory comes from.
@@ -132,9 +107,12 @@ pub struct Evaluation {
     pub kind: DynamicsKind,
     pub trajectories: usize,
     pub horizons: Vec<HorizonRow>,
-    pub finals: Vec<FinalRow>,
+    /// The final-state errors (a row of the final-state table per trajectory).
+    pub finals: Vec<FinalStateRow>,
     pub steps: Vec<StepRow>,
-    pub stops: Vec<StopRow>,
+    /// Whether the model stops: its predicted motion late in the rollout of each simulation at
+    /// rest early.
+    pub stops: Vec<StoppingRow>,
     pub rollouts: Vec<Rollout>,
 }
 
@@ -245,10 +223,10 @@ fn step_errors(
         }
         if t.frames() <= p.rest_by + 1 {
             let v = rolled[i][p.stop_step];
-            ev.stops.push(StopRow {
+            ev.stops.push(StoppingRow {
                 sim_id: t.sim_id,
-                frames: t.frames(),
-                step: p.stop_step,
+                frames: t.frames() as i64,
+                step: p.stop_step as i64,
                 speed_cm_s: 100.0 * v[0].hypot(v[1]),
                 omega_rad_s: v[2].abs(),
             });
@@ -256,11 +234,11 @@ fn step_errors(
         if p.final_state {
             let rest = at_rest(t.states.last().expect("trajectories have frames"));
             let (final_pos_cm, final_rot_deg) = state_errors(&rolled[i][fsteps], &rest);
-            ev.finals.push(FinalRow {
+            ev.finals.push(FinalStateRow {
                 sim_id: t.sim_id,
                 object_id: t.object_id.clone(),
-                frames: t.frames(),
-                steps: fsteps,
+                frames: t.frames() as i64,
+                steps: fsteps as i64,
                 final_pos_cm,
                 final_rot_deg,
             });
@@ -279,10 +257,10 @@ fn direct_final_errors(
     check_count("predicted rest poses", poses.len(), chunk.len())?;
     for (t, pose) in chunk.iter().zip(poses) {
         let (final_pos_cm, final_rot_deg) = rest_errors(pose, t.states.last().expect("trajectories have frames"));
-        ev.finals.push(FinalRow {
+        ev.finals.push(FinalStateRow {
             sim_id: t.sim_id,
             object_id: t.object_id.clone(),
-            frames: t.frames(),
+            frames: t.frames() as i64,
             steps: 0,
             final_pos_cm,
             final_rot_deg,

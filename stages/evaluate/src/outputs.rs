@@ -4,10 +4,10 @@ use std::path::Path;
 
 use serde::Serialize;
 use stage_api::dynamics::DynamicsKind;
-use stage_api::schema::evaluation::{self as schema, FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, Stopping};
+use stage_api::schema::evaluation::{FinalState, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, Stopping};
 use stage_api::StageError;
 
-use crate::evaluation::{Evaluation, FinalRow, HorizonErrors, HorizonRow, Rollout, StepRow, StopRow};
+use crate::evaluation::{Evaluation, HorizonErrors, HorizonRow, Rollout, StepRow};
 use crate::metrics::frame_time_s;
 
 pub use stage_api::schema::evaluation::{FINAL_STATE, PER_STEP, PER_TRAJECTORY, ROLLOUTS, STOPPING};
@@ -16,10 +16,10 @@ pub use stage_api::schema::SUMMARY;
 /// Writes the five tables and `summary.json` into `dir`.
 pub fn write(dir: &Path, ev: &Evaluation) -> Result<(), StageError> {
     horizon_table(&ev.horizons).write(dir)?;
-    final_table(&ev.finals).write(dir)?;
+    ev.finals.iter().cloned().collect::<FinalState>().write(dir)?;
     step_table(&ev.steps).write(dir)?;
     rollout_table(&ev.rollouts).write(dir)?;
-    stop_table(&ev.stops).write(dir)?;
+    ev.stops.iter().cloned().collect::<Stopping>().write(dir)?;
     let path = dir.join(SUMMARY);
     let json = serde_json::to_string_pretty(&summary(ev)).expect("summary serialises");
     std::fs::write(&path, json + "\n").map_err(|e| StageError::io(path, e))
@@ -46,39 +46,10 @@ fn horizon_table(rows: &[HorizonRow]) -> PerTrajectory {
     t
 }
 
-fn final_table(rows: &[FinalRow]) -> FinalState {
-    let mut t = FinalState::default();
-    for r in rows {
-        t.push(FinalStateRow {
-            sim_id: r.sim_id,
-            object_id: r.object_id.clone(),
-            frames: r.frames as i64,
-            steps: r.steps as i64,
-            final_pos_cm: r.final_pos_cm,
-            final_rot_deg: r.final_rot_deg,
-        });
-    }
-    t
-}
-
 fn step_table(rows: &[StepRow]) -> PerStep {
     let mut t = PerStep::default();
     for r in rows {
         t.push(StepErrorRow { sim_id: r.sim_id, step: r.step as i64, t_s: frame_time_s(r.step), pos_cm: r.pos_cm, rot_deg: r.rot_deg });
-    }
-    t
-}
-
-fn stop_table(rows: &[StopRow]) -> Stopping {
-    let mut t = Stopping::default();
-    for r in rows {
-        t.push(schema::StopRow {
-            sim_id: r.sim_id,
-            frames: r.frames as i64,
-            step: r.step as i64,
-            speed_cm_s: r.speed_cm_s,
-            omega_rad_s: r.omega_rad_s,
-        });
     }
     t
 }
@@ -215,7 +186,7 @@ pub fn horizon_means(rows: &[HorizonRow]) -> Vec<HorizonMeans> {
 fn summary(ev: &Evaluation) -> Summary {
     let final_state = (!ev.finals.is_empty()).then(|| FinalMeans {
         trajectories: ev.finals.len(),
-        steps: ev.finals.iter().map(|f| f.steps).max().unwrap_or(0),
+        steps: ev.finals.iter().map(|f| f.steps as usize).max().unwrap_or(0),
         final_pos_cm: mean(ev.finals.iter().map(|f| f.final_pos_cm)),
         final_rot_deg: mean(ev.finals.iter().map(|f| f.final_rot_deg)),
     });
@@ -234,7 +205,7 @@ fn summary(ev: &Evaluation) -> Summary {
         .unwrap_or_default();
     let stopping = ev.stops.first().map(|first| StopMeans {
         trajectories: ev.stops.len(),
-        step: first.step,
+        step: first.step as usize,
         speed_cm_s: mean(ev.stops.iter().map(|r| r.speed_cm_s)),
         omega_rad_s: mean(ev.stops.iter().map(|r| r.omega_rad_s)),
     });
@@ -256,6 +227,7 @@ fn summary(ev: &Evaluation) -> Summary {
 mod tests {
     use super::*;
     use crate::evaluation::Source;
+    use stage_api::schema::evaluation::StoppingRow;
 
     fn row(sim_id: i64, horizon: usize, frames: usize, pos: f64) -> HorizonRow {
         HorizonRow {
@@ -284,7 +256,7 @@ mod tests {
             horizons: vec![row(4, 15, 20, 1.5)],
             finals: vec![],
             steps: vec![StepRow { sim_id: 4, step: 6, pos_cm: 2.0, rot_deg: 3.0 }],
-            stops: vec![StopRow { sim_id: 4, frames: 20, step: 40, speed_cm_s: 0.5, omega_rad_s: 0.01 }],
+            stops: vec![StoppingRow { sim_id: 4, frames: 20, step: 40, speed_cm_s: 0.5, omega_rad_s: 0.01 }],
             rollouts: vec![Rollout {
                 sim_id: 4,
                 object_id: "o".into(),

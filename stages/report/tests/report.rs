@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stage_api::schema::evaluation::{FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, StopRow, Stopping};
+use stage_api::schema::evaluation::{FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, StoppingRow, Stopping};
 use stage_api::schema::MeshVertices;
 use stage_api::{ReportTable, Stage, StageContext};
 use stage_report::ReportStage;
@@ -56,7 +56,7 @@ fn evaluation(dir: &Path, scale: f64, horizons: &[i64]) -> PathBuf {
     steps.write(dir).unwrap();
     let mut stops = Stopping::default();
     for (sim, k) in [(1, 1.0), (2, 3.0)] {
-        stops.push(StopRow { sim_id: sim, frames: 20, step: 40, speed_cm_s: k * scale, omega_rad_s: 0.1 * k * scale });
+        stops.push(StoppingRow { sim_id: sim, frames: 20, step: 40, speed_cm_s: k * scale, omega_rad_s: 0.1 * k * scale });
     }
     stops.write(dir).unwrap();
     rollouts(dir, scale);

@@ -102,5 +102,15 @@ macro_rules! columns {
                 self.to_table().write_parquet(&dir.join(Self::FILE))
             }
         }
+
+        impl FromIterator<$row> for $table {
+            fn from_iter<I: IntoIterator<Item = $row>>(rows: I) -> Self {
+                let mut t = $table::default();
+                for row in rows {
+                    t.push(row);
+                }
+                t
+            }
+        }
     };
 }

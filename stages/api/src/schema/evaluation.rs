@@ -56,7 +56,7 @@ columns! {
 
 columns! {
     /// `stopping.parquet`: the predicted motion late in the rollout of a simulation at rest early.
-    pub struct Stopping / StopRow in "stopping.parquet" {
+    pub struct Stopping / StoppingRow in "stopping.parquet" {
         sim_id: i64,
         frames: i64,
         /// Rollout step the motion is read at.
