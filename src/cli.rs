@@ -46,6 +46,20 @@ pub struct SlurmArgs {
     pub slurm_arg: Vec<String>,
 }
 
+/// A trained model and one simulation of a dataset, for `sample` and `score`.
+#[derive(Debug, Args)]
+pub struct ModelAndSimulation {
+    /// A train stage, e.g. `train/cylinders-lstm3`.
+    #[arg(long)]
+    pub model: String,
+    /// The dataset stage to take the simulation from [default: the one the model was trained on].
+    #[arg(long)]
+    pub data: Option<String>,
+    /// The simulation's `sim_id`.
+    #[arg(long)]
+    pub sim: i64,
+}
+
 #[derive(Args, Clone)]
 pub struct ProfileArg {
     /// Profile whose parameter overlay applies (smoke, ci, default, paper, … as the manifest declares).
@@ -188,15 +202,8 @@ pub enum Command {
     /// Roll a trained model out from a simulation's initial state: the mean and sampled
     /// trajectories, beside the simulated truth, as CSV.
     Sample {
-        /// A train stage, e.g. `train/cylinders-lstm3`.
-        #[arg(long)]
-        model: String,
-        /// The dataset stage to take the simulation from [default: the one the model was trained on].
-        #[arg(long)]
-        data: Option<String>,
-        /// The simulation's `sim_id`.
-        #[arg(long)]
-        sim: i64,
+        #[command(flatten)]
+        of: ModelAndSimulation,
         /// Steps to roll out.
         #[arg(long, default_value_t = 25)]
         steps: usize,
@@ -211,15 +218,8 @@ pub enum Command {
     },
     /// The log-likelihood a trained model gives a simulation's recorded trajectory.
     Score {
-        /// A train stage, e.g. `train/cylinders-lstm3`.
-        #[arg(long)]
-        model: String,
-        /// The dataset stage to take the simulation from [default: the one the model was trained on].
-        #[arg(long)]
-        data: Option<String>,
-        /// The simulation's `sim_id`.
-        #[arg(long)]
-        sim: i64,
+        #[command(flatten)]
+        of: ModelAndSimulation,
         #[command(flatten)]
         profile: ProfileArg,
         /// One JSON object (schema `pipeline-score/1`) instead of the sentence.

@@ -88,13 +88,13 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
             check::check(&plan, &store_for(&cli.manifest), &reports, strict, json, format.as_deref() == Some("md"))
         }
-        Command::Sample { model, data, sim, steps, samples, seed, profile } => {
+        Command::Sample { of, steps, samples, seed, profile } => {
             let plan = load_plan(&cli.manifest, &profile)?;
-            sample::sample(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, steps, samples, seed)
+            sample::sample(&plan, &store_for(&cli.manifest), &of.model, of.data.as_deref(), of.sim, steps, samples, seed)
         }
-        Command::Score { model, data, sim, profile, json } => {
+        Command::Score { of, profile, json } => {
             let plan = load_plan(&cli.manifest, &profile)?;
-            sample::score(&plan, &store_for(&cli.manifest), &model, data.as_deref(), sim, json)
+            sample::score(&plan, &store_for(&cli.manifest), &of.model, of.data.as_deref(), of.sim, json)
         }
         Command::Cancel => slurm::cancel(&store_for(&cli.manifest)),
         Command::Verify => verify::run(&store_for(&cli.manifest)),

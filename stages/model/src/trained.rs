@@ -179,6 +179,18 @@ impl TrainedModel {
         Ok(())
     }
 
+    /// The headings of the initial states and the shape features of their clouds posed in them:
+    /// what every rollout and prediction starts from (`None` for an empty batch).
+    fn encode(&self, clouds: &[Vec<[f32; 3]>], initial: &[State]) -> Result<Option<(Vec<Heading>, Tensor)>, ModelError> {
+        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
+        if clouds.is_empty() {
+            return Ok(None);
+        }
+        let headings = self.headings(initial);
+        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
+        Ok(Some((headings, shape)))
+    }
+
     /// Rollouts of rows (shape feature row, normalised initial state); `noise[r]` draws row r's
     /// samples, none = the mean. Returns normalised states, steps + 1 per row.
     fn rollout_rows(
@@ -227,13 +239,8 @@ impl TrainedModel {
     /// Mean (most likely) rollout: returns, per trajectory, steps+1 states (index 0 = initial).
     pub fn rollout_mean(&self, clouds: &[Vec<[f32; 3]>], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, ModelError> {
         self.need(self.kind() != DynamicsKind::NoRnn, "recurrent or mlp")?;
-        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
-        if clouds.is_empty() {
-            return Ok(Vec::new());
-        }
+        let Some((headings, shape)) = self.encode(clouds, initial)? else { return Ok(Vec::new()) };
         let n = &self.file.normaliser;
-        let headings = self.headings(initial);
-        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
         let init: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| n.to_normalised(&h.to_canonical(s))).collect();
         let rolled = self.rollout_rows(&shape, &init, steps, None)?;
         Ok(rolled
@@ -255,13 +262,12 @@ impl TrainedModel {
         seed: u64,
     ) -> Result<Vec<Vec<Vec<State>>>, ModelError> {
         self.need(self.kind() != DynamicsKind::NoRnn, "recurrent or mlp")?;
-        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
-        if clouds.is_empty() || samples == 0 {
+        if samples == 0 {
+            Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
             return Ok(vec![Vec::new(); clouds.len()]);
         }
+        let Some((headings, shape)) = self.encode(clouds, initial)? else { return Ok(Vec::new()) };
         let n = &self.file.normaliser;
-        let headings = self.headings(initial);
-        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
         let owner: Vec<u32> = (0..clouds.len() as u32).flat_map(|i| std::iter::repeat_n(i, samples)).collect();
         let rows = shape.index_select(&Tensor::new(owner.as_slice(), &self.device)?, 0)?;
         let init: Vec<State> = initial
@@ -352,13 +358,8 @@ impl TrainedModel {
     /// plus the predicted change.
     pub fn predict_final(&self, clouds: &[Vec<[f32; 3]>], initial: &[State]) -> Result<Vec<[f64; 3]>, ModelError> {
         self.need(self.kind() == DynamicsKind::NoRnn, "no_rnn")?;
-        Self::check_lengths(clouds.len(), initial.len(), "initial states")?;
-        if clouds.is_empty() {
-            return Ok(Vec::new());
-        }
+        let Some((headings, shape)) = self.encode(clouds, initial)? else { return Ok(Vec::new()) };
         let n = &self.file.normaliser;
-        let headings = self.headings(initial);
-        let shape = self.shapes(&self.posed_clouds(clouds, initial, &headings))?;
         let canonical: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| h.to_canonical(s)).collect();
         let vel: Vec<f32> = canonical
             .iter()
