@@ -155,3 +155,91 @@ pub fn read_recorded(dir: &Path, keep: impl Fn(&str) -> bool) -> Result<Vec<Reco
     out.sort_by_key(|r| r.simulation.sim_id);
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table::Table;
+
+    fn sim(sim_id: i64, split: &str) -> SimulationRow {
+        SimulationRow { sim_id, object_id: "cyl/000".into(), split: split.into(), scale_x: 1.0, scale_y: 2.0, scale_z: 3.0, ..SimulationRow::default() }
+    }
+
+    /// Simulations 3 (train, 2 frames) and 1 (test, 3 frames), their frames written out of order.
+    fn dataset(dir: &Path) {
+        [sim(3, "train"), sim(1, "test")].into_iter().collect::<Simulations>().write(dir).unwrap();
+        let frame = |s: i64, split: &str, f: i64| FrameRow::planar(s, "cyl/000", split, f, f as f64 / 6.0, [f as f64; 6]);
+        [frame(1, "test", 2), frame(3, "train", 1), frame(1, "test", 0), frame(3, "train", 0), frame(1, "test", 1)]
+            .into_iter()
+            .collect::<Trajectories>()
+            .write(dir)
+            .unwrap();
+    }
+
+    #[test]
+    fn a_table_round_trips_through_its_file_and_a_missing_column_names_file_and_column() {
+        let dir = std::env::temp_dir().join(format!("schema-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let sims: Simulations = [sim(0, "train"), sim(1, "val")].into_iter().collect();
+        sims.write(&dir).unwrap();
+        assert_eq!(Simulations::read(&dir).unwrap(), sims);
+        assert_eq!(Simulations::read(&dir).unwrap().row(1).scale(), [1.0, 2.0, 3.0]);
+        // The same columns but `frames` written as a float, then without `frames`.
+        let mut t = sims.to_table();
+        for c in &mut t.columns {
+            if c.name == "frames" {
+                c.data = crate::ColumnData::F64(vec![1.0, 2.0]);
+            }
+        }
+        t.write_parquet(&dir.join(Simulations::FILE)).unwrap();
+        let e = Simulations::from_table(&Table::read_parquet(&dir.join(Simulations::FILE)).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("simulations.parquet") && e.contains("`frames`") && e.contains("i64"), "{e}");
+        t.columns.retain(|c| c.name != "frames");
+        t.write_parquet(&dir.join(Simulations::FILE)).unwrap();
+        let e = Simulations::read(&dir).unwrap_err().to_string();
+        assert!(e.contains("simulations.parquet") && e.contains("`frames` is missing"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn recorded_simulations_come_sorted_with_their_frames_in_order() {
+        let dir = std::env::temp_dir().join(format!("schema-recorded-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dataset(&dir);
+        let all = read_recorded(&dir, |_| true).unwrap();
+        assert_eq!(all.iter().map(|r| r.simulation.sim_id).collect::<Vec<_>>(), [1, 3]);
+        assert_eq!(all[0].states.iter().map(|s| s[0]).collect::<Vec<_>>(), [0.0, 1.0, 2.0]);
+        assert_eq!(all[1].times, [0.0, 1.0 / 6.0]);
+        let train = read_recorded(&dir, |s| s == "train").unwrap();
+        assert_eq!(train.len(), 1);
+        assert_eq!(train[0].simulation.split, "train");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn gaps_strangers_and_simulations_without_frames_are_errors_naming_the_file() {
+        let dir = std::env::temp_dir().join(format!("schema-broken-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dataset(&dir);
+        let t = Trajectories::read(&dir).unwrap();
+        let err = |t: Trajectories| {
+            t.write(&dir).unwrap();
+            read_recorded(&dir, |_| true).unwrap_err().to_string()
+        };
+        // Frame 1 of simulation 1 dropped.
+        let e = err(t.select(&[0, 1, 2, 3]));
+        assert!(e.contains("trajectories.parquet") && e.contains("simulation 1") && e.contains("gaps"), "{e}");
+        // A frame of a simulation the simulations table does not have.
+        let mut stranger = t.clone();
+        stranger.push(FrameRow::planar(9, "cyl/000", "test", 0, 0.0, [0.0; 6]));
+        assert!(err(stranger).contains("simulation 9 is not in simulations.parquet"));
+        // Simulation 3's frames removed.
+        let e = err(t.select(&[0, 2, 4]));
+        assert!(e.contains("simulation 3 has no frames"), "{e}");
+        // Simulation 1 recorded under another object.
+        let mut other = t.clone();
+        other.object_id[0] = "mug/001".into();
+        assert!(err(other).contains("is of `mug/001`"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

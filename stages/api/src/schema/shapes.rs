@@ -177,3 +177,54 @@ pub fn read_meshes(dir: &Path) -> Result<BTreeMap<String, Mesh>, TableError> {
     }
     Ok(meshes)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("schema-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn clouds_are_put_in_point_order_and_must_be_numbered_without_gaps() {
+        let dir = folder("clouds");
+        let row = |object_id: &str, point: i64| PointRow { object_id: object_id.into(), point, x: point as f64, y: 0.0, z: 0.0 };
+        [row("b", 1), row("a", 0), row("b", 0)].into_iter().collect::<Points>().write(&dir).unwrap();
+        let clouds = read_clouds(&dir).unwrap();
+        assert_eq!(clouds.keys().collect::<Vec<_>>(), ["a", "b"]);
+        assert_eq!(clouds["b"], [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]);
+        [row("a", 0), row("a", 2)].into_iter().collect::<Points>().write(&dir).unwrap();
+        let e = read_clouds(&dir).unwrap_err().to_string();
+        assert!(e.contains("points.parquet") && e.contains("`a`"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn meshes_must_number_their_vertices_and_name_only_those() {
+        let dir = folder("meshes");
+        let tetra = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let (mut v, mut t) = (MeshVertices::default(), MeshTriangles::default());
+        v.push_mesh("t", &tetra);
+        t.push_mesh("t", &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]);
+        v.write(&dir).unwrap();
+        t.write(&dir).unwrap();
+        let m = read_meshes(&dir).unwrap();
+        assert_eq!(m["t"].vertices, tetra);
+        assert_eq!(m["t"].triangles[3], [1, 2, 3]);
+        // A triangle naming vertex 4 of a 4-vertex mesh.
+        let mut bad = t.clone();
+        bad.c[0] = 4;
+        bad.write(&dir).unwrap();
+        let e = read_meshes(&dir).unwrap_err().to_string();
+        assert!(e.contains("mesh_triangles.parquet") && e.contains("outside 0..4"), "{e}");
+        // Vertices listed out of order.
+        v.select(&[1, 0, 2, 3]).write(&dir).unwrap();
+        t.write(&dir).unwrap();
+        let e = read_meshes(&dir).unwrap_err().to_string();
+        assert!(e.contains("mesh_vertices.parquet") && e.contains("in order"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
