@@ -4,6 +4,8 @@ use std::fmt;
 use std::path::PathBuf;
 
 use super::executor::ExecutorError;
+use super::expand::{MatrixError, ParamsError};
+use super::replicate::ReplicateError;
 use super::expectations::ExpectationError;
 use super::overrides::OverrideError;
 
@@ -28,6 +30,12 @@ pub enum Cause {
     Executor(#[from] ExecutorError),
     #[error(transparent)]
     Expectation(#[from] ExpectationError),
+    #[error(transparent)]
+    Matrix(#[from] MatrixError),
+    #[error(transparent)]
+    Params(#[from] ParamsError),
+    #[error(transparent)]
+    Replicate(#[from] ReplicateError),
     #[error("cannot read the manifest")]
     Unreadable(#[source] std::io::Error),
     /// A stage's kind refused its parameters.

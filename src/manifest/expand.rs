@@ -9,6 +9,37 @@ use serde_yaml::Value;
 
 use super::raw::RawStage;
 
+/// Why a stage's matrix or parameters cannot be expanded.
+#[derive(Debug, thiserror::Error)]
+pub enum MatrixError {
+    #[error("the matrix of `{stage}` expands to more than {MAX_COMBINATIONS} stages ({sizes})")]
+    TooLarge { stage: String, sizes: String },
+    #[error("matrix key `{key}` has no values")]
+    NoValues { key: String },
+    #[error("stage `{stage}` has a matrix but its name uses none of its keys")]
+    NameUsesNoKey { stage: String },
+    #[error(transparent)]
+    Params(#[from] ParamsError),
+}
+
+/// A `params` (or defaults, or profile) block that is not a mapping of parameters.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    #[error("`params` must be a mapping")]
+    NotAMapping,
+    #[error("parameters cannot be read")]
+    Unreadable(#[source] serde_json::Error),
+}
+
+/// A YAML mapping of parameters as JSON (`null` is no parameters).
+pub fn params_map(v: &Value) -> Result<serde_json::Map<String, serde_json::Value>, ParamsError> {
+    match serde_json::to_value(v).map_err(ParamsError::Unreadable)? {
+        serde_json::Value::Object(m) => Ok(m),
+        serde_json::Value::Null => Ok(serde_json::Map::new()),
+        _ => Err(ParamsError::NotAMapping),
+    }
+}
+
 /// A stage after matrix expansion, parameters still raw.
 #[derive(Debug, Clone)]
 pub struct ExpandedStage {
@@ -23,21 +54,17 @@ pub struct ExpandedStage {
 /// Most stages one matrix may expand to (the report's largest has four).
 pub const MAX_COMBINATIONS: usize = 10_000;
 
-pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, String> {
+pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, MatrixError> {
     // Counted before anything is built: 7 keys of 10 values would be 10^7 stages.
     let count = stage.matrix.values().try_fold(1usize, |n, v| n.checked_mul(v.len()).filter(|&n| n <= MAX_COMBINATIONS));
     if count.is_none() {
         let sizes: Vec<String> = stage.matrix.iter().map(|(k, v)| format!("{k}: {}", v.len())).collect();
-        return Err(format!(
-            "the matrix of `{}` expands to more than {MAX_COMBINATIONS} stages ({})",
-            stage.name,
-            sizes.join(" × ")
-        ));
+        return Err(MatrixError::TooLarge { stage: stage.name.clone(), sizes: sizes.join(" × ") });
     }
     let mut combos: Vec<BTreeMap<String, Value>> = vec![BTreeMap::new()];
     for (key, values) in &stage.matrix {
         if values.is_empty() {
-            return Err(format!("matrix key `{key}` has no values"));
+            return Err(MatrixError::NoValues { key: key.clone() });
         }
         combos = combos
             .into_iter()
@@ -54,7 +81,7 @@ pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, String> {
     for combo in combos {
         let name = substitute_str(&stage.name, &combo);
         if !stage.matrix.is_empty() && name == stage.name {
-            return Err(format!("stage `{}` has a matrix but its name uses none of its keys", stage.name));
+            return Err(MatrixError::NameUsesNoKey { stage: stage.name.clone() });
         }
         let inputs = stage
             .inputs
@@ -62,12 +89,7 @@ pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, String> {
             .map(|(slot, names)| (slot.clone(), names.names().iter().map(|n| substitute_str(n, &combo)).collect()))
             .collect();
         let params = substitute(&Value::Mapping(stage.params.clone()), &combo);
-        let params = match serde_json::to_value(&params) {
-            Ok(serde_json::Value::Object(m)) => m,
-            Ok(serde_json::Value::Null) => serde_json::Map::new(),
-            Ok(_) => return Err("`params` must be a mapping".into()),
-            Err(e) => return Err(format!("parameters cannot be read: {e}")),
-        };
+        let params = params_map(&params)?;
         out.push(ExpandedStage { name, written_name: stage.name.clone(), inputs, params });
     }
     Ok(out)

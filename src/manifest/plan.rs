@@ -9,7 +9,7 @@ use serde_json::{Map, Value};
 use stage_api::Stage;
 
 use super::error::{Cause, ManifestError};
-use super::expand::{expand, ExpandedStage};
+use super::expand::{expand, params_map, ExpandedStage};
 use super::expectations::{self, Expectation};
 use super::executor::{self, ExecutorSettings};
 use super::limits;
@@ -249,7 +249,7 @@ fn expand_stages(src: &Source, raw: &RawManifest) -> Result<Vec<ExpandedStage>, 
     let mut expanded: Vec<ExpandedStage> = Vec::new();
     for s in &raw.stages {
         let line = locate::stage_line(src.text, &s.name);
-        expanded.extend(expand(s).map_err(|m| src.err(line, m))?);
+        expanded.extend(expand(s).map_err(|e| src.caused(line, String::new(), e))?);
     }
     let mut seen = BTreeSet::new();
     for s in &expanded {
@@ -360,7 +360,7 @@ fn merge_params(
             } else {
                 match layer {
                     None => continue,
-                    Some(m) => to_json_map(m).map_err(|e| src.err(None, format!("stage `{}`: {e}", s.name)))?,
+                    Some(m) => params_map(&serde_yaml::Value::Mapping(m.clone())).map_err(|e| src.caused(None, format!("stage `{}`", s.name), e))?,
                 }
             };
             merged.extend(m);
@@ -370,7 +370,7 @@ fn merge_params(
         }
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
-    replicate(units).map_err(|(o, m)| src.err(locate::stage_line(src.text, &expanded[o].written_name), m))
+    replicate(units).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
 }
 
 /// The planned stages: inputs resolved to stage indices and checked against the kinds' slots,
@@ -485,13 +485,6 @@ fn unsafe_name(name: &str) -> Option<String> {
         return Some(format!("character `{c}` is not allowed (letters, digits, `_`, `-`, `+`, `.`){hint}"));
     }
     None
-}
-
-fn to_json_map(m: &serde_yaml::Mapping) -> Result<Map<String, Value>, String> {
-    match serde_json::to_value(m).map_err(|e| format!("parameters cannot be read: {e}"))? {
-        Value::Object(o) => Ok(o),
-        _ => Err("parameters must be a mapping".into()),
-    }
 }
 
 /// Depth-first topological order; on a cycle, returns the stages on it in order.

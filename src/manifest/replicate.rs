@@ -39,24 +39,44 @@ pub fn replicate_name(base: &str, r: usize) -> String {
     }
 }
 
+/// A `seeds` parameter the stage cannot take.
+#[derive(Debug, thiserror::Error)]
+pub enum SeedsError {
+    #[error("stage `{stage}`: `{SEEDS}` is only for {} stages", SEEDED_KINDS.join(", "))]
+    NotSeeded { stage: String },
+    #[error("stage `{stage}`: `{SEEDS}` must be a whole number from 1 to 100, got {got}")]
+    OutOfRange { stage: String, got: Value },
+}
+
+/// Why the stages cannot be replicated as asked.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplicateError {
+    #[error(transparent)]
+    Seeds(#[from] SeedsError),
+    #[error("stage `{stage}` reads stages with {n} and {m} replicates")]
+    Mismatch { stage: String, n: usize, m: usize },
+    #[error("stage `{stage}`: input `{slot}` lists replicated stages, which only a report's `evaluations` can group")]
+    Grouped { stage: String, slot: String },
+}
+
 /// The replicate count a stage asks for with `seeds` (removed from its parameters).
-fn take_seeds(u: &mut Unit) -> Result<Option<usize>, String> {
+fn take_seeds(u: &mut Unit) -> Result<Option<usize>, SeedsError> {
     let Some(v) = u.params.remove(SEEDS) else { return Ok(None) };
     if !SEEDED_KINDS.contains(&u.kind.kind()) {
-        return Err(format!("stage `{}`: `{SEEDS}` is only for {} stages", u.name, SEEDED_KINDS.join(", ")));
+        return Err(SeedsError::NotSeeded { stage: u.name.clone() });
     }
     match v.as_u64() {
         Some(n @ 1..=100) => Ok(Some(n as usize)),
-        _ => Err(format!("stage `{}`: `{SEEDS}` must be a whole number from 1 to 100, got {v}", u.name)),
+        _ => Err(SeedsError::OutOfRange { stage: u.name.clone(), got: v }),
     }
 }
 
 /// Expands `units` (in manifest order) into their replicates. An error names the unit it is about.
-pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, String)> {
+pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, ReplicateError)> {
     let mut count: BTreeMap<String, usize> = BTreeMap::new();
     let mut asked = Vec::with_capacity(units.len());
     for u in units.iter_mut() {
-        asked.push(take_seeds(u).map_err(|m| (u.origin, m))?);
+        asked.push(take_seeds(u).map_err(|e| (u.origin, e.into()))?);
     }
     // Counts follow single-stage inputs; resolve them in dependency order by repeated passes
     // (a cycle or unknown name is left for the plan to report).
@@ -74,7 +94,7 @@ pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, String)> {
                     match (index.contains_key(up), count.get(up)) {
                         (true, None) => ready = false,
                         (_, Some(&m)) if m > 1 && n > 1 && m != n => {
-                            return Err((u.origin, format!("stage `{}` reads stages with {n} and {m} replicates", u.name)));
+                            return Err((u.origin, ReplicateError::Mismatch { stage: u.name.clone(), n, m }));
                         }
                         (_, Some(&m)) => n = n.max(m),
                         (false, None) => {}
@@ -102,7 +122,7 @@ pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, String)> {
                 if spec.many {
                     let counts: Vec<usize> = names.iter().map(|s| n_of(s)).collect();
                     if counts.iter().any(|&c| c > 1) && !(u.kind.kind() == "report" && spec.name == "evaluations") {
-                        return Err((u.origin, format!("stage `{}`: input `{}` lists replicated stages, which only a report's `evaluations` can group", u.name, spec.name)));
+                        return Err((u.origin, ReplicateError::Grouped { stage: u.name.clone(), slot: spec.name.to_string() }));
                     }
                     if u.kind.kind() == "report" && spec.name == "evaluations" {
                         v.params.insert(REPLICATES.into(), Value::from(counts.clone()));
@@ -158,9 +178,10 @@ mod tests {
     fn seeds_are_checked() {
         for bad in [serde_json::json!({"seeds": 0}), serde_json::json!({"seeds": 2.5}), serde_json::json!({"seeds": "three"})] {
             let e = replicate(vec![unit("train/m", &[], bad.clone())]).err().unwrap().1;
-            assert!(e.contains("whole number"), "{bad}: {e}");
+            assert!(matches!(e, ReplicateError::Seeds(SeedsError::OutOfRange { .. })), "{bad}: {e}");
+            assert!(e.to_string().contains("whole number"), "{bad}: {e}");
         }
         let e = replicate(vec![unit("simulate/d", &[], serde_json::json!({"seeds": 2}))]).err().unwrap().1;
-        assert!(e.contains("only for train"), "{e}");
+        assert_eq!(e.to_string(), "stage `simulate/d`: `seeds` is only for train stages");
     }
 }
