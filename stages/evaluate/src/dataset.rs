@@ -63,9 +63,10 @@ pub fn load(dir: &Path, splits: &[&str]) -> Result<TrajectorySet, DataError> {
             states: r.states,
         })
         .collect();
+    let wanted: std::collections::BTreeSet<&str> = trajectories.iter().map(|t| t.object_id.as_str()).collect();
     let clouds: BTreeMap<String, Vec<[f32; 3]>> = schema::read_clouds(dir)?
         .into_iter()
-        .filter(|(id, _)| trajectories.iter().any(|t| &t.object_id == id))
+        .filter(|(id, _)| wanted.contains(id.as_str()))
         .map(|(id, cloud)| (id, cloud.iter().map(|p| p.map(|v| v as f32)).collect()))
         .collect();
     if let Some(missing) = trajectories.iter().find(|t| !clouds.contains_key(&t.object_id)) {

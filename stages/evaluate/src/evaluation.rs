@@ -12,7 +12,8 @@ use crate::params::EvaluateParams;
 use crate::state::{at_rest, padded, State};
 
 /// The errors measured at a horizon: of one trajectory, or their means over trajectories. Their
-/// names are the per-trajectory table's columns (`NAMES`), which the summary's keys follow.
+/// names are the per-trajectory table's error columns (`PerTrajectory::ERRORS`), which the
+/// summary's keys follow.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct HorizonErrors {
     /// Teacher-forced, mean over the `horizon` transitions, Euclidean, cm.
@@ -29,9 +30,7 @@ pub struct HorizonErrors {
 }
 
 impl HorizonErrors {
-    /// The errors' names, in the order of `values`: the error columns of the per-trajectory table.
-    pub const NAMES: &'static [&'static str] = stage_api::schema::evaluation::PerTrajectory::ERRORS;
-
+    /// The errors in the order of their columns in the per-trajectory table.
     pub fn values(&self) -> [f64; 7] {
         [
             self.single_pos_cm,
