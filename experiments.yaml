@@ -218,6 +218,16 @@ stages:
   - name: train/combined-lstm3+
     inputs: {data: combine/combined}
     params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  # Table 3's baselines trained by lstm3+'s recipe where it applies (the MLP: all but the warm
+  # start, which needs a recurrent state; the no-RNN: the heading frame and the learning rate, since
+  # it predicts no steps), so the report's ordering is also tested between models trained alike.
+  - name: "train/combined-{model}+"
+    matrix:
+      model:
+        - {name: mlp, kind: mlp, steps: 2500, standardise: true, integrate: position, rest: {speed: 0.05, omega: 0.3}}
+        - {name: no_rnn, kind: no_rnn, steps: 1250, standardise: false, integrate: false, rest: null}
+    inputs: {data: combine/combined}
+    params: {model: "{model.kind}", steps: "{model.steps}", heading_frame: true, standardise: "{model.standardise}", integrate_pose: "{model.integrate}", rest_rule: "{model.rest}", lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
 
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
@@ -260,6 +270,9 @@ stages:
     inputs: {model: "train/{dataset}-lstm3+", data: "simulate/{dataset}"}
   - name: evaluate/combined-lstm3+
     inputs: {model: train/combined-lstm3+, data: combine/combined}
+  - name: "evaluate/combined-{model}+"
+    matrix: {model: [mlp, no_rnn]}
+    inputs: {model: "train/combined-{model}+", data: combine/combined}
   - name: "evaluate/{dataset}-physics"
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
@@ -278,8 +291,8 @@ stages:
     inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3, evaluate/mugs-lstm3+, evaluate/trashcans-lstm3+, evaluate/combined-lstm3+, evaluate/mugs-physics, evaluate/trashcans-physics, evaluate/combined-physics]}
     params: {table: table2, rows: [mugs, trashcans, combined, mugs+, trashcans+, combined+, mugs-physics, trashcans-physics, combined-physics]}
   - name: report/table3
-    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-lstm3+, evaluate/combined-physics]}
-    params: {table: table3, rows: [no_rnn, mlp, lstm3, lstm3+, physics]}
+    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-no_rnn+, evaluate/combined-mlp+, evaluate/combined-lstm3+, evaluate/combined-physics]}
+    params: {table: table3, rows: [no_rnn, mlp, lstm3, no_rnn+, mlp+, lstm3+, physics]}
   - name: report/table4
     inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-physics]}
     params: {table: table4, rows: [trashcans, physics]}
@@ -368,6 +381,10 @@ expectations:
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps (p = 0.005)"}
     - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose (contradicted: 77 against 37 cm)"}
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose (p = 0.70)"}
+    # The same three trained alike, by lstm3+'s recipe where it applies (Table 3's `+` rows).
+    - {order: [report/table3 lstm3+ final_pos_cm, report/table3 mlp+ final_pos_cm], note: "trained alike, memory helps (p = 0.012)"}
+    - {order: [report/table3 mlp+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], required: false, note: "trained alike, the MLP beats regressing the rest pose (means in the report's order, p = 0.26)"}
+    - {order: [report/table3 lstm3+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], note: "trained alike, stepping beats regressing the rest pose (p = 0.002)"}
     # Beyond the report (reports/ablation.md): the variant and each change against the faithful model.
     - {order: [report/table1 lstm3+ multi_25_pos_cm, report/table1 lstm3 multi_25_pos_cm], note: "lstm3+ beats the faithful LSTM-3"}
     - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps (p = 0.026)"}

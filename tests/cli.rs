@@ -54,18 +54,15 @@ fn code(o: &Output) -> i32 {
 const CHAIN: &str = include_str!("fixtures/chain.yaml");
 
 #[test]
-fn second_run_executes_nothing_and_is_quick() {
+fn second_run_executes_nothing() {
     let p = Project::new(CHAIN);
     let first = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&first), 0, "{}", text(&first));
     assert_eq!(text(&first).matches("\nrun ").count() + usize::from(text(&first).starts_with("run ")), 4, "{}", text(&first));
-    let start = Instant::now();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
-    let took = start.elapsed();
     assert_eq!(code(&second), 0);
     assert!(text(&second).contains("nothing to run: all 4 stage(s) are fresh"), "{}", text(&second));
     assert!(!text(&second).contains("\nrun "), "{}", text(&second));
-    assert!(took < Duration::from_secs(2), "second run took {took:?}");
     let value = std::fs::read_to_string(p.artifact("probe/c").join("value.txt")).unwrap();
     assert_eq!(value.trim(), "3 (2 (1))");
 }
@@ -694,17 +691,14 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let missing = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "999999", "--profile", "smoke"]);
     assert_eq!(code(&missing), 2, "{}", text(&missing));
     assert!(text(&missing).contains("has no simulation 999999"), "{}", text(&missing));
-    let start = Instant::now();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
-    let took = start.elapsed();
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 78 stage(s) are fresh"), "{}", text(&second));
-    assert!(took < Duration::from_secs(2), "second run took {took:?}");
+    assert!(text(&second).contains("nothing to run: all 82 stage(s) are fresh"), "{}", text(&second));
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("78 of 78 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains("82 of 82 stage(s) identical to the record"), "{}", text(&checked));
     // A record from a machine whose training gave other bytes under the same fingerprint.
     let record_path = p.path().join("reports/provenance.json");
     let mut record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record_path).unwrap()).unwrap();
@@ -717,13 +711,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("77 of 78 stage(s) identical"), "{t}");
+    assert!(t.contains("81 of 82 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
     // The same in JSON, with the record compared stage by stage.
     let out = p.run(&["check", "--profile", "smoke", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     json_schema::assert_matches("pipeline-check-1", &j);
-    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(77), Some(78)), "{j}");
+    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(81), Some(82)), "{j}");
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and

@@ -37,7 +37,9 @@ pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), Repo
          steps against the truth padded with its rest state (the paper's LSTM-3 value is its Table 2 \
          Combined Multi-25); the no-RNN baseline's directly predicted rest pose. rest (no paper value): \
          step models rolled out until every simulation has come to rest (as many steps as the longest \
-         test trajectory, capped), against the simulator's rest state. Test trajectories: {}.",
+         test trajectory, capped), against the simulator's rest state. A row X+ is X trained by \
+         lstm3+'s recipe where it applies (README, \"Beyond the report\"), beside the paper's X. \
+         Test trajectories: {}.",
         counts.join(", ")
     );
     Ok((ReportTable { name: "table3".into(), title: paper().table3.title.clone(), cells }, note))
