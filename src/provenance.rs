@@ -33,6 +33,11 @@ pub struct StageRecord {
     pub content_digest: String,
     /// CPU model of the machine that built it (informative, never compared).
     pub cpu: String,
+    /// The commit of an earlier run this entry was kept from, where a later run that rebuilt
+    /// only some of the reports wrote the record (`RunRecord::keep_unbuilt`); absent when the
+    /// stage is the record's own run's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kept_from: Option<String>,
 }
 
 /// A provenance record that exists but cannot be used; each names its file.
@@ -64,9 +69,31 @@ impl RunRecord {
                 fingerprint: m.fingerprint.clone(),
                 content_digest: m.content_digest.clone(),
                 cpu: m.provenance.cpu.clone(),
+                kept_from: None,
             })
             .collect();
         RunRecord { profile: plan.profile.clone(), commit, generated, stages }
+    }
+
+    /// Adds the entries of `earlier` (a record of the same profile that this run's reports
+    /// replace) for the stages of `plan` this run did not build, each marked with the commit it
+    /// was kept from, so a run that rebuilds only some of the reports leaves the others' record
+    /// in place instead of dropping it. Entries of stages the plan no longer has are dropped; the
+    /// result is in the plan's order.
+    pub fn keep_unbuilt(&mut self, plan: &Plan, earlier: RunRecord) {
+        if earlier.profile != self.profile {
+            return;
+        }
+        let position: BTreeMap<&str, usize> = plan.order.iter().enumerate().map(|(k, &i)| (plan.stages[i].name.as_str(), k)).collect();
+        let built: std::collections::BTreeSet<String> = self.stages.iter().map(|s| s.stage.clone()).collect();
+        for mut s in earlier.stages {
+            if built.contains(&s.stage) || !position.contains_key(s.stage.as_str()) {
+                continue;
+            }
+            s.kept_from.get_or_insert_with(|| earlier.commit.clone());
+            self.stages.push(s);
+        }
+        self.stages.sort_by_key(|s| position.get(s.stage.as_str()).copied().unwrap_or(usize::MAX));
     }
 
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {

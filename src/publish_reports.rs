@@ -18,38 +18,45 @@ pub fn publish(
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dest)?;
     let (generated, commit) = (rfc3339(std::time::SystemTime::now()), git_commit(&plan.dir));
+    let mut record = RunRecord::of_run(plan, built, commit.clone(), generated.clone());
+    // A run of some of the reports keeps the record of the others, which it leaves in place.
+    if let Ok(Some(earlier)) = RunRecord::read(dest) {
+        record.keep_unbuilt(plan, earlier);
+    }
     let mut index = String::new();
     writeln!(index, "# Reproduced results\n").unwrap();
     writeln!(index, "Profile `{}`, generated {generated} from commit `{commit}`. Each table gives our value beside the paper's.\n", plan.profile)
         .unwrap();
-    for &i in reports {
-        let m = &built[&i];
-        let src = store.artifact_dir(plan.stages[i].kind.kind(), &m.fingerprint);
-        let mut files: Vec<&String> = m.files.keys().filter(|f| *f != MANIFEST_FILE && !f.ends_with(".log")).collect();
-        files.sort();
-        for f in &files {
-            let to = dest.join(f);
-            if let Some(parent) = to.parent() {
-                std::fs::create_dir_all(parent)?;
+    for &i in plan.order.iter().filter(|i| plan.stages[**i].kind.kind() == "report") {
+        let name = plan.stages[i].name.as_str();
+        if reports.contains(&i) {
+            let m = &built[&i];
+            let src = store.artifact_dir(plan.stages[i].kind.kind(), &m.fingerprint);
+            let mut files: Vec<&String> = m.files.keys().filter(|f| *f != MANIFEST_FILE && !f.ends_with(".log")).collect();
+            files.sort();
+            for f in &files {
+                let to = dest.join(f);
+                if let Some(parent) = to.parent() {
+                    std::fs::create_dir_all(parent)?;
+                }
+                std::fs::copy(src.join(f), &to)?;
             }
-            std::fs::copy(src.join(f), &to)?;
-        }
-        for f in &files {
-            if f.ends_with(".md") {
-                let text = std::fs::read_to_string(src.join(f))?;
-                writeln!(index, "{}\n", text.trim_end()).unwrap();
-                let stem = f.trim_end_matches(".md");
-                writeln!(index, "Data: [{stem}.csv]({stem}.csv), [{stem}.json]({stem}.json)\n").unwrap();
+            for f in files.iter().filter(|f| f.ends_with(".md")) {
+                section(&mut index, &std::fs::read_to_string(src.join(f))?, f.trim_end_matches(".md"), None);
             }
-        }
-        for f in &files {
-            if f.ends_with(".png") {
-                let stem = f.trim_end_matches(".png");
-                writeln!(index, "![{stem}]({f})\n\n[{stem}.svg]({stem}.svg)\n").unwrap();
+            for f in files.iter().filter(|f| f.ends_with(".png")) {
+                figure(&mut index, f.trim_end_matches(".png"));
+            }
+        } else if let Some(from) = record.stages.iter().find(|s| s.stage == name).and_then(|s| s.kept_from.as_deref()) {
+            // Kept from an earlier run: its files are those already here, named after the stage.
+            let stem = name.trim_start_matches("report/");
+            let Ok(text) = std::fs::read_to_string(dest.join(format!("{stem}.md"))) else { continue };
+            section(&mut index, &text, stem, Some((name, from)));
+            if dest.join(format!("{stem}.png")).is_file() {
+                figure(&mut index, stem);
             }
         }
     }
-    let record = RunRecord::of_run(plan, built, commit, generated);
     // Each stage's own build time and thread count, from its artifact; their sum is the compute
     // the reports cost (stages run side by side, so a run's wall time is shorter).
     let took: BTreeMap<&str, (f64, usize)> =
@@ -57,7 +64,7 @@ pub fn publish(
     let thread_seconds: f64 = took.values().map(|(d, t)| d * *t as f64).sum();
     writeln!(
         index,
-        "## Provenance\n\nEvery stage of this run: its fingerprint (code, parameters, inputs), the digest of its \
+        "## Provenance\n\nEvery stage of this run (and of the reports it kept from an earlier one): its fingerprint (code, parameters, inputs), the digest of its \
          outputs' bytes (also in [provenance.json](provenance.json); `pipeline check` compares a store with it), and \
          how long it took to build. Building them all took {} of thread time ({:.1} core-hours).\n\n\
          | stage | fingerprint | content digest | built on | took | threads |\n|---|---|---|---|---:|---:|",
@@ -67,8 +74,25 @@ pub fn publish(
     .unwrap();
     for s in &record.stages {
         let (d, t) = took.get(s.stage.as_str()).copied().unwrap_or((0.0, 0));
-        writeln!(index, "| `{}` | `{}` | `{}` | {} | {} | {t} |", s.stage, s.fingerprint, s.content_digest, s.cpu, crate::scheduler::seconds(d)).unwrap();
+        let took = match &s.kept_from {
+            Some(c) => format!("kept from `{}`", c.chars().take(12).collect::<String>()),
+            None => crate::scheduler::seconds(d),
+        };
+        writeln!(index, "| `{}` | `{}` | `{}` | {} | {took} | {t} |", s.stage, s.fingerprint, s.content_digest, s.cpu).unwrap();
     }
     record.write(dest)?;
     std::fs::write(dest.join("README.md"), index)
+}
+
+/// One report's table in the index, with its data files, and where it came from if it was kept.
+fn section(index: &mut String, text: &str, stem: &str, kept: Option<(&str, &str)>) {
+    writeln!(index, "{}\n", text.trim_end()).unwrap();
+    if let Some((stage, from)) = kept {
+        writeln!(index, "*`{stage}` was not rebuilt by this run: it is kept, with its record, from the run of commit `{from}`.*\n").unwrap();
+    }
+    writeln!(index, "Data: [{stem}.csv]({stem}.csv), [{stem}.json]({stem}.json)\n").unwrap();
+}
+
+fn figure(index: &mut String, stem: &str) {
+    writeln!(index, "![{stem}]({stem}.png)\n\n[{stem}.svg]({stem}.svg)\n").unwrap();
 }

@@ -699,6 +699,19 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
     assert!(text(&checked).contains("82 of 82 stage(s) identical to the record"), "{}", text(&checked));
+    // A run of one report keeps the others' record and index sections, marked as kept.
+    let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
+    assert_eq!(code(&one), 0, "{}", text(&one));
+    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p.path().join("reports/provenance.json")).unwrap()).unwrap();
+    let kept = |name: &str| record["stages"].as_array().unwrap().iter().find(|s| s["stage"] == name).map(|s| s.get("kept_from").is_some());
+    assert_eq!((kept("report/table1"), kept("train/cylinders-lstm3")), (Some(false), Some(false)), "{record}");
+    assert_eq!((kept("report/table3"), kept("train/combined-mlp+")), (Some(true), Some(true)), "{record}");
+    let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
+    assert!(index.contains("# Model performance on Cylinders"), "{index}");
+    assert!(index.contains("# Final-state error against baselines") && index.contains("`report/table3` was not rebuilt by this run"), "{index}");
+    assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
+    let again = p.run(&["check", "--profile", "smoke", "--strict"]);
+    assert!(text(&again).contains("82 of 82 stage(s) identical to the record"), "{}", text(&again));
     // A record from a machine whose training gave other bytes under the same fingerprint.
     let record_path = p.path().join("reports/provenance.json");
     let mut record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record_path).unwrap()).unwrap();
