@@ -77,7 +77,7 @@ const CHAIN: &str = "\
 seed: 1
 stages:
   - name: probe/a
-    params: {value: 1, sleep_ms: 4000}
+    params: {value: 1, sleep_ms: 15000}
   - name: probe/b
     inputs: {up: probe/a}
     params: {value: 2}
@@ -105,7 +105,7 @@ fn a_cancelled_job_fails_its_stage_cancels_its_dependents_and_a_rerun_completes(
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Cancel probe/a's job once it runs.
+    // Cancel probe/a's job once it runs (it sleeps long enough that a loaded machine still cancels it mid-run).
     let jobs_file: PathBuf = tmp.path().join("artifacts/slurm/jobs.json");
     let start = Instant::now();
     let job = loop {
