@@ -329,7 +329,7 @@ profiles:
     train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
     evaluate: {max_trajectories: 200, qualitative: 4}
     anomaly: {max_per_class: 200}
-  # A laptop: about 2 h 25 min on two cores from an empty store (the values above; the sum of the runs that built it: 100 min 40 s, 11 min 11 s and 33 min 00 s).
+  # A laptop: about 2 h 25 min on two cores from an empty store (the values above; the sum of the runs that built it: 100 min 40 s, 11 min 11 s and 33 min 00 s), before Table 3 gained its six `+` trainings (about 10 more minutes).
   default: {}
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
   paper:
