@@ -48,8 +48,8 @@ pub fn publish(
                 figure(&mut index, f.trim_end_matches(".png"));
             }
         } else if let Some(from) = record.stages.iter().find(|s| s.stage == name).and_then(|s| s.kept_from.as_deref()) {
-            // Kept from an earlier run: its files are those already here, named after the stage.
-            let stem = name.trim_start_matches("report/");
+            // Kept from an earlier run: its files are those already here, named by its `table`.
+            let stem = plan.stages[i].params["table"].as_str().unwrap_or_else(|| name.trim_start_matches("report/"));
             let Ok(text) = std::fs::read_to_string(dest.join(format!("{stem}.md"))) else { continue };
             section(&mut index, &text, stem, Some((name, from)));
             if dest.join(format!("{stem}.png")).is_file() {
