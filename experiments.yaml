@@ -378,6 +378,12 @@ expectations:
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "LSTM-3 beats the basic RNN (p = 0.060)"}
     - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-1 beats GRU (p = 0.097)"}
     - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "GRU beats the basic RNN (p = 0.088)"}
+    # The same claims one step ahead (teacher forced, Single-25), printed beside the rollouts'.
+    - {order: [report/table1 lstm3 single_25_pos_cm, report/table1 lstm1 single_25_pos_cm], required: false, note: "one step ahead, LSTM-3 beats LSTM-1"}
+    - {order: [report/table1 lstm3 single_25_pos_cm, report/table1 gru single_25_pos_cm], required: false, note: "one step ahead, LSTM-3 beats GRU"}
+    - {order: [report/table1 lstm3 single_25_pos_cm, report/table1 rnn single_25_pos_cm], required: false, note: "one step ahead, LSTM-3 beats the basic RNN"}
+    - {order: [report/table1 lstm1 single_25_pos_cm, report/table1 gru single_25_pos_cm], required: false, note: "one step ahead, LSTM-1 beats GRU"}
+    - {order: [report/table1 gru single_25_pos_cm, report/table1 rnn single_25_pos_cm], required: false, note: "one step ahead, GRU beats the basic RNN"}
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps (p = 0.005)"}
     - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose (contradicted: 77 against 37 cm)"}
     - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose (p = 0.70)"}

@@ -271,7 +271,7 @@ pub enum BenchCommand {
     },
     /// Milliseconds per training step and rollout throughput, at the paper's widths.
     Train {
-        /// Only this variant (rnn, gru, lstm1, lstm3, mlp).
+        /// Only this variant (rnn, gru, lstm1, lstm3, mlp, no_rnn).
         #[arg(long)]
         variant: Option<String>,
         /// Only this point count (default: 1024 and 256).
@@ -280,5 +280,8 @@ pub enum BenchCommand {
         /// Only this thread count (default: 1 and 2).
         #[arg(long)]
         threads: Option<usize>,
+        /// Device the steps run on: `cpu`, or `cuda:N` in builds with the `cuda` feature.
+        #[arg(long, default_value = "cpu")]
+        device: String,
     },
 }

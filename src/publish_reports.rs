@@ -27,6 +27,9 @@ pub fn publish(
     writeln!(index, "# Reproduced results\n").unwrap();
     writeln!(index, "Profile `{}`, generated {generated} from commit `{commit}`. Each table gives our value beside the paper's.\n", plan.profile)
         .unwrap();
+    if commit.ends_with(crate::store::record::DIRTY_SUFFIX) {
+        writeln!(index, "*Made from a tree with uncommitted changes: no commit reproduces this record, and `pipeline check --strict` refuses it.*\n").unwrap();
+    }
     for &i in plan.order.iter().filter(|i| plan.stages[**i].kind.kind() == "report") {
         let name = plan.stages[i].name.as_str();
         if reports.contains(&i) {

@@ -114,6 +114,23 @@ pub fn welch_less(a: &[f64], b: &[f64]) -> Option<f64> {
     Some(t_upper_tail(t, df))
 }
 
+/// Holm–Bonferroni adjusted p-values of one family of claims, in the order given: the k-th
+/// smallest raw p times the number of claims not yet rejected (m − k + 1), made non-decreasing in
+/// that order and capped at 1. A claim holds at level α when its adjusted p is below α, which
+/// bounds the chance of any false claim in the family by α.
+pub fn holm(raw: &[f64]) -> Vec<f64> {
+    let m = raw.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| raw[a].total_cmp(&raw[b]));
+    let mut adjusted = vec![1.0; m];
+    let mut running = 0f64;
+    for (k, &i) in order.iter().enumerate() {
+        running = running.max(((m - k) as f64 * raw[i]).min(1.0));
+        adjusted[i] = running;
+    }
+    adjusted
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,5 +162,17 @@ mod tests {
         assert!((p + q - 1.0).abs() < 1e-12, "the two directions add to one");
         assert!(welch_less(&a[..1], &b).is_none());
         assert!(welch_less(&[1.0, 1.0], &[1.0, 1.0]).is_none());
+    }
+
+    #[test]
+    fn holm_multiplies_the_kth_smallest_by_the_claims_left_and_keeps_the_order() {
+        let adj = holm(&[0.01, 0.04, 0.03, 0.005]);
+        let want = [0.03, 0.06, 0.06, 0.02];
+        for (a, w) in adj.iter().zip(want) {
+            assert!((a - w).abs() < 1e-12, "{adj:?}");
+        }
+        assert_eq!(holm(&[0.7, 0.9]), vec![1.0, 1.0]);
+        assert_eq!(holm(&[0.02]), vec![0.02]);
+        assert!(holm(&[]).is_empty());
     }
 }

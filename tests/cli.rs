@@ -712,6 +712,28 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert!(text(&again).contains("82 of 82 stage(s) identical to the record"), "{}", text(&again));
+    // Identical bytes are not enough for --strict: the record must be one run of one committed
+    // tree, so one that keeps stages from another run, or names a dirty commit, is refused.
+    assert_eq!(code(&again), 1, "{}", text(&again));
+    assert!(text(&again).contains("stage(s) from other runs"), "{}", text(&again));
+    let record_path = p.path().join("reports/provenance.json");
+    let original = std::fs::read_to_string(&record_path).unwrap();
+    let mut record: serde_json::Value = serde_json::from_str(&original).unwrap();
+    for s in record["stages"].as_array_mut().unwrap() {
+        s.as_object_mut().unwrap().remove("kept_from");
+    }
+    std::fs::write(&record_path, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+    let whole = p.run(&["check", "--profile", "smoke", "--strict"]);
+    assert_eq!(code(&whole), 0, "{}", text(&whole));
+    record["commit"] = serde_json::json!(format!("{}-dirty", record["commit"].as_str().unwrap()));
+    std::fs::write(&record_path, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+    let dirty = p.run(&["check", "--profile", "smoke", "--strict"]);
+    assert_eq!(code(&dirty), 1, "{}", text(&dirty));
+    assert!(text(&dirty).contains("it was made from an uncommitted tree"), "{}", text(&dirty));
+    let lenient = p.run(&["check", "--profile", "smoke"]);
+    assert_eq!(code(&lenient), 0, "{}", text(&lenient));
+    assert!(text(&lenient).contains("warning: ") && text(&lenient).contains("uncommitted tree"), "{}", text(&lenient));
+    std::fs::write(&record_path, &original).unwrap();
     // A record from a machine whose training gave other bytes under the same fingerprint.
     let record_path = p.path().join("reports/provenance.json");
     let mut record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&record_path).unwrap()).unwrap();

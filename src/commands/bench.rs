@@ -36,12 +36,14 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             println!("{report}");
             Ok(())
         }
-        BenchCommand::Train { variant, points, threads } => {
-            let report = stage_model::bench_train(variant.as_deref(), points, threads);
-            // The model crate names the variants it knows when it is given another.
-            if let Some(line) = report.lines().find(|l| l.starts_with("unknown variant")) {
-                return Err(CliError::Usage(line.to_string()));
-            }
+        BenchCommand::Train { variant, points, threads, device } => {
+            let report = stage_model::bench_train(variant.as_deref(), points, threads, &device).map_err(|e| match e {
+                // A variant it does not know, or a device this build lacks, is the caller's mistake.
+                stage_model::ModelError::Input(m) => CliError::Usage(m),
+                e @ stage_model::ModelError::Device(..) => CliError::Usage(e.to_string()),
+                e => CliError::Failed(e.to_string()),
+            })?;
+            println!("{}", crate::store::record::cpu_model());
             print!("{report}");
             Ok(())
         }

@@ -115,9 +115,30 @@ fn check_provenance(
         "record": path.display().to_string(), "commit": record.commit, "generated": record.generated,
         "identical": identical, "total": agreements.len(), "stages": stages,
     });
-    if strict && identical < agreements.len() {
-        let e = CliError::Failed(format!("--strict: {} stage(s) are not identical to {}", agreements.len() - identical, path.display()));
-        return (Err(e), summary);
+    // A record a reviewer can trust is one run of one committed tree: the bytes alone do not
+    // show that, so a dirty commit or entries kept from other runs are named here too.
+    let dirty = record.commit.ends_with(crate::store::record::DIRTY_SUFFIX);
+    let kept: Vec<&str> = record.stages.iter().filter(|s| s.kept_from.is_some()).map(|s| s.stage.as_str()).collect();
+    if dirty {
+        out.line(format!("warning: {} was made from an uncommitted tree (commit {})", path.display(), record.commit));
+    }
+    if !kept.is_empty() {
+        out.line(format!("warning: {} keeps {} stage(s) from other runs (the first: `{}`)", path.display(), kept.len(), kept[0]));
+    }
+    if strict {
+        let mut problems = Vec::new();
+        if identical < agreements.len() {
+            problems.push(format!("{} stage(s) are not identical to it", agreements.len() - identical));
+        }
+        if dirty {
+            problems.push("it was made from an uncommitted tree".to_string());
+        }
+        if !kept.is_empty() {
+            problems.push(format!("it keeps {} stage(s) from other runs", kept.len()));
+        }
+        if !problems.is_empty() {
+            return (Err(CliError::Failed(format!("--strict: {}: {}", path.display(), problems.join("; ")))), summary);
+        }
     }
     (Ok(()), summary)
 }
@@ -131,11 +152,13 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
     let mut listed = Vec::new();
     let tables = load_tables(plan, store, resolved);
     let (mut failed, mut reported) = (0, 0);
+    let adjusted = holm_by_table(plan, &tables);
     let rows: Vec<[String; 5]> = plan
         .expectations
         .iter()
-        .map(|pe| {
-            let v = evaluate(&pe.expectation, &tables);
+        .zip(&adjusted)
+        .map(|(pe, adjusted)| {
+            let v = evaluate(&pe.expectation, &tables, adjusted);
             let what = match &pe.expectation {
                 Expectation::Near { cell, .. } | Expectation::Bound { cell, .. } => cell.to_string(),
                 Expectation::Order { cells, .. } => format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < ")),
@@ -279,7 +302,49 @@ struct Verdict {
     pass: bool,
 }
 
-fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> Verdict {
+/// The one-sided Welch p of each neighbouring pair of an ordering (1 where it cannot be tested).
+fn pair_p_values(cells: &[CellRef], tables: &BTreeMap<String, Vec<ReportTable>>) -> Option<Vec<f64>> {
+    let got: Vec<&ReportCell> = cells.iter().map(|c| lookup(c, tables)).collect::<Result<_, _>>().ok()?;
+    Some(got.windows(2).map(|w| welch_less(&values(w[0]), &values(w[1])).unwrap_or(1.0)).collect())
+}
+
+/// Holm–Bonferroni adjusted p of every ordered pair, per expectation (empty for the others): a
+/// table's orderings are one family of claims, so that the chance of any false claim about a
+/// table is at most its α.
+fn holm_by_table(plan: &Plan, tables: &BTreeMap<String, Vec<ReportTable>>) -> Vec<Vec<f64>> {
+    let raw: Vec<Vec<f64>> = plan
+        .expectations
+        .iter()
+        .map(|pe| match &pe.expectation {
+            Expectation::Order { cells, .. } => pair_p_values(cells, tables).unwrap_or_default(),
+            _ => Vec::new(),
+        })
+        .collect();
+    let family = |pe: &crate::manifest::plan::PlannedExpectation| match &pe.expectation {
+        Expectation::Order { cells, .. } => cells.first().map(|c| c.stage.clone()),
+        _ => None,
+    };
+    let mut adjusted: Vec<Vec<f64>> = raw.iter().map(|r| vec![1.0; r.len()]).collect();
+    let families: std::collections::BTreeSet<String> = plan.expectations.iter().filter_map(family).collect();
+    for f in families {
+        let members: Vec<(usize, usize)> = plan
+            .expectations
+            .iter()
+            .enumerate()
+            .filter(|(_, pe)| family(pe).as_ref() == Some(&f))
+            .flat_map(|(i, _)| (0..raw[i].len()).map(move |k| (i, k)))
+            .collect();
+        let ps: Vec<f64> = members.iter().map(|&(i, k)| raw[i][k]).collect();
+        for (&(i, k), a) in members.iter().zip(crate::stats::holm(&ps)) {
+            adjusted[i][k] = a;
+        }
+    }
+    adjusted
+}
+
+/// `adjusted`: for an ordering, the Holm-adjusted p of each neighbouring pair within its table's
+/// family (see `holm_by_table`); a pair holds when that is below α.
+fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>, adjusted: &[f64]) -> Verdict {
     let missing = |expected: String, tolerance: String, why: String| Verdict { expected, got: why, tolerance, verdict: "missing".into(), pass: false };
     let plain = |expected: String, got: &ReportCell, tolerance: String, pass: bool| Verdict {
         expected,
@@ -328,17 +393,18 @@ fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>) -> Ver
             // Each neighbouring pair must be resolved as ordered; the verdict is the worst pair's.
             let mut verdicts = Vec::new();
             let mut pass = true;
-            for w in got.windows(2) {
+            for (k, w) in got.windows(2).enumerate() {
                 let (a, b) = (values(w[0]), values(w[1]));
+                let holm = adjusted.get(k).copied().unwrap_or(1.0);
                 let v = match welch_less(&a, &b) {
-                    Some(p) if p < *alpha => format!("holds (p = {})", fmt_p(p)),
+                    Some(p) if holm < *alpha => format!("holds (p = {}, Holm {})", fmt_p(p), fmt_p(holm)),
                     Some(p) if 1.0 - p < *alpha => {
                         pass = false;
                         format!("contradicted (p = {})", fmt_p(p))
                     }
                     Some(p) => {
                         pass = false;
-                        format!("not resolved at n = {}/{} (p = {})", a.len(), b.len(), fmt_p(p))
+                        format!("not resolved at n = {}/{} (p = {}, Holm {})", a.len(), b.len(), fmt_p(p), fmt_p(holm))
                     }
                     None => {
                         pass = false;

@@ -56,7 +56,11 @@ impl Provenance {
     }
 }
 
-/// The commit checked out in `dir`, with `-dirty` if there are uncommitted changes.
+/// What follows a commit made from a tree with uncommitted changes.
+pub const DIRTY_SUFFIX: &str = "-dirty";
+
+/// The commit checked out in `dir`, with `-dirty` if there are uncommitted changes, untracked
+/// files included (an untracked source file under `stages/` is part of a stage's code digest).
 pub fn git_commit(dir: &std::path::Path) -> String {
     let run = |args: &[&str]| {
         std::process::Command::new("git")
@@ -69,9 +73,9 @@ pub fn git_commit(dir: &std::path::Path) -> String {
     };
     match run(&["rev-parse", "HEAD"]) {
         Some(c) => {
-            let dirty = run(&["status", "--porcelain", "--untracked-files=no"]).map(|s| !s.is_empty()).unwrap_or(false);
+            let dirty = run(&["status", "--porcelain"]).map(|s| !s.is_empty()).unwrap_or(false);
             if dirty {
-                format!("{c}-dirty")
+                format!("{c}{DIRTY_SUFFIX}")
             } else {
                 c
             }

@@ -1,6 +1,7 @@
 //! Benchmark of a training step (forward, backward, Adam) at B = 64, m = 15 and the paper's
 //! widths, for each variant, point count, thread count and encoder work-sharing scheme, plus
-//! rollout throughput. Not a test: `pipeline bench train` prints its table.
+//! rollout throughput, on the CPU or a CUDA device. Not a test: `pipeline bench train` prints its
+//! table. Its synthetic batches and seeded networks also serve the check of the plain-op graph.
 
 use std::fmt::Write;
 use std::time::Instant;
@@ -17,7 +18,7 @@ use crate::network::Network;
 use crate::normalise::Normaliser;
 use crate::optim::Adam;
 use crate::params::{TrainParams, Variant};
-use crate::trained::TrainedModel;
+use crate::trained::{State, TrainedModel};
 use crate::ModelError;
 
 const BATCH: usize = 64;
@@ -27,7 +28,7 @@ const ROLLOUT_BATCH: usize = 256;
 const ROLLOUT_STEPS: usize = 25;
 
 /// The report's variants: (label, model, layers).
-const VARIANTS: [(&str, Variant, usize); 6] = [
+pub(crate) const VARIANTS: [(&str, Variant, usize); 6] = [
     ("rnn", Variant::Rnn, 1),
     ("gru", Variant::Gru, 1),
     ("lstm1", Variant::Lstm, 1),
@@ -36,42 +37,43 @@ const VARIANTS: [(&str, Variant, usize); 6] = [
     ("no_rnn", Variant::NoRnn, 4),
 ];
 
-fn config(model: Variant, layers: usize, points: usize) -> ModelConfig {
+pub(crate) fn config(model: Variant, layers: usize, points: usize) -> ModelConfig {
     let p = TrainParams { model, layers: Some(layers), points, ..TrainParams::default() };
     ModelConfig::from_params(&p)
 }
 
-fn uniform(shape: &[usize], scale: f32, rng: &mut impl Rng) -> Result<Tensor, ModelError> {
+fn uniform(shape: &[usize], scale: f32, rng: &mut impl Rng, dev: &Device) -> Result<Tensor, ModelError> {
     let n: usize = shape.iter().product();
     let v: Vec<f32> = (0..n).map(|_| scale * (2.0 * rng.random::<f32>() - 1.0)).collect();
-    Ok(Tensor::from_vec(v, shape, &Device::Cpu)?)
+    Ok(Tensor::from_vec(v, shape, dev)?)
 }
 
-enum Batch {
+pub(crate) enum Batch {
     Seq(SeqBatch),
     Final(FinalBatch),
 }
 
-/// Random data of the right shapes: `BATCH / share` clouds of `points`, `share` windows each.
-fn batch(variant: Variant, points: usize, share: usize) -> Result<Batch, ModelError> {
+/// Random data of the right shapes on `dev`: `BATCH / share` clouds of `points`, `share` windows
+/// each. The values are drawn on the host, so every device gets the same batch.
+pub(crate) fn batch(variant: Variant, points: usize, share: usize, dev: &Device) -> Result<Batch, ModelError> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let clouds_n = BATCH / share;
-    let clouds = uniform(&[clouds_n, points, 3], 1.0, &mut rng)?;
+    let clouds = uniform(&[clouds_n, points, 3], 1.0, &mut rng, dev)?;
     let sim_ids = (0..BATCH as i64).collect();
     Ok(if variant == Variant::NoRnn {
         Batch::Final(FinalBatch {
             clouds,
-            vel: uniform(&[BATCH, VEL_DIMS], 1.0, &mut rng)?,
-            target: uniform(&[BATCH, FINAL_DIMS], 1.0, &mut rng)?,
+            vel: uniform(&[BATCH, VEL_DIMS], 1.0, &mut rng, dev)?,
+            target: uniform(&[BATCH, FINAL_DIMS], 1.0, &mut rng, dev)?,
             sim_ids,
         })
     } else {
         let owner: Vec<u32> = (0..BATCH as u32).map(|r| r / share as u32).collect();
         Batch::Seq(SeqBatch {
             clouds,
-            owner: Tensor::from_vec(owner, BATCH, &Device::Cpu)?,
-            vel: uniform(&[WINDOW, BATCH, VEL_DIMS], 1.0, &mut rng)?,
-            delta: uniform(&[WINDOW, BATCH, STATE_DIMS], 0.1, &mut rng)?,
+            owner: Tensor::from_vec(owner, BATCH, dev)?,
+            vel: uniform(&[WINDOW, BATCH, VEL_DIMS], 1.0, &mut rng, dev)?,
+            delta: uniform(&[WINDOW, BATCH, STATE_DIMS], 0.1, &mut rng, dev)?,
             sim_ids,
         })
     })
@@ -82,42 +84,51 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Median ms of a training step.
-fn time_step(variant: Variant, layers: usize, points: usize, share: usize) -> Result<f64, ModelError> {
-    let net = Network::init(&config(variant, layers, points), 0, DType::F32, &Device::Cpu)?;
-    let mut adam = Adam::new(net.store.trainable())?;
-    let b = batch(variant, points, share)?;
+/// The training loss of `b` under `net` in training mode (batch statistics, as a step sees them).
+pub(crate) fn step_loss(net: &Network, b: &Batch) -> Result<Tensor, ModelError> {
     let mode = Mode::Train { bn_decay: 0.9 };
+    Ok(match b {
+        Batch::Seq(s) => sequence_loss(net, s, mode, 0.0)?,
+        Batch::Final(f) => final_loss(net, f, mode)?,
+    })
+}
+
+/// Median ms of a training step, and the loss of the first step (seeded weights, seeded batch:
+/// the same on every device, so devices can be compared by it).
+fn time_step(variant: Variant, layers: usize, points: usize, share: usize, dev: &Device) -> Result<(f64, f64), ModelError> {
+    let net = Network::init(&config(variant, layers, points), 0, DType::F32, dev)?;
+    let mut adam = Adam::new(net.store.trainable())?;
+    let b = batch(variant, points, share, dev)?;
     let mut times = Vec::new();
+    let mut first = f64::NAN;
     for i in 0..=TIMED_STEPS {
         let t = Instant::now();
-        let loss = match &b {
-            Batch::Seq(s) => sequence_loss(&net, s, mode, 0.0)?,
-            Batch::Final(f) => final_loss(&net, f, mode)?,
-        };
+        let loss = step_loss(&net, &b)?;
         let grads = loss.backward()?;
         adam.step(&grads, 1e-4)?;
         drop(grads);
-        // The first step warms up the allocator and the thread pool.
+        // A GPU runs the step asynchronously: wait for it before reading the clock.
+        dev.synchronize()?;
+        // The first step warms up the allocator and the thread pool (or the GPU's kernels).
         if i > 0 {
             times.push(t.elapsed().as_secs_f64() * 1e3);
+        } else {
+            first = loss.to_dtype(DType::F64)?.to_scalar::<f64>()?;
         }
     }
-    Ok(median(times))
+    Ok((median(times), first))
 }
 
-/// Mean-rollout throughput, trajectories per second.
-fn time_rollout(variant: Variant, layers: usize, points: usize) -> Result<f64, ModelError> {
-    let cfg = config(variant, layers, points);
-    let net = Network::init(&cfg, 0, DType::F32, &Device::Cpu)?;
+/// `net` as a trained model with unit normalisation, for timing and checking its inference.
+pub(crate) fn untrained_model(net: Network, config: ModelConfig) -> TrainedModel {
     let norm = Normaliser { com_max: 1.0, total_rot_max: 1.0, init_vel_max: 1.0, init_angvel_max: 1.0, pc_max: 1.0, frame_dt: 0.0, input_rms: [1.0; 3], delta_rms: [1.0; 6] };
     let file = ModelFile {
         format: FORMAT,
-        config: cfg,
+        trainable_parameters: net.store.parameter_count(),
+        config,
         normaliser: norm,
         window: WINDOW,
         steps: 0,
-        trainable_parameters: net.store.parameter_count(),
         train_simulations: 0,
         val_simulations: 0,
         final_loss: f64::NAN,
@@ -127,12 +138,22 @@ fn time_rollout(variant: Variant, layers: usize, points: usize) -> Result<f64, M
         stage: "bench".into(),
         fingerprint: String::new(),
     };
-    let model = TrainedModel::from_parts(net, file);
+    TrainedModel::from_parts(net, file)
+}
+
+/// `n` seeded random clouds of `points` and a common initial state, for rollouts.
+pub(crate) fn rollout_inputs(n: usize, points: usize) -> (Vec<Vec<[f32; 3]>>, Vec<State>) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
-    let clouds: Vec<Vec<[f32; 3]>> = (0..ROLLOUT_BATCH)
-        .map(|_| (0..points).map(|_| std::array::from_fn(|_| 2.0 * rng.random::<f32>() - 1.0)).collect())
-        .collect();
-    let init: Vec<_> = (0..ROLLOUT_BATCH).map(|_| [1.0, 0.5, 1.0, 0.0, 0.0, 0.0]).collect();
+    let clouds = (0..n).map(|_| (0..points).map(|_| std::array::from_fn(|_| 2.0 * rng.random::<f32>() - 1.0)).collect()).collect();
+    (clouds, vec![[1.0, 0.5, 1.0, 0.0, 0.0, 0.0]; n])
+}
+
+/// Mean-rollout throughput, trajectories per second.
+fn time_rollout(variant: Variant, layers: usize, points: usize, dev: &Device) -> Result<f64, ModelError> {
+    let cfg = config(variant, layers, points);
+    let net = Network::init(&cfg, 0, DType::F32, dev)?;
+    let model = untrained_model(net, cfg);
+    let (clouds, init) = rollout_inputs(ROLLOUT_BATCH, points);
     let mut times = Vec::new();
     for _ in 0..3 {
         let t = Instant::now();
@@ -144,21 +165,26 @@ fn time_rollout(variant: Variant, layers: usize, points: usize) -> Result<f64, M
 
 /// Prints one row per (variant, points, threads, scheme): the paper's computation (every window
 /// its own encoder pass) and the shared scheme training uses by default (4 windows per encoder
-/// pass), and the rollout throughput. `variant` is one of rnn, gru, lstm1, lstm3, mlp, no_rnn.
-pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option<usize>) -> String {
+/// pass), the first step's loss, and the rollout throughput, on `device` (`cpu` or `cuda:N`).
+/// `variant` is one of rnn, gru, lstm1, lstm3, mlp, no_rnn; another is an input error naming them.
+pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option<usize>, device: &str) -> Result<String, ModelError> {
     crate::process::tune_process();
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "training step, B = {BATCH}, m = {WINDOW}, paper widths; median of {TIMED_STEPS} steps (ms); rollout: {ROLLOUT_BATCH} trajectories × {ROLLOUT_STEPS} steps, mean\n"
-    );
-    let _ = writeln!(out, "{:<8} {:>6} {:>7} {:>22} {:>22} {:>16}", "variant", "points", "threads", "paper (1 window/pass)", "shared (4 windows/pass)", "rollout traj/s");
     let variants: Vec<_> = VARIANTS.iter().filter(|v| variant.is_none_or(|name| name == v.0)).collect();
     if variants.is_empty() {
         let names: Vec<_> = VARIANTS.iter().map(|v| v.0).collect();
-        let _ = writeln!(out, "unknown variant {variant:?}; one of {names:?}");
-        return out;
+        return Err(ModelError::Input(format!("unknown variant `{}`; expected one of {}", variant.unwrap_or_default(), names.join(", "))));
     }
+    let dev = crate::device::device(device)?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "training step on {device}, B = {BATCH}, m = {WINDOW}, paper widths; median of {TIMED_STEPS} steps (ms); first loss: the paper computation's first step (seeded weights and batch); rollout: {ROLLOUT_BATCH} trajectories × {ROLLOUT_STEPS} steps, mean\n"
+    );
+    let _ = writeln!(
+        out,
+        "{:<8} {:>6} {:>7} {:>22} {:>22} {:>14} {:>16}",
+        "variant", "points", "threads", "paper (1 window/pass)", "shared (4 windows/pass)", "first loss", "rollout traj/s"
+    );
     let point_list = points.map(|p| vec![p]).unwrap_or_else(|| vec![1024, 256]);
     let thread_list = threads.map(|t| vec![t]).unwrap_or_else(|| vec![1, 2]);
     for &(name, model, layers) in variants {
@@ -171,19 +197,20 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
                         continue;
                     }
                 };
-                let row = pool.install(|| -> Result<(f64, Option<f64>, Option<f64>), ModelError> {
-                    let paper = time_step(model, layers, p, 1)?;
-                    let shared = if model == Variant::NoRnn { None } else { Some(time_step(model, layers, p, 4)?) };
-                    let roll = if model == Variant::NoRnn { None } else { Some(time_rollout(model, layers, p)?) };
-                    Ok((paper, shared, roll))
+                let row = pool.install(|| -> Result<(f64, f64, Option<f64>, Option<f64>), ModelError> {
+                    let (paper, first) = time_step(model, layers, p, 1, &dev)?;
+                    let shared = if model == Variant::NoRnn { None } else { Some(time_step(model, layers, p, 4, &dev)?.0) };
+                    let roll = if model == Variant::NoRnn { None } else { Some(time_rollout(model, layers, p, &dev)?) };
+                    Ok((paper, first, shared, roll))
                 });
                 let fmt = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "—".into());
                 let _ = match row {
-                    Ok((paper, shared, roll)) => writeln!(
+                    Ok((paper, first, shared, roll)) => writeln!(
                         out,
-                        "{name:<8} {p:>6} {t:>7} {:>22} {:>22} {:>16}",
+                        "{name:<8} {p:>6} {t:>7} {:>22} {:>22} {:>14} {:>16}",
                         format!("{paper:.0}"),
                         fmt(shared, 0),
+                        format!("{first:.7e}"),
                         fmt(roll, 0)
                     ),
                     Err(e) => writeln!(out, "{name:<8} {p:>6} {t:>7} failed: {e}"),
@@ -191,5 +218,5 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
             }
         }
     }
-    out
+    Ok(out)
 }

@@ -36,6 +36,8 @@ pub mod ops;
 pub mod optim;
 pub mod params;
 pub mod plot;
+#[cfg(test)]
+mod plain_graph;
 pub mod process;
 pub mod schedule;
 pub mod stage;

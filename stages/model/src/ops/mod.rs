@@ -18,9 +18,28 @@ pub mod simd;
 
 use candle_core::{CpuStorage, DType, Layout, Result, Storage, Tensor, WithDType};
 
-/// Whether the custom kernel applies: CPU tensors of f32 or f64.
+thread_local! {
+    /// Set inside [`with_plain_ops`]: the custom kernels stand aside on this thread.
+    static PLAIN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether the custom kernel applies: CPU tensors of f32 or f64, outside [`with_plain_ops`].
 pub fn use_custom(t: &Tensor) -> bool {
-    t.device().is_cpu() && matches!(t.dtype(), DType::F32 | DType::F64)
+    t.device().is_cpu() && matches!(t.dtype(), DType::F32 | DType::F64) && !PLAIN.with(|p| p.get())
+}
+
+/// Runs `f` with every op on its plain-candle fallback, the graph other devices (CUDA) run, so
+/// that graph can be checked on the CPU against the custom kernels. Only ops dispatched on the
+/// calling thread are affected; the previous setting is restored afterwards, also on a panic.
+pub fn with_plain_ops<R>(f: impl FnOnce() -> R) -> R {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            PLAIN.with(|p| p.set(self.0));
+        }
+    }
+    let _restore = Restore(PLAIN.with(|p| p.replace(true)));
+    f()
 }
 
 /// The contiguous slice a layout addresses inside a CPU storage.
