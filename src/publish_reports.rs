@@ -41,19 +41,21 @@ pub fn publish(
                 }
                 std::fs::copy(src.join(f), &to)?;
             }
+            let produced = |f: &str| files.iter().any(|g| g.as_str() == f);
             for f in files.iter().filter(|f| f.ends_with(".md")) {
-                section(&mut index, &std::fs::read_to_string(src.join(f))?, f.trim_end_matches(".md"), None);
+                section(&mut index, &std::fs::read_to_string(src.join(f))?, f.trim_end_matches(".md"), None, &produced);
             }
             for f in files.iter().filter(|f| f.ends_with(".png")) {
-                figure(&mut index, f.trim_end_matches(".png"));
+                figure(&mut index, f.trim_end_matches(".png"), &produced);
             }
         } else if let Some(from) = record.stages.iter().find(|s| s.stage == name).and_then(|s| s.kept_from.as_deref()) {
             // Kept from an earlier run: its files are those already here, named by its `table`.
             let stem = plan.stages[i].params["table"].as_str().unwrap_or_else(|| name.trim_start_matches("report/"));
             let Ok(text) = std::fs::read_to_string(dest.join(format!("{stem}.md"))) else { continue };
-            section(&mut index, &text, stem, Some((name, from)));
-            if dest.join(format!("{stem}.png")).is_file() {
-                figure(&mut index, stem);
+            let here = |f: &str| dest.join(f).is_file();
+            section(&mut index, &text, stem, Some((name, from)), &here);
+            if here(&format!("{stem}.png")) {
+                figure(&mut index, stem, &here);
             }
         }
     }
@@ -85,14 +87,57 @@ pub fn publish(
 }
 
 /// One report's table in the index, with its data files, and where it came from if it was kept.
-fn section(index: &mut String, text: &str, stem: &str, kept: Option<(&str, &str)>) {
+/// `exists` says which of the report's files there are: a figure may have no table data.
+fn section(index: &mut String, text: &str, stem: &str, kept: Option<(&str, &str)>, exists: &dyn Fn(&str) -> bool) {
     writeln!(index, "{}\n", text.trim_end()).unwrap();
     if let Some((stage, from)) = kept {
         writeln!(index, "*`{stage}` was not rebuilt by this run: it is kept, with its record, from the run of commit `{from}`.*\n").unwrap();
     }
-    writeln!(index, "Data: [{stem}.csv]({stem}.csv), [{stem}.json]({stem}.json)\n").unwrap();
+    if let Some(line) = data_line(stem, exists) {
+        writeln!(index, "{line}\n").unwrap();
+    }
 }
 
-fn figure(index: &mut String, stem: &str) {
-    writeln!(index, "![{stem}]({stem}.png)\n\n[{stem}.svg]({stem}.svg)\n").unwrap();
+/// "Data: …" with a link to each of the report's CSV and JSON files that exists, or `None` when
+/// it has neither, so that the index never links a file the report did not write.
+fn data_line(stem: &str, exists: &dyn Fn(&str) -> bool) -> Option<String> {
+    let links: Vec<String> =
+        ["csv", "json"].iter().map(|ext| format!("{stem}.{ext}")).filter(|f| exists(f)).map(|f| format!("[{f}]({f})")).collect();
+    (!links.is_empty()).then(|| format!("Data: {}", links.join(", ")))
+}
+
+fn figure(index: &mut String, stem: &str, exists: &dyn Fn(&str) -> bool) {
+    writeln!(index, "![{stem}]({stem}.png)\n").unwrap();
+    if exists(&format!("{stem}.svg")) {
+        writeln!(index, "[{stem}.svg]({stem}.svg)\n").unwrap();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_data_line_links_only_files_the_report_wrote() {
+        let table = |f: &str| ["table1.md", "table1.csv", "table1.json"].contains(&f);
+        assert_eq!(data_line("table1", &table).as_deref(), Some("Data: [table1.csv](table1.csv), [table1.json](table1.json)"));
+        let only_csv = |f: &str| f == "figure5.csv";
+        assert_eq!(data_line("figure5", &only_csv).as_deref(), Some("Data: [figure5.csv](figure5.csv)"));
+        let figure = |f: &str| ["figure3.md", "figure3.png", "figure3.svg"].contains(&f);
+        assert_eq!(data_line("figure3", &figure), None);
+    }
+
+    #[test]
+    fn a_figure_without_data_gets_no_data_line() {
+        let files = |f: &str| ["figure3.md", "figure3.png", "figure3.svg"].contains(&f);
+        let mut index = String::new();
+        section(&mut index, "# Figure 3\n\ncaption", "figure3", None, &files);
+        figure(&mut index, "figure3", &files);
+        assert!(!index.contains("Data:"), "{index}");
+        assert!(index.contains("[figure3.svg](figure3.svg)"), "{index}");
+        let no_svg = |f: &str| f == "figure3.png";
+        let mut index = String::new();
+        figure(&mut index, "figure3", &no_svg);
+        assert_eq!(index, "![figure3](figure3.png)\n\n");
+    }
 }
