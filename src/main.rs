@@ -13,6 +13,7 @@ mod progress;
 mod provenance;
 mod publish_reports;
 mod registry;
+mod regular_file;
 mod resolve;
 mod scheduler;
 mod slurm;

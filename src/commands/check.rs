@@ -210,7 +210,7 @@ pub(crate) fn load_tables(plan: &Plan, store: &Store, resolved: &BTreeMap<usize,
                 .files
                 .keys()
                 .filter(|f| f.ends_with(".json"))
-                .filter_map(|f| std::fs::read_to_string(dir.join(f)).ok())
+                .filter_map(|f| crate::regular_file::read_to_string_no_follow(&dir.join(f), crate::regular_file::RECORD_LIMIT).ok())
                 .filter_map(|t| serde_json::from_str::<ReportTable>(&t).ok())
                 .collect();
             out.insert(plan.stages[i].name.clone(), tables);

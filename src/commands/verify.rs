@@ -25,7 +25,8 @@ enum Unverified {
 
 /// The artifact in `dir` against its completion record.
 fn check(dir: &Path) -> Result<(), Unverified> {
-    let text = std::fs::read_to_string(dir.join(MANIFEST_FILE)).map_err(Unverified::RecordUnreadable)?;
+    let text = crate::regular_file::read_to_string_no_follow(&dir.join(MANIFEST_FILE), crate::regular_file::RECORD_LIMIT)
+        .map_err(Unverified::RecordUnreadable)?;
     let manifest: ArtifactManifest = serde_json::from_str(&text).map_err(Unverified::RecordInvalid)?;
     Ok(verify(dir, &manifest)?)
 }

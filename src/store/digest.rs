@@ -5,9 +5,13 @@ use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-/// blake3 of a file's bytes, streamed.
+/// blake3 of a regular file's bytes (following links), streamed.
 pub fn file_digest(path: &Path) -> std::io::Result<String> {
-    let mut f = std::fs::File::open(path)?;
+    stream_digest(crate::regular_file::open(path)?)
+}
+
+/// blake3 of an open file's bytes, streamed.
+pub fn stream_digest(mut f: std::fs::File) -> std::io::Result<String> {
     let mut h = blake3::Hasher::new();
     let mut buf = vec![0u8; 1 << 16];
     loop {

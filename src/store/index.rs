@@ -19,7 +19,7 @@ fn entry_path(store: &Store, profile: &str, stage: &str) -> PathBuf {
 }
 
 pub fn last_built(store: &Store, profile: &str, stage: &str) -> Option<IndexEntry> {
-    let text = std::fs::read_to_string(entry_path(store, profile, stage)).ok()?;
+    let text = crate::regular_file::read_to_string(&entry_path(store, profile, stage), crate::regular_file::RECORD_LIMIT).ok()?;
     serde_json::from_str(&text).ok()
 }
 

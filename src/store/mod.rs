@@ -53,7 +53,7 @@ impl Store {
     /// The completion record of an artifact, if the artifact is complete.
     pub fn complete(&self, kind: &str, fingerprint: &str) -> Option<ArtifactManifest> {
         let path = self.artifact_dir(kind, fingerprint).join(MANIFEST_FILE);
-        let text = std::fs::read_to_string(path).ok()?;
+        let text = crate::regular_file::read_to_string_no_follow(&path, crate::regular_file::RECORD_LIMIT).ok()?;
         serde_json::from_str(&text).ok()
     }
 
