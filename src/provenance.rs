@@ -105,7 +105,7 @@ impl RunRecord {
     /// The record in `dir`, `None` if there is none; an unreadable one is an error naming it.
     pub fn read(dir: &Path) -> Result<Option<Self>, RecordError> {
         let path = dir.join(FILE);
-        match std::fs::read_to_string(&path) {
+        match crate::regular_file::read_to_string(&path, crate::regular_file::RECORD_LIMIT) {
             Ok(text) => serde_json::from_str(&text).map(Some).map_err(|source| RecordError::Invalid { path, source }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(source) => Err(RecordError::Unreadable { path, source }),
@@ -155,7 +155,8 @@ pub fn compare(record: &RunRecord, plan: &Plan, store: &Store, resolved: &BTreeM
         .iter()
         .map(|r| {
             let agreement = match by_name.get(r.stage.as_str()).and_then(|i| resolved.get(i).map(|res| (i, res))) {
-                Some((&i, Resolved::Fresh { fingerprint, manifest })) => {
+                // A damaged artifact is compared too: its bytes are what part from the record.
+                Some((&i, Resolved::Fresh { fingerprint, manifest } | Resolved::Damaged { fingerprint, manifest, .. })) => {
                     if *fingerprint != r.fingerprint {
                         Agreement::OtherFingerprint { recorded: r.fingerprint.clone(), actual: fingerprint.clone() }
                     } else {

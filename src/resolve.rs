@@ -1,5 +1,6 @@
 //! Resolution: the fingerprint each stage has now, given the store, and whether it is fresh — all
-//! without running anything.
+//! without running anything. An artifact counts as fresh only once its files match the digests of
+//! its completion record, so no command reads a damaged output.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -8,11 +9,15 @@ use crate::error_chain::chain;
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::registry;
-use crate::store::{digest::path_digest, index, ArtifactManifest, Store};
+use crate::store::{digest::path_digest, index, verify::verify, ArtifactManifest, Store};
 
 pub enum Resolved {
-    /// Built with the current fingerprint.
+    /// Built with the current fingerprint, and its files are what its record says.
     Fresh { fingerprint: String, manifest: ArtifactManifest },
+    /// Built with the current fingerprint, but a file is not what its record says (`reason`): a
+    /// run rebuilds it. Its dependents are resolved with the recorded content, which a rebuild
+    /// of a deterministic stage gives back.
+    Damaged { fingerprint: String, manifest: ArtifactManifest, reason: String },
     /// Inputs known, but no complete artifact for this fingerprint.
     Stale { reason: StaleReason },
     /// Waits on inputs that are not built yet, so the fingerprint is not known.
@@ -25,6 +30,7 @@ impl Resolved {
     pub fn sentence(&self) -> String {
         match self {
             Resolved::Fresh { .. } => "fresh".into(),
+            Resolved::Damaged { reason, .. } => format!("damaged: {reason}; a run rebuilds it"),
             Resolved::Stale { reason, .. } => reason.sentence(),
             Resolved::Blocked { waits_on } => format!(
                 "waits on {}, which will be rebuilt",
@@ -94,7 +100,10 @@ pub fn resolve(plan: &Plan, store: &Store, selection: &[usize]) -> BTreeMap<usiz
                 match store.complete(&record.kind, &fp) {
                     Some(manifest) => {
                         digests.insert(i, manifest.content_digest.clone());
-                        Resolved::Fresh { fingerprint: fp, manifest }
+                        match verify(&store.artifact_dir(&record.kind, &fp), &manifest) {
+                            Ok(()) => Resolved::Fresh { fingerprint: fp, manifest },
+                            Err(damage) => Resolved::Damaged { fingerprint: fp, manifest, reason: chain(&damage) },
+                        }
                     }
                     None => {
                         let prev = index::last_built(store, &plan.profile, &s.name);

@@ -22,7 +22,8 @@ pub fn gc(plans: &[Plan], store: &Store, dry_run: bool) -> Result<(), CliError> 
     let mut keep = BTreeSet::new();
     for plan in plans {
         for (i, r) in resolve(plan, store, &plan.order) {
-            if let Resolved::Fresh { fingerprint, .. } = r {
+            // A damaged artifact is kept too: a run repairs it in place.
+            if let Resolved::Fresh { fingerprint, .. } | Resolved::Damaged { fingerprint, .. } = r {
                 keep.insert(fingerprint);
             }
             if let Some(entry) = index::last_built(store, &plan.profile, &plan.stages[i].name) {

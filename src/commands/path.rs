@@ -24,12 +24,14 @@ pub fn stage_index(plan: &Plan, stage: &str) -> Result<usize, CliError> {
     })
 }
 
-/// The artifact folder of the stage's current fingerprint; a failure (exit 1) if it is not built.
+/// The artifact folder of the stage's current fingerprint, its files verified against its
+/// record; a failure (exit 1) if it is not built or is damaged.
 pub fn built_dir(plan: &Plan, store: &Store, stage: &str) -> Result<PathBuf, CliError> {
     let i = stage_index(plan, stage)?;
     let selection = plan.select(&[stage.to_string()])?;
     match resolve(plan, store, &selection).remove(&i) {
         Some(Resolved::Fresh { fingerprint, .. }) => Ok(store.artifact_dir(plan.stages[i].kind.kind(), &fingerprint)),
+        Some(Resolved::Damaged { reason, .. }) => Err(CliError::Failed(format!("the artifact of `{stage}` is damaged: {reason}; `pipeline run {stage}` rebuilds it"))),
         Some(other) => Err(CliError::Failed(format!("`{stage}` is not built: {}", other.sentence()))),
         None => Err(CliError::Failed(format!("`{stage}` is not built"))),
     }

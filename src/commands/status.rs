@@ -53,7 +53,7 @@ fn as_json(plan: &Plan, resolved: &BTreeMap<usize, Resolved>) -> Value {
             let r = &resolved[&i];
             let (state, fingerprint, waits_on): (&str, Option<&str>, Vec<&str>) = match r {
                 Resolved::Fresh { fingerprint, .. } => ("fresh", Some(fingerprint), vec![]),
-                Resolved::Stale { .. } => ("stale", None, vec![]),
+                Resolved::Stale { .. } | Resolved::Damaged { .. } => ("stale", None, vec![]),
                 Resolved::Blocked { waits_on } => ("blocked", None, waits_on.iter().map(String::as_str).collect()),
                 Resolved::Unreadable { .. } => ("unreadable", None, vec![]),
             };
