@@ -8,16 +8,28 @@ use std::path::{Path, PathBuf};
 use serde_json::{json, Value};
 use stage_api::ReportTable;
 
+use crate::error_chain::chain;
 use crate::scheduler::seconds;
 use crate::store::journal::{self, RunEntry};
+use crate::store::verify::verify;
 use crate::store::Store;
 use crate::CliError;
 
 /// The `schema` field of `diff --json`.
 pub const DIFF_SCHEMA: &str = "pipeline-diff/1";
 
+/// The journal's entries, each line it skipped warned about on stderr.
+fn read_journal(store: &Store) -> Result<Vec<RunEntry>, CliError> {
+    let path = store.root.join(journal::FILE);
+    let j = journal::read(store).map_err(CliError::io(format!("cannot read the run journal {}", path.display())))?;
+    for w in j.warnings(store) {
+        eprintln!("{w}");
+    }
+    Ok(j.entries)
+}
+
 pub fn history(store: &Store, stage: Option<&str>, json: bool) -> Result<(), CliError> {
-    let runs = journal::read(store);
+    let runs = read_journal(store)?;
     let shown: Vec<&RunEntry> = match stage {
         None => runs.iter().collect(),
         Some(s) => runs.iter().filter(|r| r.stages.contains_key(s)).collect(),
@@ -133,19 +145,28 @@ fn stage_changes(store: &Store, kind: &str, a: &str, b: &str) -> Vec<String> {
     out
 }
 
-/// The report tables (`ReportTable` JSON files) in a folder.
-fn tables_in(dir: &Path) -> Vec<ReportTable> {
-    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+/// The report tables (`ReportTable` JSON files) in a folder; JSON files that are not tables
+/// (`provenance.json`) are passed over. A file that cannot be read is warned about and left out;
+/// a folder that cannot be listed is an error.
+fn tables_in(dir: &Path) -> Result<Vec<ReportTable>, CliError> {
+    let entries = std::fs::read_dir(dir).map_err(CliError::io(format!("cannot list the report folder {}", dir.display())))?;
     let mut files: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "json")).collect();
     files.sort();
-    files.iter().filter_map(|f| std::fs::read_to_string(f).ok()).filter_map(|t| serde_json::from_str::<ReportTable>(&t).ok()).collect()
+    let mut out = Vec::new();
+    for f in files {
+        match crate::regular_file::read_to_string(&f, crate::regular_file::RECORD_LIMIT) {
+            Ok(t) => out.extend(serde_json::from_str::<ReportTable>(&t).ok()),
+            Err(e) => eprintln!("warning: left out {}: {e}", f.display()),
+        }
+    }
+    Ok(out)
 }
 
-fn tables_of(store: &Store, s: &Side) -> BTreeMap<String, ReportTable> {
+fn tables_of(store: &Store, s: &Side) -> Result<BTreeMap<String, ReportTable>, CliError> {
     let mut out = BTreeMap::new();
     match s {
         Side::Folder(dir) => {
-            for t in tables_in(dir) {
+            for t in tables_in(dir)? {
                 out.insert(t.name.clone(), t);
             }
         }
@@ -154,13 +175,21 @@ fn tables_of(store: &Store, s: &Side) -> BTreeMap<String, ReportTable> {
             // stage so two stages' tables of one name stay apart.
             for (stage, fp) in &r.stages {
                 let Some(kind) = r.kinds.get(stage) else { continue };
-                for t in tables_in(&store.artifact_dir(kind, fp)) {
+                // Collected since: nothing to compare.
+                let Some(manifest) = store.complete(kind, fp) else { continue };
+                let dir = store.artifact_dir(kind, fp);
+                // Tables are read only from an artifact that is what its record says.
+                if let Err(damage) = verify(&dir, &manifest) {
+                    eprintln!("warning: the tables of `{stage}` (run {}) are left out: its artifact is damaged: {}", r.run, chain(&damage));
+                    continue;
+                }
+                for t in tables_in(&dir)? {
                     out.insert(format!("{stage} {}", t.name), t);
                 }
             }
         }
     }
-    out
+    Ok(out)
 }
 
 fn fmt(v: Option<f64>) -> String {
@@ -168,7 +197,7 @@ fn fmt(v: Option<f64>) -> String {
 }
 
 pub fn diff(store: &Store, a: &str, b: &str, json: bool) -> Result<(), CliError> {
-    let runs = journal::read(store);
+    let runs = read_journal(store)?;
     let (sa, sb) = (side(store, &runs, a)?, side(store, &runs, b)?);
     let mut stages = Vec::new();
     if let (Side::Run(ra), Side::Run(rb)) = (&sa, &sb) {
@@ -182,7 +211,7 @@ pub fn diff(store: &Store, a: &str, b: &str, json: bool) -> Result<(), CliError>
             stages.push((name.clone(), changes));
         }
     }
-    let (ta, tb) = (tables_of(store, &sa), tables_of(store, &sb));
+    let (ta, tb) = (tables_of(store, &sa)?, tables_of(store, &sb)?);
     let mut cells = Vec::new();
     for (name, t) in &ta {
         let Some(u) = tb.get(name) else { continue };
