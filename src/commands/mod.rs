@@ -9,7 +9,7 @@ mod path;
 mod run;
 mod sample;
 mod status;
-mod sweep;
+pub(crate) mod sweep;
 mod verify;
 
 pub use sweep::AxisError;

@@ -31,6 +31,22 @@ pub enum AxisError {
     /// The value at `position` (from 0) is empty, as in `a=1,,2` or `a=1,`.
     #[error("--sweep `{spec}`: expected KEY=V1,V2,… with no empty value")]
     EmptyValue { spec: String, position: usize },
+    /// More combinations than a matrix may expand to; `sizes` as `a: 1000 × b: 1000`.
+    #[error("the sweep has more than {MAX_COMBINATIONS} combinations ({sizes})")]
+    TooLarge { sizes: String },
+}
+
+/// Most combinations a sweep runs: the limit of a stage's matrix, for the same reason (each
+/// combination is planned, held and run).
+pub const MAX_COMBINATIONS: usize = crate::manifest::expand::MAX_COMBINATIONS;
+
+/// The number of combinations of `axes`, counted without building them; an error past
+/// [`MAX_COMBINATIONS`].
+pub fn combination_count(axes: &[Axis]) -> Result<usize, AxisError> {
+    axes.iter().try_fold(1usize, |n, a| n.checked_mul(a.values.len()).filter(|&n| n <= MAX_COMBINATIONS)).ok_or_else(|| {
+        let sizes: Vec<String> = axes.iter().map(|a| format!("{}: {}", a.key, a.values.len())).collect();
+        AxisError::TooLarge { sizes: sizes.join(" × ") }
+    })
 }
 
 /// Parses `KEY=V1,V2,…`. Commas inside brackets or braces belong to a value (`[0.1,0.2]`).
@@ -77,16 +93,21 @@ pub struct SweepOptions<'a> {
     pub json: bool,
 }
 
-/// Plans every combination first (so a bad key or value fails before anything runs), runs each,
-/// then prints the table.
+/// Counts the combinations, then plans every one (so a bad key or value fails before anything
+/// runs), runs each, then prints the table.
 pub fn sweep(store: &Store, o: SweepOptions) -> Result<(), CliError> {
+    combination_count(&o.axes)?;
     let combos = combinations(&o.axes);
     let mut plans: Vec<(Vec<String>, Plan)> = Vec::new();
+    let mut cells = Vec::new();
     for combo in &combos {
         let sets: Vec<String> = o.profile.set.iter().cloned().chain(combo.iter().cloned()).collect();
         plans.push((combo.clone(), super::plan_with(o.manifest, o.profile, &sets)?));
+        // The cells are checked on the first plan, before the others are made.
+        if plans.len() == 1 {
+            cells = chosen_cells(&plans[0].1, &o.cells, o.targets)?;
+        }
     }
-    let cells = chosen_cells(&plans[0].1, &o.cells, o.targets)?;
     for (i, (combo, plan)) in plans.iter().enumerate() {
         if !o.json {
             println!("sweep {} of {}: {}", i + 1, plans.len(), combo.join(" "));
@@ -187,6 +208,16 @@ mod tests {
         assert_eq!(e, AxisError::EmptyValue { spec: "train.steps=1,,2".into(), position: 1 });
         assert_eq!(e.to_string(), "--sweep `train.steps=1,,2`: expected KEY=V1,V2,… with no empty value");
         assert_eq!(parse_axis("a=1,"), Err(AxisError::EmptyValue { spec: "a=1,".into(), position: 1 }));
+    }
+
+    #[test]
+    fn more_combinations_than_a_matrix_may_have_are_refused_before_any_is_built() {
+        let axis = |k: &str, n: usize| Axis { key: k.into(), values: (0..n).map(|i| i.to_string()).collect() };
+        assert_eq!(combination_count(&[axis("a", 100), axis("b", 100)]), Ok(10_000));
+        let e = combination_count(&[axis("a", 1000), axis("b", 1000)]).unwrap_err();
+        assert_eq!(e.to_string(), "the sweep has more than 10000 combinations (a: 1000 × b: 1000)");
+        // No overflow, however many axes.
+        assert!(combination_count(&vec![axis("a", 1 << 20); 8]).is_err());
     }
 
     #[test]
