@@ -105,6 +105,23 @@ pub fn kind_names() -> Vec<&'static str> {
     REGISTRY.iter().map(|r| r.stage.kind()).collect()
 }
 
+/// The list inputs (`many` slots) of a stage of kind `kind` with normalised parameters `params`
+/// that must name at least one stage. A kind's declared slots say only whether a slot takes one
+/// stage or a list; an empty list is fine for some (a probe without upstreams, a table that draws
+/// no meshes) but leaves these stages nothing to work on, which would otherwise surface only when
+/// they run.
+pub fn required_lists(kind: &str, params: &serde_json::Value) -> Vec<&'static str> {
+    match kind {
+        "combine" => vec!["datasets"],
+        "report" => match params.get("table").and_then(serde_json::Value::as_str) {
+            // The figures that draw the objects' meshes read them from the evaluated datasets.
+            Some("figure3" | "figure4") => vec!["evaluations", "data"],
+            _ => vec!["evaluations"],
+        },
+        _ => Vec::new(),
+    }
+}
+
 /// What compiled this binary (compiler, target, features), for provenance.
 pub const TOOLCHAIN: &str = env!("TOOLCHAIN");
 
@@ -153,6 +170,17 @@ mod tests {
         }
         fn run(&self, _ctx: &StageContext) -> Result<(), StageError> {
             Ok(())
+        }
+    }
+
+    #[test]
+    fn required_lists_name_slots_their_kind_has() {
+        for r in REGISTRY {
+            for table in ["table1", "figure3"] {
+                for slot in required_lists(r.stage.kind(), &serde_json::json!({"table": table})) {
+                    assert!(r.stage.inputs().iter().any(|s| s.name == slot && s.many), "{} has no list `{slot}`", r.stage.kind());
+                }
+            }
         }
     }
 

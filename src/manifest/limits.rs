@@ -75,7 +75,7 @@ pub fn check_values(text: &str, doc: &serde_yaml::Value) -> Result<(), Located> 
     }
 }
 
-fn first_non_finite(v: &serde_yaml::Value, path: &str) -> Option<String> {
+pub fn first_non_finite(v: &serde_yaml::Value, path: &str) -> Option<String> {
     use serde_yaml::Value as V;
     let join = |k: &str| if path.is_empty() { k.to_string() } else { format!("{path}.{k}") };
     match v {
@@ -90,9 +90,76 @@ fn first_non_finite(v: &serde_yaml::Value, path: &str) -> Option<String> {
     }
 }
 
+/// The line to name for a parser error that carries no position (the parser's limit on alias
+/// expansion, for one): for a limit on aliases, the first line that uses one (`*name`); else the
+/// last line of the shortest run of first lines that gives the same error (`parse` says which
+/// error a text gives), found by bisection; else the last line.
+pub fn unlocated_line(text: &str, message: &str, parse: impl Fn(&str) -> Option<String>) -> usize {
+    let lines: Vec<&str> = text.lines().collect();
+    if message.contains("repetition limit") || message.contains("recursion limit") {
+        if let Some(i) = lines.iter().position(|l| uses_alias(l)) {
+            return i + 1;
+        }
+    }
+    let same = |k: usize| parse(&lines[..k].join("\n")).is_some_and(|m| m.split(" at line ").next() == Some(message));
+    let (mut lo, mut hi) = (1, lines.len().max(1));
+    if !same(hi) {
+        return hi;
+    }
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if same(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    hi
+}
+
+/// Whether the line uses a YAML alias (`*name`) outside quotes and comments.
+fn uses_alias(line: &str) -> bool {
+    let code = strip_comment(line);
+    let mut quote: Option<char> = None;
+    let mut prev = ' ';
+    for (i, c) in code.char_indices() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(c),
+            (None, '*') if matches!(prev, ' ' | '\t' | '[' | '{' | ',' | ':' | '-') => {
+                if code[i + 1..].chars().next().is_some_and(|n| !n.is_whitespace() && !matches!(n, ',' | ']' | '}')) {
+                    return true;
+                }
+            }
+            _ => {}
+        }
+        prev = c;
+    }
+    false
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn errors_without_a_position_get_a_line() {
+        let parse = |t: &str| serde_yaml::from_str::<serde_yaml::Value>(t).err().map(|e| e.to_string());
+        // Aliases that expand past the parser's limit: the first line that uses one.
+        let mut bomb = String::from("stages: []\na: &a [x, x, x, x, x, x, x, x, x, x]\n");
+        for k in 0..8 {
+            bomb.push_str(&format!("{}: &{} [*{}, *{}, *{}, *{}, *{}, *{}, *{}, *{}]\n", (b'b' + k) as char, (b'b' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char));
+        }
+        let e = serde_yaml::from_str::<serde_yaml::Value>(&bomb).unwrap_err();
+        assert!(e.location().is_none() && e.to_string().contains("repetition limit"), "{e}");
+        assert_eq!(unlocated_line(&bomb, &e.to_string(), parse), 3);
+        assert!(uses_alias("  x: [*a]") && uses_alias("- *b") && !uses_alias("x: '*a'") && !uses_alias("x: 2 * 3") && !uses_alias("# *a"));
+        // Otherwise the shortest run of first lines giving the same error.
+        let fake = |t: &str| t.contains("bad").then(|| "oops".to_string());
+        assert_eq!(unlocated_line("a\nb\nbad\nc\n", "oops", fake), 3);
+        assert_eq!(unlocated_line("a\nb\n", "other", fake), 2);
+    }
 
     #[test]
     fn deep_nesting_and_second_documents_are_located() {

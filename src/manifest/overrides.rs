@@ -54,6 +54,9 @@ pub enum OverrideError {
     },
     #[error("`--set {text}`: no value after `=` (write `null` to unset a parameter)")]
     NoValue { text: String },
+    /// `.nan` or `.inf` (which a parameter would read as `null`), at `at` inside the value.
+    #[error("`--set {text}`: {} is not a finite number (`.nan` and `.inf` are not accepted)", if at.is_empty() { "the value".to_string() } else { format!("`{at}`") })]
+    NotFinite { text: String, at: String },
     /// A dotted key goes through a parameter that holds a value, not keys.
     #[error("`--set {text}`: `{parent}` is not a mapping, so it has no key `{key}`")]
     NotAMapping { text: String, parent: String, key: String },
@@ -94,6 +97,10 @@ pub fn parse<'a>(text: &str, kinds: &[&'a str], stages: &[&'a str]) -> Result<Ov
     }
     let yaml: serde_yaml::Value =
         serde_yaml::from_str(rhs).map_err(|source| OverrideError::NotYaml { text: text.to_string(), source })?;
+    // JSON has no NaN or infinity: they would become `null`, "use the default".
+    if let Some(at) = super::limits::first_non_finite(&yaml, "") {
+        return Err(OverrideError::NotFinite { text: text.to_string(), at });
+    }
     let value = serde_json::to_value(yaml).map_err(|source| OverrideError::NotAParameter { text: text.to_string(), source })?;
     // An empty value is YAML's null: say so rather than set a parameter to null by accident.
     if rhs.trim().is_empty() {
@@ -154,6 +161,8 @@ mod tests {
         assert!(matches!(&e, OverrideError::UnknownScope { scope, suggestion: Some(s), .. } if scope == "trian" && s == "train"), "{e:?}");
         assert_eq!(text(e), "`--set trian.steps=3`: `trian` is neither a stage kind nor a stage; did you mean `train`?");
         assert!(matches!(parse("train.steps=", &KINDS, &STAGES), Err(OverrideError::NoValue { .. })));
+        assert_eq!(text(parse("train.lr=.nan", &KINDS, &STAGES).unwrap_err()), "`--set train.lr=.nan`: the value is not a finite number (`.nan` and `.inf` are not accepted)");
+        assert_eq!(text(parse("shapes.cylinder.radius=[0.1, -.inf]", &KINDS, &STAGES).unwrap_err()), "`--set shapes.cylinder.radius=[0.1, -.inf]`: `1` is not a finite number (`.nan` and `.inf` are not accepted)");
         let o = parse("train.steps.inner=1", &KINDS, &STAGES).unwrap();
         let mut m = serde_json::json!({"steps": 5}).as_object().unwrap().clone();
         let e = apply(&o, &mut m).unwrap_err();

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
-use stage_api::Stage;
+use stage_api::{ParamError, Stage};
 
 use super::error::{Cause, ManifestError};
 use super::expand::{expand, params_map, ExpandedStage};
@@ -137,7 +137,8 @@ pub fn load(file: &Path, profile: &str) -> Result<Plan, ManifestError> {
 
 /// Reads and validates the manifest under `profile` with `--set` overrides laid over it.
 pub fn load_with(file: &Path, profile: &str, overrides: &[String]) -> Result<Plan, ManifestError> {
-    let bytes = std::fs::read(file).map_err(|e| ManifestError::caused(file, None, "", Cause::Unreadable(e)))?;
+    let bytes = crate::regular_file::read(file, crate::regular_file::MANIFEST_LIMIT)
+        .map_err(|e| ManifestError::caused(file, None, "", Cause::Unreadable(e)))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
@@ -370,7 +371,53 @@ fn merge_params(
         }
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
+    check_shadowed(src, "defaults", &raw.defaults, &units)?;
+    let kind_overlay: BTreeMap<String, serde_yaml::Mapping> = overlay.iter().filter(|(k, _)| registry::kind(k).is_some()).map(|(k, m)| (k.clone(), m.clone())).collect();
+    check_shadowed(src, "profiles", &kind_overlay, &units)?;
     replicate(units).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
+}
+
+/// Checks every value a kind-wide layer (`defaults`, a profile's overlay of a kind) sets that a
+/// stage then replaces, which the stages' own validation never sees: it is checked in the first
+/// stage that replaces it, as if that stage had kept it (or alone, for a kind without stages).
+/// What counts is what is wrong with the value itself (an unknown key, a wrong type, out of
+/// range); a condition on its combination with a stage's other values (`rows: []`, documented in
+/// `defaults` and set by every report) is checked in the stages that use it.
+fn check_shadowed(src: &Source, section: &str, layer: &BTreeMap<String, serde_yaml::Mapping>, units: &[Unit]) -> Result<(), ManifestError> {
+    for (kind_name, mapping) in layer {
+        let Some(kind) = registry::kind(kind_name) else { continue };
+        let context = format!("`{section}` of `{kind_name}`");
+        let values = params_map(&serde_yaml::Value::Mapping(mapping.clone())).map_err(|e| src.caused(None, context.clone(), e))?;
+        let of_kind: Vec<&Unit> = units.iter().filter(|u| u.kind.kind() == kind.kind()).collect();
+        for (key, value) in &values {
+            let replaced_in = of_kind.iter().find(|u| u.params.get(key) != Some(value));
+            if !of_kind.is_empty() && replaced_in.is_none() {
+                // Every stage of the kind uses it as it is: their own validation checks it.
+                continue;
+            }
+            let line = locate::section_key_line(src.text, section, key).or_else(|| locate::section_key_line(src.text, section, kind_name));
+            let why = |e: String| src.err(line, format!("{context}: {e} (checked although stages replace it)"));
+            if key == super::replicate::SEEDS {
+                match super::replicate::seeds_count(kind.kind(), kind_name, value.clone()) {
+                    Ok(_) => continue,
+                    Err(super::replicate::SeedsError::NotSeeded { .. }) => return Err(why(format!("`{key}` is not a parameter of {kind_name} stages"))),
+                    Err(super::replicate::SeedsError::OutOfRange { got, .. }) => {
+                        return Err(why(format!("`{key}` must be a whole number from 1 to 100, got {got}")))
+                    }
+                }
+            }
+            let mut params = replaced_in.map(|u| u.params.clone()).unwrap_or_default();
+            params.remove(super::replicate::SEEDS);
+            params.insert(key.clone(), value.clone());
+            match kind.params(&params) {
+                Err(e @ (ParamError::UnknownKey { .. } | ParamError::WrongType { .. } | ParamError::OutOfRange { .. })) if e.key() == key => {
+                    return Err(why(e.to_string()));
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The planned stages: inputs resolved to stage indices and checked against the kinds' slots,
@@ -433,6 +480,13 @@ fn plan_stages(
                 .or_else(|| locate::stage_line(text, &s.written_name));
             src.caused(line, String::new(), Cause::Param { stage: u.name.clone(), source: e })
         })?;
+        if let Some(slot) = registry::required_lists(kind.kind(), &params).into_iter().find(|slot| inputs.get(*slot).is_none_or(Vec::is_empty)) {
+            let about = kind.inputs().iter().find(|x| x.name == slot).map_or("", |x| x.about);
+            return Err(src.err(
+                locate::key_line(text, &s.written_name, slot),
+                format!("stage `{}`: input `{slot}` names no stage ({about}; a `{}` stage needs at least one)", u.name, kind.kind()),
+            ));
+        }
         stages.push(PlannedStage { name: u.name.clone(), kind, params, inputs, seed: stage_api::rng::derive_seed(raw.seed, &u.name) });
     }
     Ok(stages)
@@ -526,7 +580,10 @@ fn topological_order(stages: &[PlannedStage]) -> Result<Vec<usize>, Vec<usize>> 
 fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
     let msg = e.to_string();
     let mut message = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-    let (line, column) = e.location().map(|l| (Some(l.line()), Some(l.column()))).unwrap_or((None, None));
+    let (line, column) = match e.location() {
+        Some(l) => (Some(l.line()), Some(l.column())),
+        None => (Some(limits::unlocated_line(text, &message, |t| serde_yaml::from_str::<serde_yaml::Value>(t).err().map(|e| e.to_string()))), None),
+    };
     if let (Some(key), Some(l), Some(c)) = (message.split("duplicate key `").nth(1).and_then(|r| r.split('`').next()), line, column) {
         // The parser points at the first of the two; name the second too.
         let at = |i: usize, t: &str| t.len() - t.trim_start().len() == c - 1 && t.trim_start().starts_with(&format!("{key}:")) && i + 1 > l;

@@ -62,12 +62,18 @@ pub enum ReplicateError {
 /// The replicate count a stage asks for with `seeds` (removed from its parameters).
 fn take_seeds(u: &mut Unit) -> Result<Option<usize>, SeedsError> {
     let Some(v) = u.params.remove(SEEDS) else { return Ok(None) };
-    if !SEEDED_KINDS.contains(&u.kind.kind()) {
-        return Err(SeedsError::NotSeeded { stage: u.name.clone() });
+    seeds_count(u.kind.kind(), &u.name, v).map(Some)
+}
+
+/// The replicate count `seeds: v` asks of a stage of `kind` named `stage` (or of a layer of
+/// parameters, such as `defaults.train`).
+pub fn seeds_count(kind: &str, stage: &str, v: Value) -> Result<usize, SeedsError> {
+    if !SEEDED_KINDS.contains(&kind) {
+        return Err(SeedsError::NotSeeded { stage: stage.to_string() });
     }
     match v.as_u64() {
-        Some(n @ 1..=100) => Ok(Some(n as usize)),
-        _ => Err(SeedsError::OutOfRange { stage: u.name.clone(), got: v }),
+        Some(n @ 1..=100) => Ok(n as usize),
+        _ => Err(SeedsError::OutOfRange { stage: stage.to_string(), got: v }),
     }
 }
 
