@@ -38,9 +38,12 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
         }
         BenchCommand::Train { variant, points, threads } => {
             let report = stage_model::bench_train(variant.as_deref(), points, threads);
-            // The model crate names the variants it knows when it is given another.
+            // The model crate names the variants it knows when it is given another, in Rust's
+            // debug notation (`Some("nope")`, `["rnn", …]`): said again here in words.
             if let Some(line) = report.lines().find(|l| l.starts_with("unknown variant")) {
-                return Err(CliError::Usage(line.to_string()));
+                let known = line.split_once("one of ").map_or("", |(_, k)| k);
+                let names: Vec<String> = known.trim_matches(['[', ']']).split(',').map(|n| format!("`{}`", n.trim().trim_matches('"'))).collect();
+                return Err(CliError::Usage(format!("--variant `{}`: unknown variant; one of {}", variant.unwrap_or_default(), names.join(", "))));
             }
             print!("{report}");
             Ok(())

@@ -50,7 +50,27 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     if opts.dry_run {
         return dry_run(plan, store, &selection, &forced, opts.json);
     }
-    let _lock = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) }?;
+    let taken = if opts.only { lock::shared(&store.root) } else { lock::acquire(&store.root, opts.wait) };
+    let _lock = match taken {
+        Ok(l) => l,
+        // A store that cannot be written (a read-only mount, a shared cache) can still answer a run
+        // that has nothing to do; one that has work fails on the lock as before.
+        Err(e) if e.is_read_only() && forced.is_empty() => {
+            let resolved = resolve(plan, store, &selection);
+            if !resolved.values().all(|r| matches!(r, Resolved::Fresh { .. })) {
+                return Err(e.into());
+            }
+            let display = if opts.quiet { Console::new().on_stderr() } else { Console::new() };
+            display.say(&format!(
+                "nothing to run: all {} stage(s) are fresh (profile `{}`); the store {} is read-only, so the run is not journaled",
+                selection.len(),
+                plan.profile,
+                store.root.display()
+            ));
+            return Ok(());
+        }
+        Err(e) => return Err(e.into()),
+    };
     store.mark().map_err(CliError::io(format!("cannot mark {} as a store", store.root.display())))?;
     // Other one-stage runs may be writing beside this one; each clears its own partial folder.
     if !opts.only {

@@ -31,6 +31,17 @@ pub enum LockError {
     Busy { root: PathBuf, holder: Option<u32> },
 }
 
+impl LockError {
+    /// Whether the lock could not be made because the store cannot be written.
+    pub fn is_read_only(&self) -> bool {
+        use std::io::ErrorKind::{PermissionDenied, ReadOnlyFilesystem};
+        match self {
+            LockError::Create { source, .. } | LockError::Open { source, .. } => matches!(source.kind(), PermissionDenied | ReadOnlyFilesystem),
+            _ => false,
+        }
+    }
+}
+
 /// ` (pid N)` when the holder's pid is known.
 fn pid_note(holder: Option<u32>) -> String {
     holder.map(|p| format!(" (pid {p})")).unwrap_or_default()
@@ -48,15 +59,23 @@ pub struct StoreLock {
     _file: File,
 }
 
-/// The lock file at `path`, created if missing (its content, the holder's pid, is kept).
+/// The lock file at `path`, created if missing (its content, the holder's pid, is kept); it must
+/// be a regular file (the holder's pid is read back from it).
 fn open(path: &Path) -> Result<File, LockError> {
-    std::fs::OpenOptions::new()
+    use std::os::unix::fs::OpenOptionsExt;
+    let failed = |source| LockError::Open { path: path.to_path_buf(), source };
+    let file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
         .create(true)
         .truncate(false)
+        .custom_flags(libc::O_NONBLOCK)
         .open(path)
-        .map_err(|source| LockError::Open { path: path.to_path_buf(), source })
+        .map_err(failed)?;
+    if !file.metadata().map_err(failed)?.is_file() {
+        return Err(failed(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file")));
+    }
+    Ok(file)
 }
 
 /// Takes the exclusive lock; if another run holds it, says so (with its pid) and waits, unless
@@ -71,7 +90,7 @@ pub fn acquire(root: &Path, wait: bool) -> Result<StoreLock, LockError> {
         Err(std::fs::TryLockError::Error(e)) => return Err(locked(&path)(e)),
     };
     if !got {
-        let holder: Option<u32> = std::fs::read_to_string(&path).ok().and_then(|h| h.trim().parse().ok());
+        let holder: Option<u32> = crate::regular_file::read_to_string(&path, 64).ok().and_then(|h| h.trim().parse().ok());
         if !wait {
             return Err(LockError::Busy { root: root.to_path_buf(), holder });
         }
