@@ -691,6 +691,27 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let missing = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "999999", "--profile", "smoke"]);
     assert_eq!(code(&missing), 2, "{}", text(&missing));
     assert!(text(&missing).contains("has no simulation 999999"), "{}", text(&missing));
+    // Damaged weights: `sample` and `score` verify the model's artifact first, as a run does.
+    let weights = p.artifact_in("train/cylinders-lstm3", "smoke").join("weights.safetensors");
+    let good = std::fs::read(&weights).unwrap();
+    let mut damaged = good.clone();
+    let n = damaged.len();
+    damaged[n - 256..].fill(0xff);
+    std::fs::write(&weights, &damaged).unwrap();
+    for args in [&["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke"][..], &["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--profile", "smoke"]] {
+        let out = p.run(args);
+        assert_eq!(code(&out), 1, "{}", text(&out));
+        assert!(text(&out).contains("the artifact of `train/cylinders-lstm3` is damaged: output `weights.safetensors` does not match its recorded digest"), "{}", text(&out));
+    }
+    std::fs::write(&weights, &good).unwrap();
+    // A truncated point cloud: `status` calls its stage stale and says which output.
+    let points = p.artifact_in("shapes/cylinders", "smoke").join("points.parquet");
+    let good = std::fs::read(&points).unwrap();
+    std::fs::write(&points, &good[..good.len() / 2]).unwrap();
+    let status = p.run(&["status", "--profile", "smoke"]);
+    assert_eq!(code(&status), 0, "{}", text(&status));
+    assert!(text(&status).contains("stale  shapes/cylinders: damaged: output `points.parquet` does not match its recorded digest; a run rebuilds it"), "{}", text(&status));
+    std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
     assert!(text(&second).contains("nothing to run: all 82 stage(s) are fresh"), "{}", text(&second));
@@ -935,4 +956,275 @@ stages:
     let sims = stage_api::Table::read_parquet(&p.artifact("simulate/odd").join("simulations.parquet")).unwrap();
     let simulated = sims.get_str("object_id").unwrap();
     assert!(simulated.iter().all(|id| ids.contains(id)) && simulated.iter().any(|id| id.contains('@')), "{simulated:?}");
+}
+
+/// Runs the command, killing it if it has not ended within `secs`: a hang fails the test
+/// instead of blocking it.
+fn run_within(p: &Project, args: &[&str], secs: u64) -> Output {
+    let mut child = p.cmd(args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(secs);
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            child.kill().unwrap();
+            let out = child.wait_with_output().unwrap();
+            panic!("`{}` did not end within {secs} s: {}", args.join(" "), text(&out));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn mkfifo(path: &Path) {
+    let c = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0, "mkfifo {}", path.display());
+}
+
+/// A FIFO or a device where the program expects a file — the journal, an artifact's output or
+/// record, an index entry, the lock, the manifest, a report table — is an error naming it, never
+/// a read that blocks or fills the memory.
+#[test]
+fn special_files_where_files_belong_are_errors_not_hangs() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let store = p.path().join("artifacts");
+    // The journal: the run finishes and warns; history and diff name the file.
+    std::fs::remove_file(store.join("journal.jsonl")).unwrap();
+    mkfifo(&store.join("journal.jsonl"));
+    let out = run_within(&p, &["run", "all"], 20);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("warning: cannot append to") && text(&out).contains("is a FIFO, not a regular file"), "{}", text(&out));
+    for args in [&["history"][..], &["diff", "1", "2"]] {
+        let out = run_within(&p, args, 20);
+        assert_eq!(code(&out), 1, "{}", text(&out));
+        assert!(text(&out).contains("cannot read the run journal") && text(&out).contains("journal.jsonl is a FIFO"), "{}", text(&out));
+    }
+    std::fs::remove_file(store.join("journal.jsonl")).unwrap();
+    // An output of an artifact: damaged for verify, status and path; rebuilt by run.
+    let b = p.artifact("probe/b");
+    std::fs::remove_file(b.join("value.txt")).unwrap();
+    mkfifo(&b.join("value.txt"));
+    let out = run_within(&p, &["verify"], 20);
+    assert_eq!(code(&out), 1, "{}", text(&out));
+    assert!(text(&out).contains("output `value.txt` cannot be read") && text(&out).contains("is a FIFO"), "{}", text(&out));
+    let out = run_within(&p, &["status"], 20);
+    assert!(text(&out).contains("stale  probe/b: damaged: output `value.txt` cannot be read"), "{}", text(&out));
+    assert_eq!(code(&run_within(&p, &["path", "probe/b"], 20)), 1);
+    let out = run_within(&p, &["run", "all"], 20);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("run      probe/b: output `value.txt` cannot be read"), "{}", text(&out));
+    assert!(std::fs::symlink_metadata(b.join("value.txt")).unwrap().is_file());
+    // An artifact's completion record and an index entry: not read, so the stage is rebuilt.
+    let c = p.artifact("probe/c");
+    std::fs::remove_file(c.join("manifest.json")).unwrap();
+    mkfifo(&c.join("manifest.json"));
+    let index = store.join("index/default/probe__side.json");
+    std::fs::remove_file(&index).unwrap();
+    mkfifo(&index);
+    let out = run_within(&p, &["verify"], 20);
+    assert!(text(&out).contains("its completion record cannot be read") && text(&out).contains("manifest.json is a FIFO"), "{}", text(&out));
+    let out = run_within(&p, &["run", "all"], 20);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("run      probe/c"), "{}", text(&out));
+    std::fs::remove_file(&index).unwrap();
+    // The lock file.
+    std::fs::remove_file(store.join(".lock")).unwrap();
+    mkfifo(&store.join(".lock"));
+    let out = run_within(&p, &["run", "all"], 20);
+    assert_eq!(code(&out), 1, "{}", text(&out));
+    assert!(text(&out).contains(".lock: not a regular file"), "{}", text(&out));
+    std::fs::remove_file(store.join(".lock")).unwrap();
+    // A report table in a folder given to diff: left out with a warning.
+    let reports = p.path().join("tables");
+    std::fs::create_dir_all(&reports).unwrap();
+    mkfifo(&reports.join("t.json"));
+    let out = run_within(&p, &["diff", "tables", "tables"], 20);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("warning: left out") && text(&out).contains("t.json is a FIFO"), "{}", text(&out));
+    // The manifest: a FIFO, or a link to an endless device.
+    let manifest = p.path().join("fifo.yaml");
+    mkfifo(&manifest);
+    let out = run_within(&p, &["--manifest", "fifo.yaml", "status"], 20);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(text(&out).contains("fifo.yaml: cannot read the manifest: fifo.yaml is a FIFO, not a regular file"), "{}", text(&out));
+    for dev in ["/dev/zero", "/dev/urandom"] {
+        let link = p.path().join("dev.yaml");
+        std::fs::remove_file(&link).ok();
+        std::os::unix::fs::symlink(dev, &link).unwrap();
+        let out = run_within(&p, &["--manifest", "dev.yaml", "status"], 20);
+        assert_eq!(code(&out), 2, "{}", text(&out));
+        assert!(text(&out).contains("dev.yaml is a character device, not a regular file"), "{}", text(&out));
+    }
+}
+
+/// `status` verifies what it calls fresh: a damaged output makes its stage stale, with the
+/// reason; what reads it stays fresh (a rebuild gives the same bytes back), and `path` refuses it.
+#[test]
+fn status_calls_a_damaged_artifact_stale_with_the_reason() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let a = p.artifact("probe/a");
+    let f = std::fs::OpenOptions::new().write(true).open(a.join("value.txt")).unwrap();
+    f.set_len(1).unwrap();
+    let out = p.run(&["status"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let t = text(&out);
+    assert!(t.contains("stale  probe/a: damaged: output `value.txt` does not match its recorded digest; a run rebuilds it"), "{t}");
+    assert!(t.contains("fresh  probe/b") && t.contains("1 stale"), "{t}");
+    let json: serde_json::Value = serde_json::from_slice(&p.run(&["status", "--json"]).stdout).unwrap();
+    json_schema::assert_matches("pipeline-status-1", &json);
+    assert_eq!(json["stages"][0]["state"], "stale", "{json}");
+    let out = p.run(&["path", "probe/a"]);
+    assert_eq!(code(&out), 1);
+    assert!(text(&out).contains("the artifact of `probe/a` is damaged: output `value.txt` does not match its recorded digest"), "{}", text(&out));
+    let dry = text(&p.run(&["run", "--dry-run"]));
+    assert!(dry.contains("would run") && dry.contains("probe/a: damaged"), "{dry}");
+    assert_eq!(code(&p.run(&["run"])), 0);
+    assert!(text(&p.run(&["status"])).contains("0 stale"));
+}
+
+/// A link inside an artifact, even to an identical file outside the store, is not its output.
+#[test]
+fn verify_does_not_follow_a_link_inside_an_artifact() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let b = p.artifact("probe/b");
+    let outside = p.path().join("copy.txt");
+    std::fs::copy(b.join("value.txt"), &outside).unwrap();
+    std::fs::remove_file(b.join("value.txt")).unwrap();
+    std::os::unix::fs::symlink(&outside, b.join("value.txt")).unwrap();
+    let out = p.run(&["verify"]);
+    assert_eq!(code(&out), 1, "{}", text(&out));
+    assert!(text(&out).contains("output `value.txt` cannot be read") && text(&out).contains("is a symbolic link"), "{}", text(&out));
+    assert!(text(&p.run(&["status"])).contains("stale  probe/b: damaged"));
+}
+
+/// One bad line of the journal hides only itself: it is warned about by its line, and later
+/// runs are still numbered, recorded and listed.
+#[test]
+fn a_damaged_journal_line_is_skipped_with_a_warning() {
+    let p = Project::new(CHAIN);
+    assert_eq!(code(&p.run(&["run"])), 0);
+    assert_eq!(code(&p.run(&["run", "--set", "probe/b.value=7"])), 0);
+    let path = p.path().join("artifacts/journal.jsonl");
+    let mut bytes = std::fs::read(&path).unwrap();
+    let second = bytes.iter().position(|&b| b == b'\n').unwrap() + 1;
+    bytes.splice(second..second, [0xff, 0xfe]);
+    std::fs::write(&path, bytes).unwrap();
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let out = p.run(&["history"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let runs: Vec<&str> = stdout.lines().skip(1).map(|l| l.split_whitespace().next().unwrap()).collect();
+    assert_eq!(runs, vec!["1", "3"], "{stdout}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("journal.jsonl:2: skipped a line that is not a run entry (not UTF-8 at byte 1)"), "{stderr}");
+    assert_eq!(code(&p.run(&["diff", "1", "3"])), 0);
+}
+
+/// A sweep is counted before anything is planned, against the limit of a matrix.
+#[test]
+fn a_sweep_past_ten_thousand_combinations_is_refused_at_once() {
+    let p = Project::new(CHAIN);
+    let values: Vec<String> = (0..1000).map(|i| i.to_string()).collect();
+    let (a, b) = (format!("probe/a.value={}", values.join(",")), format!("probe/b.value={}", values.join(",")));
+    let start = Instant::now();
+    let out = p.run(&["sweep", "--sweep", &a, "--sweep", &b, "--cell", "probe/c probe value"]);
+    assert_eq!(code(&out), 2, "{}", text(&out));
+    assert!(text(&out).contains("the sweep has more than 10000 combinations (probe/a.value: 1000 × probe/b.value: 1000)"), "{}", text(&out));
+    assert!(start.elapsed() < Duration::from_secs(2), "took {:?}", start.elapsed());
+    assert!(!p.path().join("artifacts").exists());
+}
+
+/// Every list a stage needs is checked at validation, as are values of `defaults` that every
+/// stage replaces, and a YAML error without a position in the parser still gets its line.
+#[test]
+fn empty_required_lists_shadowed_defaults_and_alias_bombs_are_refused_with_their_line() {
+    let combine = "seed: 1\nstages:\n  - name: combine/all\n";
+    assert_eq!(bad(combine, &["status"]), "error: experiments.yaml:3: stage `combine/all`: input `datasets` names no stage (the datasets to concatenate, in order; a `combine` stage needs at least one)");
+    let combine = "seed: 1\nstages:\n  - name: combine/all\n    inputs: {datasets: []}\n";
+    assert!(bad(combine, &["status"]).starts_with("error: experiments.yaml:4: stage `combine/all`: input `datasets` names no stage"));
+    let report = "seed: 1\nstages:\n  - name: report/t\n    params: {table: table1, rows: [a]}\n";
+    assert!(bad(report, &["status"]).contains("experiments.yaml:3: stage `report/t`: input `evaluations` names no stage"));
+    let probe = "defaults:\n  probe: {threads: 0}\nstages:\n  - name: probe/a\n    params: {threads: 1}\n";
+    let msg = bad(probe, &["status"]);
+    assert!(msg.starts_with("error: experiments.yaml:2: `defaults` of `probe`: parameter `threads`"), "{msg}");
+    assert!(msg.contains("checked although stages replace it"), "{msg}");
+    let seeds = "\
+defaults:
+  train:
+    seeds: lots
+stages:
+  - name: shapes/s
+  - name: simulate/d
+    inputs: {shapes: shapes/s}
+  - name: train/t
+    inputs: {data: simulate/d}
+    params: {seeds: 1}
+";
+    let msg = bad(seeds, &["status"]);
+    assert!(msg.starts_with("error: experiments.yaml:3: `defaults` of `train`: `seeds` must be a whole number from 1 to 100, got \"lots\""), "{msg}");
+    let profile = "stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe: {threads: 0}\n    probe/a: {threads: 2}\n";
+    assert!(bad(profile, &["status"]).contains("`profiles` of `probe`: parameter `threads`"));
+    // Aliases that expand past the parser's limit, which gives no position: the first line
+    // that uses one.
+    let mut bomb = String::from("stages:\n  - name: probe/a\n    params:\n      a: &a [x, x, x, x, x, x, x, x, x, x]\n");
+    for k in 0..8u8 {
+        let (name, prev) = ((b'b' + k) as char, (b'a' + k) as char);
+        bomb.push_str(&format!("      {name}: &{name} [{}]\n", vec![format!("*{prev}"); 9].join(", ")));
+    }
+    let msg = bad(&bomb, &["status"]);
+    assert!(msg.starts_with("error: experiments.yaml:5: YAML syntax error: repetition limit exceeded"), "{msg}");
+}
+
+/// The small ones: a NaN given with `--set`, an unknown benchmark variant, a run with nothing to
+/// do on a store it cannot write.
+#[test]
+fn non_finite_overrides_unknown_variants_and_read_only_stores() {
+    let p = Project::new(CHAIN);
+    let out = p.run(&["status", "--set", "probe.value=.nan"]);
+    assert_eq!(code(&out), 2);
+    assert!(text(&out).contains("`--set probe.value=.nan`: the value is not a finite number"), "{}", text(&out));
+    let out = p.run(&["bench", "train", "--variant", "nope"]);
+    assert_eq!(code(&out), 2);
+    assert!(text(&out).contains("--variant `nope`: unknown variant; one of `rnn`,") && !text(&out).contains("Some("), "{}", text(&out));
+
+    assert_eq!(code(&p.run(&["run"])), 0);
+    let store = p.path().join("artifacts");
+    // Read-only for whoever runs the command: for root (who may write anything), the command
+    // runs as `nobody` on a store it does not own.
+    let as_root = unsafe { libc::geteuid() } == 0;
+    let run = |args: &[&str]| -> Output {
+        if as_root {
+            let mut c = Command::new("setpriv");
+            c.args(["--reuid=65534", "--regid=65534", "--clear-groups", env!("CARGO_BIN_EXE_pipeline")]);
+            c.args(args).current_dir(p.path()).env_remove("PIPELINE_ARTIFACTS").output().unwrap()
+        } else {
+            p.run(args)
+        }
+    };
+    use std::os::unix::fs::PermissionsExt;
+    let walk = |mode_dir: u32, mode_file: u32| {
+        fn each(dir: &Path, f: &dyn Fn(&Path, bool)) {
+            for e in std::fs::read_dir(dir).unwrap().flatten() {
+                let t = e.file_type().unwrap();
+                if t.is_dir() {
+                    each(&e.path(), f);
+                }
+                f(&e.path(), t.is_dir());
+            }
+        }
+        each(&store, &|path, dir| std::fs::set_permissions(path, std::fs::Permissions::from_mode(if dir { mode_dir } else { mode_file })).unwrap());
+        std::fs::set_permissions(&store, std::fs::Permissions::from_mode(mode_dir)).unwrap();
+    };
+    std::fs::set_permissions(p.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    walk(0o555, 0o444);
+    let out = run(&["run"]);
+    let fresh = run(&["run", "--set", "probe/a.value=5"]);
+    walk(0o755, 0o644);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    assert!(text(&out).contains("nothing to run: all 4 stage(s) are fresh") && text(&out).contains("is read-only"), "{}", text(&out));
+    // With work to do, the lock's error stands.
+    assert_eq!(code(&fresh), 1, "{}", text(&fresh));
+    assert!(text(&fresh).contains(".lock"), "{}", text(&fresh));
 }
