@@ -99,7 +99,7 @@ impl RunRecord {
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {
         let mut text = serde_json::to_string_pretty(self).expect("records serialise");
         text.push('\n');
-        std::fs::write(dir.join(FILE), text)
+        crate::regular_file::write_replacing(&dir.join(FILE), text)
     }
 
     /// The record in `dir`, `None` if there is none; an unreadable one is an error naming it.

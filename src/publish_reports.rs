@@ -39,10 +39,15 @@ pub fn publish(
                 if let Some(parent) = to.parent() {
                     std::fs::create_dir_all(parent)?;
                 }
+                // A FIFO would block the copy and a link would be written through: either is
+                // replaced by the file.
+                if std::fs::symlink_metadata(&to).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+                    std::fs::remove_file(&to)?;
+                }
                 std::fs::copy(src.join(f), &to)?;
             }
             for f in files.iter().filter(|f| f.ends_with(".md")) {
-                section(&mut index, &std::fs::read_to_string(src.join(f))?, f.trim_end_matches(".md"), None);
+                section(&mut index, &crate::regular_file::read_to_string(&src.join(f), crate::regular_file::RECORD_LIMIT)?, f.trim_end_matches(".md"), None);
             }
             for f in files.iter().filter(|f| f.ends_with(".png")) {
                 figure(&mut index, f.trim_end_matches(".png"));
@@ -50,7 +55,7 @@ pub fn publish(
         } else if let Some(from) = record.stages.iter().find(|s| s.stage == name).and_then(|s| s.kept_from.as_deref()) {
             // Kept from an earlier run: its files are those already here, named by its `table`.
             let stem = plan.stages[i].params["table"].as_str().unwrap_or_else(|| name.trim_start_matches("report/"));
-            let Ok(text) = std::fs::read_to_string(dest.join(format!("{stem}.md"))) else { continue };
+            let Ok(text) = crate::regular_file::read_to_string(&dest.join(format!("{stem}.md")), crate::regular_file::RECORD_LIMIT) else { continue };
             section(&mut index, &text, stem, Some((name, from)));
             if dest.join(format!("{stem}.png")).is_file() {
                 figure(&mut index, stem);
@@ -81,7 +86,7 @@ pub fn publish(
         writeln!(index, "| `{}` | `{}` | `{}` | {} | {took} | {t} |", s.stage, s.fingerprint, s.content_digest, s.cpu).unwrap();
     }
     record.write(dest)?;
-    std::fs::write(dest.join("README.md"), index)
+    crate::regular_file::write_replacing(&dest.join("README.md"), index)
 }
 
 /// One report's table in the index, with its data files, and where it came from if it was kept.

@@ -73,6 +73,18 @@ fn checked(path: &Path, options: &OpenOptions) -> io::Result<File> {
     Ok(file)
 }
 
+/// Writes `bytes` to `path` through a temporary file renamed over it, so that whatever was
+/// there (a FIFO a plain write would block on, a link it would write through) is replaced, and a
+/// crash never leaves half a file.
+pub fn write_replacing(path: &Path, bytes: impl AsRef<[u8]>) -> io::Result<()> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        std::fs::remove_file(&tmp).ok();
+    })
+}
+
 /// The whole of the regular file `path`, if it holds at most `limit` bytes.
 pub fn read(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
     read_open(open(path)?, path, limit)
@@ -149,5 +161,11 @@ mod tests {
         std::os::unix::fs::symlink(&f, &link).unwrap();
         assert!(open(&link).is_ok());
         assert!(open_no_follow(&link).unwrap_err().to_string().contains("is a symbolic link, not a regular file"));
+        let pipe = dir.path().join("p");
+        fifo(&pipe);
+        write_replacing(&pipe, b"text").unwrap();
+        assert_eq!(read(&pipe, 10).unwrap(), b"text");
+        write_replacing(&link, b"new").unwrap();
+        assert_eq!((read(&link, 10).unwrap(), read(&f, 10).unwrap()), (b"new".to_vec(), b"12345".to_vec()), "the link is replaced, not written through");
     }
 }

@@ -1228,3 +1228,19 @@ fn non_finite_overrides_unknown_variants_and_read_only_stores() {
     assert_eq!(code(&fresh), 1, "{}", text(&fresh));
     assert!(text(&fresh).contains(".lock"), "{}", text(&fresh));
 }
+
+/// A FIFO among the meshes of a `mesh_dir`: named when the folder is digested, before the
+/// stage could open it.
+#[test]
+fn a_special_file_among_the_meshes_is_named_not_read() {
+    let p = Project::new("seed: 1\nstages:\n  - name: shapes/m\n    params: {family: mesh_dir, mesh_dir: meshes, points_per_object: 64}\n");
+    let meshes = p.path().join("meshes");
+    std::fs::create_dir_all(&meshes).unwrap();
+    write_obj(&meshes.join("a.obj"), &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]);
+    mkfifo(&meshes.join("b.obj"));
+    let status = run_within(&p, &["status"], 20);
+    assert!(text(&status).contains("cannot read `meshes`") && text(&status).contains("b.obj is not a regular file"), "{}", text(&status));
+    let out = run_within(&p, &["run"], 20);
+    assert_eq!(code(&out), 1, "{}", text(&out));
+    assert!(text(&out).contains("FAILED   shapes/m: cannot read `meshes`"), "{}", text(&out));
+}
