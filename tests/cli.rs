@@ -1148,7 +1148,7 @@ fn empty_required_lists_shadowed_defaults_and_alias_bombs_are_refused_with_their
     assert!(bad(report, &["status"]).contains("experiments.yaml:3: stage `report/t`: input `evaluations` names no stage"));
     let probe = "defaults:\n  probe: {threads: 0}\nstages:\n  - name: probe/a\n    params: {threads: 1}\n";
     let msg = bad(probe, &["status"]);
-    assert!(msg.starts_with("error: experiments.yaml:2: `defaults` of `probe`: parameter `threads`"), "{msg}");
+    assert!(msg.starts_with("error: experiments.yaml:2: `defaults.probe`: parameter `threads`"), "{msg}");
     assert!(msg.contains("checked although stages replace it"), "{msg}");
     let seeds = "\
 defaults:
@@ -1163,9 +1163,10 @@ stages:
     params: {seeds: 1}
 ";
     let msg = bad(seeds, &["status"]);
-    assert!(msg.starts_with("error: experiments.yaml:3: `defaults` of `train`: `seeds` must be a whole number from 1 to 100, got \"lots\""), "{msg}");
+    assert!(msg.starts_with("error: experiments.yaml:3: `defaults.train`: `seeds` must be a whole number from 1 to 100, got \"lots\""), "{msg}");
     let profile = "stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe: {threads: 0}\n    probe/a: {threads: 2}\n";
-    assert!(bad(profile, &["status"]).contains("`profiles` of `probe`: parameter `threads`"));
+    let msg = bad(profile, &["status"]);
+    assert!(msg.starts_with("error: experiments.yaml:5: profile `smoke`: `probe`: parameter `threads`"), "{msg}");
     // Aliases that expand past the parser's limit, which gives no position: the first line
     // that uses one.
     let mut bomb = String::from("stages:\n  - name: probe/a\n    params:\n      a: &a [x, x, x, x, x, x, x, x, x, x]\n");

@@ -191,7 +191,7 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
     let kinds = stage_kinds(&src, &expanded)?;
     let (overlay, executor) = overlay_of(&src, &raw, profile, &names)?;
     let parsed = parse_overrides(&src, overrides, &names)?;
-    let units = merge_params(&src, &raw, &overlay, &expanded, &kinds, &parsed)?;
+    let units = merge_params(&src, &raw, (profile, &overlay), &expanded, &kinds, &parsed)?;
     let index: BTreeMap<&str, usize> = units.iter().enumerate().map(|(i, u)| (u.name.as_str(), i)).collect();
     let stages = plan_stages(&src, &raw, &overlay, &expanded, &units, &index, &parsed)?;
     let order = topological_order(&stages).map_err(|cycle| {
@@ -345,7 +345,7 @@ fn parse_overrides(src: &Source, overrides: &[String], names: &BTreeSet<String>)
 fn merge_params(
     src: &Source,
     raw: &RawManifest,
-    overlay: &BTreeMap<String, serde_yaml::Mapping>,
+    (profile, overlay): (&str, &BTreeMap<String, serde_yaml::Mapping>),
     expanded: &[ExpandedStage],
     kinds: &[&'static dyn Stage],
     parsed: &[Override],
@@ -371,9 +371,9 @@ fn merge_params(
         }
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
-    check_shadowed(src, "defaults", &raw.defaults, &units)?;
+    check_shadowed(src, "defaults", &|kind| format!("`defaults.{kind}`"), &raw.defaults, &units)?;
     let kind_overlay: BTreeMap<String, serde_yaml::Mapping> = overlay.iter().filter(|(k, _)| registry::kind(k).is_some()).map(|(k, m)| (k.clone(), m.clone())).collect();
-    check_shadowed(src, "profiles", &kind_overlay, &units)?;
+    check_shadowed(src, "profiles", &|kind| format!("profile `{profile}`: `{kind}`"), &kind_overlay, &units)?;
     replicate(units).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
 }
 
@@ -383,10 +383,17 @@ fn merge_params(
 /// What counts is what is wrong with the value itself (an unknown key, a wrong type, out of
 /// range); a condition on its combination with a stage's other values (`rows: []`, documented in
 /// `defaults` and set by every report) is checked in the stages that use it.
-fn check_shadowed(src: &Source, section: &str, layer: &BTreeMap<String, serde_yaml::Mapping>, units: &[Unit]) -> Result<(), ManifestError> {
+/// `section` is the layer's top-level key; `named` names its entry for a kind in messages.
+fn check_shadowed(
+    src: &Source,
+    section: &str,
+    named: &dyn Fn(&str) -> String,
+    layer: &BTreeMap<String, serde_yaml::Mapping>,
+    units: &[Unit],
+) -> Result<(), ManifestError> {
     for (kind_name, mapping) in layer {
         let Some(kind) = registry::kind(kind_name) else { continue };
-        let context = format!("`{section}` of `{kind_name}`");
+        let context = named(kind_name);
         let values = params_map(&serde_yaml::Value::Mapping(mapping.clone())).map_err(|e| src.caused(None, context.clone(), e))?;
         let of_kind: Vec<&Unit> = units.iter().filter(|u| u.kind.kind() == kind.kind()).collect();
         for (key, value) in &values {
