@@ -962,16 +962,29 @@ stages:
 /// instead of blocking it.
 fn run_within(p: &Project, args: &[&str], secs: u64) -> Output {
     let mut child = p.cmd(args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    // Read while it runs, so that a full pipe cannot stall it.
+    let drain = |mut r: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut buf = Vec::new();
+            r.read_to_end(&mut buf).ok();
+            buf
+        })
+    };
+    let (out, err) = (drain(Box::new(child.stdout.take().unwrap())), drain(Box::new(child.stderr.take().unwrap())));
     let deadline = Instant::now() + Duration::from_secs(secs);
-    while child.try_wait().unwrap().is_none() {
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
         if Instant::now() > deadline {
             child.kill().unwrap();
-            let out = child.wait_with_output().unwrap();
-            panic!("`{}` did not end within {secs} s: {}", args.join(" "), text(&out));
+            child.wait().unwrap();
+            let said = String::from_utf8_lossy(&err.join().unwrap()).to_string();
+            panic!("`{}` did not end within {secs} s: {said}", args.join(" ").chars().take(200).collect::<String>());
         }
         std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
+    };
+    Output { status, stdout: out.join().unwrap(), stderr: err.join().unwrap() }
 }
 
 fn mkfifo(path: &Path) {
@@ -1129,7 +1142,7 @@ fn a_sweep_past_ten_thousand_combinations_is_refused_at_once() {
     let values: Vec<String> = (0..1000).map(|i| i.to_string()).collect();
     let (a, b) = (format!("probe/a.value={}", values.join(",")), format!("probe/b.value={}", values.join(",")));
     let start = Instant::now();
-    let out = p.run(&["sweep", "--sweep", &a, "--sweep", &b, "--cell", "probe/c probe value"]);
+    let out = run_within(&p, &["sweep", "--sweep", &a, "--sweep", &b, "--cell", "probe/c probe value"], 20);
     assert_eq!(code(&out), 2, "{}", text(&out));
     assert!(text(&out).contains("the sweep has more than 10000 combinations (probe/a.value: 1000 × probe/b.value: 1000)"), "{}", text(&out));
     assert!(start.elapsed() < Duration::from_secs(2), "took {:?}", start.elapsed());
