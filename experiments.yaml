@@ -304,10 +304,13 @@ stages:
     params: {table: figure4, rows: [mugs, trashcans]}
   - name: report/figure5
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
-    params: {table: figure5, rows: [trashcans-long, trashcans-long+, physics]}
+    params: {table: figure5, rows: [lstm3, lstm3+, physics]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase]}
     params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr]}
+  - name: report/first_step      # beyond the report: one step from the model's fresh state against the carried one
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
+    params: {table: first_step, rows: [faithful, +warmup, +heading_frame, lstm3+, physics]}
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -368,8 +371,8 @@ expectations:
     - {cell: report/table2 combined+ multi_25_pos_cm, max: 7.17, note: "lstm3+ within 1.5x the paper on combined"}
     # Figure 5 levels out: the error at step 40 at most 1.15 times that at step 30 (not yet met
     # over 3 seeds: 1.16 ± 0.08 faithful, 1.22 ± 0.01 lstm3+).
-    - {cell: report/figure5 trashcans-long step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (the faithful model)"}
-    - {cell: report/figure5 trashcans-long+ step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (lstm3+)"}
+    - {cell: report/figure5 lstm3 step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (the faithful model)"}
+    - {cell: report/figure5 lstm3+ step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (lstm3+)"}
     - {cell: report/table1 lstm3+ stop_omega_rad_s, max: 0.05, note: "the issue's bar: below 0.05 rad/s at step 40"}
     # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
     # this scale does not resolve are printed without failing (p as measured).

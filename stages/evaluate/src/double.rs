@@ -27,6 +27,14 @@ impl OffsetModel {
         self.truths.iter().find(|t| t[0] == *initial).ok_or_else(|| DynamicsError("unknown initial state".into()))
     }
 
+    /// The true trajectory from `initial` on: a rollout may start at any frame of a trajectory.
+    fn truth_from(&self, initial: &State) -> Result<&[State], DynamicsError> {
+        self.truths
+            .iter()
+            .find_map(|t| t.iter().position(|s| s == initial).map(|k| &t[k..]))
+            .ok_or_else(|| DynamicsError("unknown initial state".into()))
+    }
+
     fn shifted(&self, s: &State, extra_x: f64) -> State {
         let mut s = *s;
         s[X] += self.offset[0] + extra_x;
@@ -36,7 +44,7 @@ impl OffsetModel {
     }
 
     fn rollout(&self, initial: &State, steps: usize, extra_x: f64) -> Result<Vec<State>, DynamicsError> {
-        let truth = padded(self.truth(initial)?, steps + 1);
+        let truth = padded(self.truth_from(initial)?, steps + 1);
         Ok(truth.iter().enumerate().map(|(i, s)| if i == 0 { *s } else { self.shifted(s, extra_x) }).collect())
     }
 

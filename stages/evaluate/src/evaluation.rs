@@ -7,6 +7,7 @@ use stage_api::schema::evaluation::{FinalStateRow, StoppingRow};
 use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
 
 use crate::dataset::{TrajectorySet, Trajectory};
+use crate::first_step::{self, FirstStepRow};
 use crate::metrics::{average_errors, final_errors, rest_errors, single_errors, state_errors};
 use crate::params::EvaluateParams;
 use crate::state::{at_rest, padded, State};
@@ -112,6 +113,8 @@ pub struct Evaluation {
     /// Whether the model stops: its predicted motion late in the rollout of each simulation at
     /// rest early.
     pub stops: Vec<StoppingRow>,
+    /// One step from the model's fresh state and from its carried state, at a few frames.
+    pub first_steps: Vec<FirstStepRow>,
     pub rollouts: Vec<Rollout>,
 }
 
@@ -141,6 +144,7 @@ pub fn evaluate(
         finals: vec![],
         steps: vec![],
         stops: vec![],
+        first_steps: vec![],
         rollouts: vec![],
     };
     for chunk in trajs.chunks(p.batch) {
@@ -186,6 +190,7 @@ fn step_errors(
     check_count("teacher-forced means", forced.means.len(), chunk.len())?;
     let rolled = model.rollout_mean(clouds, &initial_states(chunk), len)?;
     check_count("mean rollouts", rolled.len(), chunk.len())?;
+    ev.first_steps.extend(first_step::rows(model, clouds, chunk, &forced.means)?);
     for (i, t) in chunk.iter().enumerate() {
         if forced.means[i].len() < hmax {
             return Err(DynamicsError(format!(

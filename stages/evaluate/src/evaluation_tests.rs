@@ -112,3 +112,22 @@ fn the_direct_baseline_gets_only_the_final_state() {
     assert_eq!(labels, vec!["truth", "final"]);
     assert_eq!(ev.rollouts[1].first_frame, 9);
 }
+
+#[test]
+fn one_step_is_measured_from_the_fresh_and_the_carried_state_at_each_first_frame() {
+    let data = dataset(vec![sliding(1, 10, 1.0), sliding(2, 4, 1.5)]);
+    let model = OffsetModel::new(
+        DynamicsKind::Recurrent,
+        data.trajectories.iter().map(|t| t.states.clone()).collect(),
+        [0.03, 0.04, 0.0],
+    );
+    let ev = evaluate(&model, &data, &params(), 3, &|_| ()).unwrap();
+    // The 4-frame simulation moves on from frames 0, 1 and 2 only; the 10-frame one from all four.
+    let frames: Vec<(i64, usize)> = ev.first_steps.iter().map(|r| (r.sim_id, r.frame)).collect();
+    assert_eq!(frames, vec![(1, 0), (1, 1), (1, 2), (1, 4), (2, 0), (2, 1), (2, 2)]);
+    // The stand-in has no state: both predictions are the next true state shifted by 5 cm.
+    assert!(ev.first_steps.iter().all(|r| close(r.fresh_pos_cm, 5.0) && close(r.carried_pos_cm, 5.0)), "{:?}", ev.first_steps);
+    let means = crate::first_step::means(&ev.first_steps);
+    assert_eq!(means.iter().map(|m| (m.frame, m.trajectories)).collect::<Vec<_>>(), vec![(0, 2), (1, 2), (2, 2), (4, 1)]);
+    assert!(means.iter().all(|m| close(m.fresh_motion_ratio, m.carried_motion_ratio)));
+}

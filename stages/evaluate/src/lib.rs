@@ -5,6 +5,7 @@
 pub mod anomaly;
 pub mod dataset;
 pub mod evaluation;
+pub mod first_step;
 pub mod metrics;
 mod model_loader;
 mod physics;

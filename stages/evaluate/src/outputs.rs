@@ -9,6 +9,7 @@ use stage_api::StageError;
 
 use crate::evaluation::{Evaluation, HorizonErrors, HorizonRow, Rollout, StepRow};
 use crate::metrics::frame_time_s;
+use crate::first_step::{self, FirstStepMeans};
 
 pub use stage_api::schema::evaluation::{FINAL_STATE, PER_STEP, PER_TRAJECTORY, ROLLOUTS, STOPPING};
 pub use stage_api::schema::SUMMARY;
@@ -91,6 +92,8 @@ pub struct Summary {
     pub final_state: Option<FinalMeans>,
     pub per_step: Vec<StepMeans>,
     pub stopping: Option<StopMeans>,
+    /// Step models: one step from the fresh and from the carried state, per start frame.
+    pub first_step: Vec<FirstStepMeans>,
     pub qualitative_sim_ids: Vec<i64>,
     pub definitions: Definitions,
 }
@@ -138,6 +141,7 @@ pub struct Definitions {
     pub final_state: &'static str,
     pub per_step: &'static str,
     pub stopping: &'static str,
+    pub first_step: &'static str,
 }
 
 const DEFINITIONS: Definitions = Definitions {
@@ -154,6 +158,10 @@ const DEFINITIONS: Definitions = Definitions {
     per_step: "error of the mean rollout at every step against the truth padded with the rest state",
     stopping: "predicted speed (cm/s) and |yaw rate| (rad/s) at rollout step `step` of the mean rollout, \
         over the simulations at rest by frame `rest_by` (the truth is then still)",
+    first_step: "one step from true frame `frame`: `fresh_*` predicted from the model's fresh state (a \
+        recurrent model's zero state, as a rollout starts), `carried_*` with the state carried from frame 0 \
+        (teacher forced); position error of the next state (cm), and predicted over true distance moved and \
+        angle turned, summed over the trajectories that move on from that frame",
 };
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -218,6 +226,7 @@ fn summary(ev: &Evaluation) -> Summary {
         final_state,
         per_step,
         stopping,
+        first_step: first_step::means(&ev.first_steps),
         qualitative_sim_ids,
         definitions: DEFINITIONS,
     }
@@ -257,6 +266,7 @@ mod tests {
             finals: vec![],
             steps: vec![StepRow { sim_id: 4, step: 6, pos_cm: 2.0, rot_deg: 3.0 }],
             stops: vec![StoppingRow { sim_id: 4, frames: 20, step: 40, speed_cm_s: 0.5, omega_rad_s: 0.01 }],
+            first_steps: vec![],
             rollouts: vec![Rollout {
                 sim_id: 4,
                 object_id: "o".into(),

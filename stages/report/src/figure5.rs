@@ -1,5 +1,6 @@
 //! Figure 5: mean position and rotation error against time as the most likely trajectory is
-//! rolled out, two panels; with the error at the last step beside the original script's.
+//! rolled out, each on a linear and a log axis; with the error at the last step beside the
+//! original script's.
 
 use std::path::PathBuf;
 
@@ -167,9 +168,44 @@ fn top(v: impl Iterator<Item = f64>, paper: f64) -> f64 {
     v.filter(|x| x.is_finite()).fold(paper, f64::max) * 1.1
 }
 
+/// Decades a log axis spans at most below its top.
+const LOG_DECADES: f64 = 4.0;
+
+/// The least value of a log axis: a little below the smallest positive mean (errors start at 0
+/// at step 0, which a log axis cannot show), but no more than `LOG_DECADES` below the top, so
+/// that a rounding-size error at the first step does not squeeze every curve into the top.
+fn bottom(v: impl Iterator<Item = f64>, paper: f64, top: f64) -> f64 {
+    let least = v.filter(|x| x.is_finite() && *x > 0.0).fold(paper, f64::min) * 0.7;
+    least.max(top * 10f64.powf(-LOG_DECADES))
+}
+
+/// An axis label with three significant digits at most and no trailing zeros (0.1, 25, 3000).
+fn tick(v: &f64) -> String {
+    if *v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Which quantity a panel plots.
+#[derive(Clone, Copy)]
+enum Quantity {
+    Position,
+    Rotation,
+}
+
 impl Figure5 {
-    fn panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, rot: bool) -> Result<(), String> {
+    /// One panel: every series' mean curve (with its ± sd band) and the paper's value at its last
+    /// step; on a log axis with `log`, so that curves an order of magnitude apart are all read.
+    fn panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, quantity: Quantity, log: bool) -> Result<(), String> {
         let p = &paper().figure5;
+        let rot = matches!(quantity, Quantity::Rotation);
         let (paper_value, y_desc) = if rot {
             (p.last_step_rot_deg_from_original_script, "Rotation error (deg)")
         } else {
@@ -184,33 +220,61 @@ impl Figure5 {
         let t_max =
             self.series.iter().flat_map(|s| s.t_s().last().copied()).fold(PAPER_LAST_STEP as f64 * FRAME_DT_S, f64::max);
         let y_max = top(self.series.iter().flat_map(upper), paper_value);
-        let mut chart = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..t_max, 0f64..y_max)
-            .msg()?;
+        let caption = format!("{} ({} axis)", if rot { "Rotation" } else { "Position" }, if log { "log" } else { "linear" });
+        let mut builder = ChartBuilder::on(area);
+        builder.caption(caption, (FONT, 14)).margin(8).x_label_area_size(36).y_label_area_size(56);
+        if log {
+            let y_min = bottom(self.series.iter().flat_map(pick), paper_value, y_max);
+            let chart = builder.build_cartesian_2d(0f64..t_max, (y_min..y_max).log_scale()).msg()?;
+            // Curves rise from the lower left on a log axis: the legend goes where they end high.
+            self.curves(chart, y_desc, paper_value, rot, SeriesLabelPosition::LowerRight, |v| v >= y_min)
+        } else {
+            let chart = builder.build_cartesian_2d(0f64..t_max, 0f64..y_max).msg()?;
+            self.curves(chart, y_desc, paper_value, rot, SeriesLabelPosition::UpperLeft, |_| true)
+        }
+    }
+
+    /// Draws the series and the paper's value on `chart`; `shown` keeps a value off an axis that
+    /// cannot show it (zero on a log axis).
+    fn curves<'a, DB: DrawingBackend + 'a, Y>(
+        &self,
+        mut chart: ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
+        y_desc: &str,
+        paper_value: f64,
+        rot: bool,
+        legend_at: SeriesLabelPosition,
+        shown: impl Fn(f64) -> bool + Copy,
+    ) -> Result<(), String>
+    where
+        Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    {
         chart
             .configure_mesh()
             .x_desc("Time (s)")
             .y_desc(y_desc)
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .label_style((FONT, 12))
+            .axis_desc_style((FONT, 13))
             .draw()
             .msg()?;
+        let pick = |s: &Series| if rot { s.rot_deg.clone() } else { s.pos_cm.clone() };
+        let spread = |s: &Series| if rot { s.rot_sd.clone() } else { s.pos_sd.clone() };
         for (k, s) in self.series.iter().enumerate() {
             let colour = COLOURS[k % COLOURS.len()];
             let t_s = s.t_s();
             let sd = spread(s);
+            let m = pick(s);
             if !sd.is_empty() {
                 // The band: mean ± sd over replicates, as one polygon (upper edge out, lower back).
-                let m = pick(s);
-                let ok = |i: &usize| m[*i].is_finite() && sd[*i].is_finite();
+                let ok = |i: &usize| m[*i].is_finite() && sd[*i].is_finite() && shown(m[*i]) && shown(m[*i] - sd[*i]);
                 let mut band: Vec<(f64, f64)> = (0..m.len()).filter(ok).map(|i| (t_s[i], m[i] + sd[i])).collect();
                 band.extend((0..m.len()).rev().filter(ok).map(|i| (t_s[i], (m[i] - sd[i]).max(0.0))));
-                chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2).filled()))).msg()?;
+                if band.len() > 2 {
+                    chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.2).filled()))).msg()?;
+                }
             }
-            let points: Vec<(f64, f64)> = t_s.iter().copied().zip(pick(s)).filter(|p| p.1.is_finite()).collect();
+            let points: Vec<(f64, f64)> = t_s.iter().copied().zip(m).filter(|p| p.1.is_finite() && shown(p.1)).collect();
             chart
                 .draw_series(LineSeries::new(points, colour.stroke_width(2)))
                 .msg()?
@@ -221,12 +285,12 @@ impl Figure5 {
         chart
             .draw_series(std::iter::once(Cross::new(at, 6, BLACK.stroke_width(2))))
             .msg()?
-            .label(format!("paper's model at step {PAPER_LAST_STEP} (its script's video)"))
+            .label(format!("paper's LSTM-3 at step {PAPER_LAST_STEP} (its plotting script's last value)"))
             .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 13))
+            .position(legend_at)
+            .label_font((FONT, 11))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
@@ -236,14 +300,18 @@ impl Figure5 {
 
 impl Figure for Figure5 {
     fn size(&self) -> (u32, u32) {
-        (800, 760)
+        (1200, 820)
     }
 
+    /// Position above rotation; each on a linear axis (left) and a log axis (right), where a model
+    /// an order of magnitude below another is still read.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let root = root.titled("Roll-out error over time", (FONT, 20)).msg()?;
-        let panels = root.split_evenly((2, 1));
-        self.panel(&panels[0], false)?;
-        self.panel(&panels[1], true)?;
+        let panels = root.split_evenly((2, 2));
+        self.panel(&panels[0], Quantity::Position, false)?;
+        self.panel(&panels[1], Quantity::Position, true)?;
+        self.panel(&panels[2], Quantity::Rotation, false)?;
+        self.panel(&panels[3], Quantity::Rotation, true)?;
         Ok(())
     }
 }

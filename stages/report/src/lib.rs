@@ -3,6 +3,7 @@
 //! paper's.
 
 pub mod ablation;
+pub mod first_step;
 pub mod aggregate;
 pub mod draw;
 pub mod error;

@@ -17,6 +17,8 @@ pub enum Target {
     Figure5,
     /// One change beyond the report at a time (`ablation.rs`).
     Ablation,
+    #[serde(rename = "first_step")]
+    FirstStep,
 }
 
 impl Target {
@@ -31,6 +33,7 @@ impl Target {
             Target::Figure4 => "figure4",
             Target::Figure5 => "figure5",
             Target::Ablation => "ablation",
+            Target::FirstStep => "first_step",
         }
     }
 }
@@ -38,7 +41,7 @@ impl Target {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReportParams {
-    /// `table1` … `table4`, `figure3`, `figure4`, `figure5` or `ablation`.
+    /// `table1` … `table4`, `figure3`, `figure4`, `figure5`, `ablation` or `first_step`.
     pub table: Target,
     /// The row label of each `evaluations` input, in the same order (e.g. `[rnn, gru, lstm1,
     /// lstm3]`); labels that match the paper's rows get the paper's values beside ours.

@@ -8,7 +8,7 @@ use stage_api::{InputSlot, ReportTable, TypedStage, StageContext, StageError};
 use crate::draw::render;
 use crate::error::ReportError;
 use crate::params::{ReportParams, Target};
-use crate::{ablation, figure3, figure4, figure5, long_table, table1, table2, table3, table4};
+use crate::{ablation, figure3, figure4, figure5, first_step, long_table, table1, table2, table3, table4};
 
 pub struct ReportStage;
 
@@ -110,12 +110,13 @@ pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, Vec<PathBuf>)], da
         }
     };
     match p.table {
-        Target::Table1 | Target::Table2 | Target::Table3 | Target::Table4 | Target::Ablation => {
+        Target::Table1 | Target::Table2 | Target::Table3 | Target::Table4 | Target::Ablation | Target::FirstStep => {
             let (table, note) = match p.table {
                 Target::Table1 => over_replicates(inputs, table1::build)?,
                 Target::Table2 => over_replicates(inputs, table2::build)?,
                 Target::Table3 => over_replicates(inputs, table3::build)?,
                 Target::Ablation => over_replicates(inputs, ablation::build)?,
+                Target::FirstStep => over_replicates(inputs, first_step::build)?,
                 _ => table4_rows(inputs)?,
             };
             long_table::write(out, &table, &note)
