@@ -280,6 +280,8 @@ stages:
     inputs: {model: baseline/combined, data: combine/combined}
   - name: anomaly/trashcans
     inputs: {model: train/trashcans-lstm3, data: simulate/trashcans-perturbed}
+  - name: anomaly/trashcans-lstm3+
+    inputs: {model: train/trashcans-lstm3+, data: simulate/trashcans-perturbed}
   - name: anomaly/trashcans-physics
     inputs: {model: baseline/trashcans, data: simulate/trashcans-perturbed}
 
@@ -294,8 +296,8 @@ stages:
     inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-no_rnn+, evaluate/combined-mlp+, evaluate/combined-lstm3+, evaluate/combined-physics]}
     params: {table: table3, rows: [no_rnn, mlp, lstm3, no_rnn+, mlp+, lstm3+, physics]}
   - name: report/table4
-    inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-physics]}
-    params: {table: table4, rows: [trashcans, physics]}
+    inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-lstm3+, anomaly/trashcans-physics]}
+    params: {table: table4, rows: [trashcans, lstm3+, physics]}
   - name: report/figure3
     inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3], data: [simulate/cylinders]}
     params: {table: figure3, rows: [rnn, gru, lstm1, lstm3]}

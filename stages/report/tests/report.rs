@@ -257,6 +257,11 @@ fn table4_shows_the_confusion_matrix_and_auc() {
                           "fake_classified_real_pct": 16.5, "fake_classified_fake_pct": 83.5},
         "confusion": {"real_as_real": 183, "real_as_fake": 17, "fake_as_real": 33, "fake_as_fake": 167},
         "mean_log_likelihood_real": 1.0, "mean_log_likelihood_fake": -30.0,
+        "val_confusion_pct": {"real_classified_real_pct": 90.0, "real_classified_fake_pct": 10.0,
+                              "fake_classified_real_pct": 12.0, "fake_classified_fake_pct": 88.0},
+        "log_likelihood_quantiles": {"quantiles": [0.1, 0.25, 0.5, 0.75, 0.9],
+            "val_real": [-20.0, -10.0, 0.0, 5.0, 8.0], "val_fake": [-90.0, -60.0, -30.0, -15.0, -5.0],
+            "test_real": [-25.0, -14.0, -2.0, 4.0, 7.0], "test_fake": [-95.0, -62.0, -31.0, -16.0, -6.0]},
         "val": {"real": 50, "fake": 50, "fake_perturbed_in_window": 45},
         "test": {"real": 200, "fake": 200, "fake_perturbed_in_window": 190}
     });
@@ -273,6 +278,20 @@ fn table4_shows_the_confusion_matrix_and_auc() {
             "fake,classified_fake_pct,mean,83.5,,1,86.37",
             "all,balanced_accuracy_pct,mean,87.5,,1,",
             "all,auc,mean,0.93,,1,",
+            "real,val_classified_real_pct,mean,90,,1,",
+            "fake,val_classified_real_pct,mean,12,,1,",
+            "real,val_ll_q25,mean,-10,,1,",
+            "real,test_ll_q25,mean,-14,,1,",
+            "real,val_ll_median,mean,0,,1,",
+            "real,test_ll_median,mean,-2,,1,",
+            "real,val_ll_q75,mean,5,,1,",
+            "real,test_ll_q75,mean,4,,1,",
+            "fake,val_ll_q25,mean,-60,,1,",
+            "fake,test_ll_q25,mean,-62,,1,",
+            "fake,val_ll_median,mean,-30,,1,",
+            "fake,test_ll_median,mean,-31,,1,",
+            "fake,val_ll_q75,mean,-15,,1,",
+            "fake,test_ll_q75,mean,-16,,1,",
         ]
     );
     let md = std::fs::read_to_string(out.join("table4.md")).unwrap();
@@ -284,7 +303,7 @@ fn table4_shows_the_confusion_matrix_and_auc() {
     let lines = csv_lines(&two, "table4");
     assert!(lines.contains(&"real,classified_real_pct,mean,91.5,,1,90.84".to_string()), "{lines:?}");
     assert!(lines.contains(&"physics_all,auc,mean,0.93,,1,".to_string()), "{lines:?}");
-    assert_eq!(lines.len(), 1 + 12);
+    assert_eq!(lines.len(), 1 + 2 * 20);
 }
 
 fn assert_images(out: &Path, name: &str) {

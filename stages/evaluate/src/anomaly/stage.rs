@@ -115,8 +115,39 @@ struct Report {
     auc: f64,
     mean_log_likelihood_real: f64,
     mean_log_likelihood_fake: f64,
+    /// The validation split's own confusion at the threshold: whether the threshold that is
+    /// best there sits where it classifies the test split alike.
+    val_confusion_pct: ConfusionPct,
+    /// The log-likelihood's quantiles (see `QUANTILES`) of each class in each split, side by side.
+    log_likelihood_quantiles: LikelihoodQuantiles,
     val: Counts,
     test: Counts,
+}
+
+/// The quantiles reported of each class's log-likelihoods.
+const QUANTILES: [f64; 5] = [0.1, 0.25, 0.5, 0.75, 0.9];
+
+#[derive(Debug, Serialize)]
+struct LikelihoodQuantiles {
+    quantiles: [f64; 5],
+    val_real: [f64; 5],
+    val_fake: [f64; 5],
+    test_real: [f64; 5],
+    test_fake: [f64; 5],
+}
+
+/// `QUANTILES` of `v` (linear between order statistics, as numpy's default).
+fn quantiles(v: &[f64]) -> [f64; 5] {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    QUANTILES.map(|q| {
+        if s.is_empty() {
+            return f64::NAN;
+        }
+        let at = q * (s.len() - 1) as f64;
+        let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+        s[lo] + (s[hi] - s[lo]) * (at - lo as f64)
+    })
 }
 
 fn counts(s: &[Scored], window: usize) -> Counts {
@@ -185,6 +216,14 @@ pub(crate) fn run_with(ctx: &StageContext, model: &dyn Dynamics) -> Result<(), S
         auc: auc(&curve),
         mean_log_likelihood_real: mean(&tr),
         mean_log_likelihood_fake: mean(&tf),
+        val_confusion_pct: Confusion::of(&vr, &vf, threshold).pct(),
+        log_likelihood_quantiles: LikelihoodQuantiles {
+            quantiles: QUANTILES,
+            val_real: quantiles(&vr),
+            val_fake: quantiles(&vf),
+            test_real: quantiles(&tr),
+            test_fake: quantiles(&tf),
+        },
         val: counts(&val, p.window),
         test: counts(&test, p.window),
     };
@@ -273,6 +312,14 @@ mod tests {
         assert!((fake_real - 100.0 / 3.0).abs() < 1e-9, "{fake_real}");
         // Two of three fakes below every real, one tied with all of them: (2 + 0.5) / 3.
         assert!((json["auc"].as_f64().unwrap() - 2.5 / 3.0).abs() < 1e-9, "{json}");
+        // On validation the threshold separates the classes (balanced accuracy 1), and the real
+        // trajectories' log-likelihoods are all 0 in both splits.
+        assert_eq!(json["val_confusion_pct"]["real_classified_real_pct"], 100.0);
+        assert_eq!(json["val_confusion_pct"]["fake_classified_fake_pct"], 100.0);
+        let q = &json["log_likelihood_quantiles"];
+        assert_eq!(q["quantiles"][2], 0.5);
+        assert_eq!((q["val_real"][0].as_f64(), q["test_real"][4].as_f64()), (Some(0.0), Some(0.0)), "{q}");
+        assert!(q["test_fake"][0].as_f64().unwrap() < want, "{q}");
 
         let t = Table::read_parquet(&out.join(LIKELIHOODS)).unwrap();
         assert_eq!(t.rows(), 10);
@@ -281,6 +328,13 @@ mod tests {
         assert_eq!(t.get_bool("classified_fake").unwrap().iter().filter(|b| **b).count(), 4);
         let r = Table::read_parquet(&out.join(ROC)).unwrap();
         assert_eq!(r.get_f64("tpr").unwrap().last(), Some(&1.0));
+    }
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        assert_eq!(quantiles(&[3.0, 1.0, 2.0, 5.0, 4.0]), [1.4, 2.0, 3.0, 4.0, 4.6]);
+        assert_eq!(quantiles(&[7.0]), [7.0; 5]);
+        assert!(quantiles(&[]).iter().all(|q| q.is_nan()));
     }
 
     #[test]
