@@ -182,6 +182,18 @@ stages:
         - {name: lstm3, model: lstm, layers: 3}
     inputs: {data: simulate/cylinders}
     params: {model: "{cell.model}", layers: "{cell.layers}", seeds: 3}   # Table 1's ordering is checked over seeds
+  - name: "train/cuboids-{cell}"            # Figure 3's cube, as the paper's (one seed: the figure draws one)
+    matrix:
+      cell:
+        - {name: rnn, model: rnn, layers: 1}
+        - {name: gru, model: gru, layers: 1}
+        - {name: lstm1, model: lstm, layers: 1}
+        - {name: lstm3, model: lstm, layers: 3}
+    inputs: {data: simulate/cuboids}
+    params: {model: "{cell.model}", layers: "{cell.layers}"}
+  - name: train/cuboids-lstm3+
+    inputs: {data: simulate/cuboids}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4}
   - name: "train/{dataset}-lstm3"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
@@ -232,7 +244,7 @@ stages:
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
   - name: "baseline/{dataset}"
-    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
+    matrix: {dataset: [cuboids, cylinders, mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
   - name: baseline/combined
     inputs: {data: combine/combined}
@@ -241,6 +253,9 @@ stages:
   - name: "evaluate/cylinders-{cell}"
     matrix: {cell: [rnn, gru, lstm1, lstm3]}
     inputs: {model: "train/cylinders-{cell}", data: simulate/cylinders}
+  - name: "evaluate/cuboids-{cell}"
+    matrix: {cell: [rnn, gru, lstm1, lstm3, lstm3+]}
+    inputs: {model: "train/cuboids-{cell}", data: simulate/cuboids}
   - name: "evaluate/{dataset}-lstm3"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {model: "train/{dataset}-lstm3", data: "simulate/{dataset}"}
@@ -274,7 +289,7 @@ stages:
     matrix: {model: [mlp, no_rnn]}
     inputs: {model: "train/combined-{model}+", data: combine/combined}
   - name: "evaluate/{dataset}-physics"
-    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
+    matrix: {dataset: [cuboids, cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
   - name: evaluate/combined-physics
     inputs: {model: baseline/combined, data: combine/combined}
@@ -298,12 +313,17 @@ stages:
   - name: report/table4
     inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-lstm3+, anomaly/trashcans-physics]}
     params: {table: table4, rows: [trashcans, lstm3+, physics]}
-  - name: report/figure3
-    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3], data: [simulate/cylinders]}
-    params: {table: figure3, rows: [rnn, gru, lstm1, lstm3]}
+  - name: report/figure3          # a cube and a cylinder, as the paper's, one column per model
+    inputs:
+      evaluations: [evaluate/cuboids-rnn, evaluate/cuboids-gru, evaluate/cuboids-lstm1, evaluate/cuboids-lstm3, evaluate/cuboids-lstm3+, evaluate/cuboids-physics,
+                    evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]
+      data: [simulate/cuboids, simulate/cylinders]
+    params: {table: figure3, rows: [rnn-cube, gru-cube, lstm1-cube, lstm3-cube, lstm3+-cube, physics-cube, rnn, gru, lstm1, lstm3, lstm3+, physics], examples: 1}
   - name: report/figure4
-    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3], data: [simulate/mugs, simulate/trashcans]}
-    params: {table: figure4, rows: [mugs, trashcans]}
+    inputs:
+      evaluations: [evaluate/mugs-lstm3, evaluate/mugs-lstm3+, evaluate/mugs-physics, evaluate/trashcans-lstm3, evaluate/trashcans-lstm3+, evaluate/trashcans-physics]
+      data: [simulate/mugs, simulate/trashcans]
+    params: {table: figure4, rows: [mugs, mugs+, mugs-physics, trashcans, trashcans+, trashcans-physics], examples: 1}
   - name: report/figure5
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
     params: {table: figure5, rows: [lstm3, lstm3+, physics]}

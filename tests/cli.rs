@@ -670,6 +670,9 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
             assert!(std::fs::metadata(&path).map(|m| m.len() > 1000).unwrap_or(false), "{}", path.display());
         }
     }
+    // Figure 3 shows a cube and a cylinder, as the paper's, each with every model.
+    let figure3 = std::fs::read_to_string(p.path().join("reports/figure3.md")).unwrap();
+    assert!(figure3.contains("cuboid/") && figure3.contains("cylinders/") && figure3.contains("physics-cube"), "{figure3}");
     let csv = std::fs::read_to_string(p.path().join("reports/table1.csv")).unwrap();
     assert!(csv.starts_with("row,column,replicate,ours,sd,n,paper"), "{csv}");
     assert!(csv.contains("lstm3,multi_25_pos_cm,mean,") && csv.contains(",4.497"), "{csv}");
@@ -714,12 +717,12 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 84 stage(s) are fresh"), "{}", text(&second));
+    assert!(text(&second).contains("nothing to run: all 96 stage(s) are fresh"), "{}", text(&second));
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("84 of 84 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains("96 of 96 stage(s) identical to the record"), "{}", text(&checked));
     // A run of one report keeps the others' record and index sections, marked as kept.
     let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
     assert_eq!(code(&one), 0, "{}", text(&one));
@@ -732,7 +735,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(index.contains("# Final-state error against baselines") && index.contains("`report/table3` was not rebuilt by this run"), "{index}");
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
-    assert!(text(&again).contains("84 of 84 stage(s) identical to the record"), "{}", text(&again));
+    assert!(text(&again).contains("96 of 96 stage(s) identical to the record"), "{}", text(&again));
     // Identical bytes are not enough for --strict: the record must be one run of one committed
     // tree, so one that keeps stages from another run, or names a dirty commit, is refused.
     assert_eq!(code(&again), 1, "{}", text(&again));
@@ -767,13 +770,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("83 of 84 stage(s) identical"), "{t}");
+    assert!(t.contains("95 of 96 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
     // The same in JSON, with the record compared stage by stage.
     let out = p.run(&["check", "--profile", "smoke", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     json_schema::assert_matches("pipeline-check-1", &j);
-    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(83), Some(84)), "{j}");
+    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(95), Some(96)), "{j}");
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
