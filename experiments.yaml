@@ -207,12 +207,15 @@ stages:
     inputs: {data: combine/combined}
     params: {model: "{model.kind}", steps: "{model.steps}", seeds: 3}    # Table 3's ordering is checked over seeds
 
-  # Beyond the report (README, "Beyond the report"): `lstm3+` has every improvement on; on
-  # Cylinders each improvement is also trained alone for the ablation table.
+  # Beyond the report (docs/beyond-the-report.md): `lstm3+` has every improvement on.
+  - name: train/cylinders-lstm3+
+    inputs: {data: simulate/cylinders}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, input_noise: 0.0, lr_start: 3.0e-3, lr_end: 1.0e-4, lr_schedule: exponential, seeds: 3}
+  # The studies (profile `studies`): on Cylinders each improvement trained alone, for the ablation.
   - name: "train/cylinders-{variant}"
+    only: [smoke, studies]
     matrix:
       variant:
-        - {name: lstm3+, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.0, lr_start: 3.0e-3, lr_end: 1.0e-4, schedule: exponential}
         - {name: lstm3-heading, heading: true, standardise: false, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
         - {name: lstm3-standardise, heading: false, standardise: true, warmup: 0, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
         - {name: lstm3-warmup, heading: false, standardise: false, warmup: 1, integrate: false, rest: null, noise: 0.0, lr_start: 1.0e-3, lr_end: 1.0e-5, schedule: exponential}
@@ -263,21 +266,29 @@ stages:
     matrix: {model: [lstm3, mlp, no_rnn]}
     inputs: {model: "train/combined-{model}", data: combine/combined}
   - name: "evaluate/cylinders-{variant}"
-    matrix: {variant: [lstm3+, lstm3-heading, lstm3-standardise, lstm3-warmup, lstm3+report-lr, lstm3+noise, lstm3-staircase]}
+    matrix: {variant: [lstm3-heading, lstm3-standardise, lstm3-warmup, lstm3+report-lr, lstm3+noise, lstm3-staircase]}
     inputs: {model: "train/cylinders-{variant}", data: simulate/cylinders}
+    only: [smoke, studies]
+  - name: evaluate/cylinders-lstm3+
+    inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
+    only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
     params: {integrate_pose: true}
   - name: evaluate/cylinders-lstm3-rest        # the faithful weights, rollouts brought to rest by lstm3+'s rule
+    only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
     params: {rest_rule: {speed: 0.05, omega: 0.3}}
   - name: evaluate/cylinders-lstm3+-summed     # lstm3+'s weights, position summed from predicted changes too
+    only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
     params: {integrate_pose: false}
   - name: evaluate/cylinders-lstm3+-integrated # lstm3+'s weights, yaw integrated from the yaw rate too
+    only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
     params: {integrate_pose: true}
   - name: evaluate/cylinders-lstm3+-free       # lstm3+'s weights, no rest rule
+    only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
     params: {rest_rule: {speed: 0, omega: 0}}
   - name: "evaluate/{dataset}-lstm3+"
@@ -328,9 +339,11 @@ stages:
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
     params: {table: figure5, rows: [lstm3, lstm3+, physics]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
+    only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase]}
     params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr]}
   - name: report/first_step      # beyond the report: one step from the model's fresh state against the carried one
+    only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
     params: {table: first_step, rows: [faithful, +warmup, +heading_frame, lstm3+, physics]}
 
@@ -356,6 +369,10 @@ profiles:
     anomaly: {max_per_class: 200}
   # A laptop: about 2 h 25 min on two cores from an empty store (the values above; the sum of the runs that built it: 100 min 40 s, 11 min 11 s and 33 min 00 s), before Table 3 gained its six `+` trainings (about 10 more minutes).
   default: {}
+  # The default's parameters, plus the studies of docs/beyond-the-report.md that the report's
+  # tables and figures do not need (stages marked `only: [smoke, studies]`):
+  # `pipeline run all --profile studies --reports reports/studies`.
+  studies: {}
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
   paper:
     train: {points: 1024, windows_per_cloud: 1, steps: 50000, lr_end: 1.0e-5, val_every: 1000}
@@ -416,8 +433,12 @@ expectations:
     - {order: [report/table3 lstm3+ final_pos_cm, report/table3 mlp+ final_pos_cm], note: "trained alike, memory helps (p = 0.012)"}
     - {order: [report/table3 mlp+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], required: false, note: "trained alike, the MLP beats regressing the rest pose (means in the report's order, p = 0.26)"}
     - {order: [report/table3 lstm3+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], note: "trained alike, stepping beats regressing the rest pose (p = 0.002)"}
-    # Beyond the report (reports/ablation.md): the variant and each change against the faithful model.
+    # Beyond the report: the variant against the faithful model (each change alone: `studies`).
     - {order: [report/table1 lstm3+ multi_25_pos_cm, report/table1 lstm3 multi_25_pos_cm], note: "lstm3+ beats the faithful LSTM-3"}
+    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, note: "the issue's bar: below 1 cm/s at step 40"}
+  studies:
+    # The ablation (reports/studies/ablation.md): each change against the faithful model, and the
+    # variant against each change left out.
     - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps (p = 0.026)"}
     - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps (p = 0.002)"}
     - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help (p = 0.20)"}
@@ -430,4 +451,3 @@ expectations:
     - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner (p = 0.013)"}
     - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts (p = 0.083)"}
     - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
-    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, note: "the issue's bar: below 1 cm/s at step 40"}

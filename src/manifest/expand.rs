@@ -48,6 +48,8 @@ pub struct ExpandedStage {
     pub written_name: String,
     pub inputs: BTreeMap<String, Vec<String>>,
     pub params: serde_json::Map<String, serde_json::Value>,
+    /// The profiles it belongs to (`only:`); `None`, every profile.
+    pub only: Option<Vec<String>>,
 }
 
 /// Expands a raw stage into its combinations (a stage without matrix gives itself).
@@ -90,7 +92,7 @@ pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, MatrixError> {
             .collect();
         let params = substitute(&Value::Mapping(stage.params.clone()), &combo);
         let params = params_map(&params)?;
-        out.push(ExpandedStage { name, written_name: stage.name.clone(), inputs, params });
+        out.push(ExpandedStage { name, written_name: stage.name.clone(), inputs, params, only: stage.only.clone() });
     }
     Ok(out)
 }

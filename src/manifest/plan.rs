@@ -186,7 +186,7 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
     let src = Source { file, text };
     let raw = read_raw(&src)?;
     let profiles = profile_names(&src, &raw, profile)?;
-    let expanded = expand_stages(&src, &raw)?;
+    let expanded = in_profile(&src, expand_stages(&src, &raw)?, profile, &profiles)?;
     let names: BTreeSet<String> = expanded.iter().map(|s| s.name.clone()).collect();
     let kinds = stage_kinds(&src, &expanded)?;
     let (overlay, executor) = overlay_of(&src, &raw, profile, &names)?;
@@ -243,6 +243,31 @@ fn profile_names(src: &Source, raw: &RawManifest, profile: &str) -> Result<Vec<S
         return Err(src.err(None, format!("unknown profile `{profile}` (the manifest declares: {}){hint}", profiles.join(", "))));
     }
     Ok(profiles)
+}
+
+/// The stages of `profile`: those whose `only:` names it, or that have none. Every name in an
+/// `only:` list must be a declared profile, and a stage kept may not read one left out.
+fn in_profile(src: &Source, expanded: Vec<ExpandedStage>, profile: &str, profiles: &[String]) -> Result<Vec<ExpandedStage>, ManifestError> {
+    for s in &expanded {
+        for p in s.only.iter().flatten() {
+            if !profiles.iter().any(|q| q == p) {
+                let line = locate::stage_line(src.text, &s.written_name);
+                return Err(src.err(line, format!("stage `{}`: `only` names profile `{p}`, which the manifest does not declare ({})", s.name, profiles.join(", "))));
+            }
+        }
+    }
+    let belongs = |s: &ExpandedStage| s.only.as_ref().is_none_or(|only| only.iter().any(|p| p == profile));
+    let left_out: BTreeMap<&str, &ExpandedStage> = expanded.iter().filter(|s| !belongs(s)).map(|s| (s.name.as_str(), s)).collect();
+    for s in expanded.iter().filter(|s| belongs(s)) {
+        for name in s.inputs.values().flatten() {
+            if let Some(other) = left_out.get(name.as_str()) {
+                let line = locate::stage_line(src.text, &s.written_name);
+                let only = other.only.as_deref().unwrap_or_default().join(", ");
+                return Err(src.err(line, format!("stage `{}` reads `{name}`, which only the profile(s) {only} have: give `{}` the same `only`, or none", s.name, s.name)));
+            }
+        }
+    }
+    Ok(expanded.into_iter().filter(belongs).collect())
 }
 
 /// The stages with their matrices expanded, each name declared once.
@@ -516,7 +541,9 @@ fn plan_expectations(
         }
         for e in list {
             let ex = expectations::validate(e).map_err(|m| src.caused(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`"), m))?;
-            for c in ex.cells() {
+            // A profile's expectations read its own stages (`only:` may leave some out of
+            // others); each profile is planned, and so checked, in turn.
+            for c in ex.cells().into_iter().filter(|_| p == profile) {
                 if !index.contains_key(c.stage.as_str()) {
                     return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}` reads unknown stage `{}`", c.stage)));
                 }
@@ -613,4 +640,56 @@ fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
         }
     }
     ManifestError { file: file.into(), line, column, message, cause: None }
+}
+
+#[cfg(test)]
+mod only_tests {
+    use super::*;
+
+    const MANIFEST: &str = "\
+stages:
+  - name: probe/a
+    params: {value: 1}
+  - name: probe/study
+    only: [studies]
+    inputs: {up: probe/a}
+    params: {value: 2}
+  - name: probe/report
+    only: [studies]
+    inputs: {up: probe/study}
+    params: {value: 3}
+profiles:
+  studies: {}
+expectations:
+  studies:
+    - {cell: probe/report probe value, value: 3, abs: 0.5}
+";
+
+    fn names(plan: &Plan) -> Vec<&str> {
+        plan.stages.iter().map(|s| s.name.as_str()).collect()
+    }
+
+    #[test]
+    fn a_stage_with_only_exists_in_those_profiles_alone_with_their_expectations() {
+        let default = parse(Path::new("m.yaml"), MANIFEST, "default").unwrap();
+        assert_eq!(names(&default), ["probe/a"]);
+        assert!(default.expectations.is_empty());
+        let studies = parse(Path::new("m.yaml"), MANIFEST, "studies").unwrap();
+        assert_eq!(names(&studies), ["probe/a", "probe/study", "probe/report"]);
+        assert_eq!(studies.expectations.len(), 1);
+    }
+
+    #[test]
+    fn a_stage_may_not_read_one_its_profile_leaves_out_nor_name_an_unknown_profile() {
+        let reads = MANIFEST.replace("  - name: probe/report\n    only: [studies]\n", "  - name: probe/report\n");
+        let e = parse(Path::new("m.yaml"), &reads, "studies").err().expect("refused").to_string();
+        assert!(e.contains("m.yaml:8") && e.contains("`probe/report` reads `probe/study`, which only the profile(s) studies have"), "{e}");
+        let unknown = MANIFEST.replace("only: [studies]\n    inputs: {up: probe/a}", "only: [studys]\n    inputs: {up: probe/a}");
+        let e = parse(Path::new("m.yaml"), &unknown, "default").err().expect("refused").to_string();
+        assert!(e.contains("m.yaml:4") && e.contains("`only` names profile `studys`"), "{e}");
+        // An expectation of a profile may not read a stage that profile leaves out.
+        let stray = MANIFEST.replace("expectations:\n  studies:", "expectations:\n  default:");
+        let e = parse(Path::new("m.yaml"), &stray, "default").err().expect("refused").to_string();
+        assert!(e.contains("expectation under `default` reads unknown stage `probe/report`"), "{e}");
+    }
 }

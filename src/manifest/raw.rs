@@ -37,6 +37,10 @@ pub struct RawStage {
     /// Key → values; one stage per combination, with `{key}` replaced in name, inputs and params.
     #[serde(default)]
     pub matrix: BTreeMap<String, Vec<Value>>,
+    /// The profiles the stage belongs to (say `[smoke, studies]` for a study too costly for
+    /// `default`); absent, every profile.
+    #[serde(default)]
+    pub only: Option<Vec<String>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
