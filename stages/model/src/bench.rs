@@ -175,18 +175,31 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
         return Err(ModelError::Input(format!("unknown variant `{}`; expected one of {}", variant.unwrap_or_default(), names.join(", "))));
     }
     let dev = crate::device::device(device)?;
+    let point_list = points.map(|p| vec![p]).unwrap_or_else(|| vec![1024, 256]);
+    let thread_list = threads.map(|t| vec![t]).unwrap_or_else(|| vec![1, 2]);
     let mut out = String::new();
+    // The floor of each thread count: the step's matrix FLOPs at the best square fp32 product rate
+    // this machine reaches with the same kernel (a CPU's floor; on another device, none).
+    let mut rates = Vec::new();
+    if dev.is_cpu() {
+        for &t in &thread_list {
+            if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(t).build() {
+                let r = pool.install(crate::floor::gemm_rate);
+                let _ = writeln!(out, "best square fp32 matrix product, {t} thread(s): {r:.1} GFLOP/s");
+                rates.push((t, r));
+            }
+        }
+        out.push('\n');
+    }
     let _ = writeln!(
         out,
         "training step on {device}, B = {BATCH}, m = {WINDOW}, paper widths; median of {TIMED_STEPS} steps (ms); first loss: the paper computation's first step (seeded weights and batch); rollout: {ROLLOUT_BATCH} trajectories × {ROLLOUT_STEPS} steps, mean\n"
     );
     let _ = writeln!(
         out,
-        "{:<8} {:>6} {:>7} {:>22} {:>22} {:>14} {:>16}",
-        "variant", "points", "threads", "paper (1 window/pass)", "shared (4 windows/pass)", "first loss", "rollout traj/s"
+        "{:<8} {:>6} {:>7} {:>22} {:>22} {:>14} {:>16} {:>20} {:>20}",
+        "variant", "points", "threads", "paper (1 window/pass)", "shared (4 windows/pass)", "first loss", "rollout traj/s", "paper: GFLOP, floor", "shared: GFLOP, floor"
     );
-    let point_list = points.map(|p| vec![p]).unwrap_or_else(|| vec![1024, 256]);
-    let thread_list = threads.map(|t| vec![t]).unwrap_or_else(|| vec![1, 2]);
     for &(name, model, layers) in variants {
         for &p in &point_list {
             for &t in &thread_list {
@@ -204,14 +217,26 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
                     Ok((paper, first, shared, roll))
                 });
                 let fmt = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "—".into());
+                // GFLOP of the step, its floor (ms) at the measured rate, and the step's time over it.
+                let rate = rates.iter().find(|(n, _)| *n == t).map(|r| r.1);
+                let cfg = config(model, layers, p);
+                let floor = |share: usize, ms: Option<f64>| {
+                    let gflop = crate::floor::step_flops(&cfg, BATCH / share, BATCH, WINDOW) / 1e9;
+                    match (rate, ms) {
+                        (Some(r), Some(ms)) => format!("{gflop:.2}, {:.0} ms ({:.2}x)", 1e3 * gflop / r, ms / (1e3 * gflop / r)),
+                        _ => format!("{gflop:.2}"),
+                    }
+                };
                 let _ = match row {
                     Ok((paper, first, shared, roll)) => writeln!(
                         out,
-                        "{name:<8} {p:>6} {t:>7} {:>22} {:>22} {:>14} {:>16}",
+                        "{name:<8} {p:>6} {t:>7} {:>22} {:>22} {:>14} {:>16} {:>20} {:>20}",
                         format!("{paper:.0}"),
                         fmt(shared, 0),
                         format!("{first:.7e}"),
-                        fmt(roll, 0)
+                        fmt(roll, 0),
+                        floor(1, Some(paper)),
+                        if model == Variant::NoRnn { "—".into() } else { floor(4, shared) }
                     ),
                     Err(e) => writeln!(out, "{name:<8} {p:>6} {t:>7} failed: {e}"),
                 };

@@ -19,6 +19,7 @@ pub mod config;
 pub mod data;
 pub mod device;
 pub mod encoder;
+pub mod floor;
 pub mod error;
 pub mod gaussian;
 pub mod heading;
