@@ -137,26 +137,10 @@ impl Table {
             _ => Err(self.wrong(name, "f64")),
         }
     }
-    pub fn get_f32(&self, name: &str) -> Result<&[f32], TableError> {
-        match self.column(name)? {
-            ColumnData::F32(v) => Ok(v),
-            _ => Err(self.wrong(name, "f32")),
-        }
-    }
     pub fn get_i64(&self, name: &str) -> Result<&[i64], TableError> {
         match self.column(name)? {
             ColumnData::I64(v) => Ok(v),
             _ => Err(self.wrong(name, "i64")),
-        }
-    }
-    /// A numeric column as f64, whether it was written as f64, f32 or i64 (readers need not care
-    /// how a writer chose to store a quantity).
-    pub fn get_numbers(&self, name: &str) -> Result<Vec<f64>, TableError> {
-        match self.column(name)? {
-            ColumnData::F64(v) => Ok(v.clone()),
-            ColumnData::F32(v) => Ok(v.iter().map(|&x| x as f64).collect()),
-            ColumnData::I64(v) => Ok(v.iter().map(|&x| x as f64).collect()),
-            _ => Err(self.wrong(name, "f64, f32 or i64")),
         }
     }
     pub fn get_bool(&self, name: &str) -> Result<&[bool], TableError> {
