@@ -47,6 +47,9 @@ if [ ! -f "$stub/libcuda.so" ] || [ "$driver_sys" -nt "$stub/libcuda.so" ]; then
   grep -oE '^pub unsafe fn cu[A-Za-z0-9_]+' "$driver_sys" | awk '{ print "int " $4 "(void) { return 999; }" }' | sort -u > "$stub/libcuda_stub.c"
   cc -shared -fPIC -Wl,-soname,libcuda.so.1 -o "$stub/libcuda.so" "$stub/libcuda_stub.c"
 fi
+# The name the binary asks the loader for, so that it also starts here (and says, on
+# `--device cuda:0`, that no device answers) with LD_LIBRARY_PATH="$stub:$cuda/lib".
+ln -sf libcuda.so "$stub/libcuda.so.1"
 
 # 3. The build: candle's kernels compiled by the wheels' nvcc for the chosen compute capability.
 export PATH="$cuda/bin:$PATH"
