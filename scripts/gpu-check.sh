@@ -2,13 +2,16 @@
 # The GPU check of the `cuda` build, in two halves.
 #
 #   bash scripts/gpu-check.sh prepare   here, on the CPU machine: builds what the GPU machine needs
-#                                       into .gpu-check/ (git-ignored, under 64 MiB): the stripped
-#                                       cuda binary (compressed), a store holding the ci profile's
-#                                       and the default profile's Cylinders datasets, and the
-#                                       PyTorch reference step.
+#                                       into .gpu-check/ (git-ignored, well under 64 MiB): the
+#                                       stripped cuda binary (compressed) and the PyTorch reference
+#                                       step. (No store: a cuda build keys every stage apart from a
+#                                       CPU build's, so the GPU machine builds its own datasets, in
+#                                       seconds on its cores.)
 #   bash scripts/gpu-check.sh run       there (no Rust, no network), with .gpu-check/ carried: writes
-#                                       everything to $OUT (default gpu-check-out/): logs, the
-#                                       benchmarks, the comparison of cuda:0 against the CPU.
+#                                       three files to $OUT (default gpu-check-out/): the log, the
+#                                       comparison of cuda:0 against the CPU (compare.md), and every
+#                                       output in one archive (gpu-check.tar.gz), renewed after each
+#                                       step so that a run cut short still returns what it did.
 #
 # What `run` measures, in this order (each step bounded in time, so a slow one cannot starve the rest):
 #   1. `pipeline bench train` for lstm3 at P = 256 and 1024 on cuda:0 and on the CPU: ms per step,
@@ -27,14 +30,7 @@ prepare() {
   mkdir -p "$carry"
   strip -o "$carry/pipeline" target/cuda/release/pipeline
   gzip -9 -f "$carry/pipeline"
-  # The datasets the trainings read, built here once by the CPU binary (a dataset's bytes are the
-  # same whichever build made it, so the GPU machine finds them in the store and builds no dataset).
-  local cpu_bin="${CARGO_TARGET_DIR:-$HOME/.cache/pipeline/target}/release/pipeline"
-  [ -x "$cpu_bin" ] || cargo build --release --locked
   rm -rf "$carry/store"
-  "$cpu_bin" --artifacts "$carry/store" run simulate/cylinders --profile ci --reports "$carry/unused-reports"
-  "$cpu_bin" --artifacts "$carry/store" run simulate/cylinders --profile default --reports "$carry/unused-reports"
-  rm -rf "$carry/unused-reports"
   cp ../shared/bench/torch_train_step.py "$carry/"
   grep -qxF "/$carry/" .git/info/exclude 2>/dev/null || echo "/$carry/" >> .git/info/exclude
   du -sh "$carry" "$carry"/*
@@ -43,37 +39,49 @@ prepare() {
 # Puts the CUDA libraries the binary links (cuBLAS, cuRAND, NVRTC, the runtime) on the loader's
 # path: they come with the GPU machine's PyTorch wheels; libcuda comes with its driver.
 find_libraries() {
-  local dirs=""
+  local roots dirs="" so hit dir
+  # Python's packages first (PyTorch's CUDA wheels), then the usual places, then everywhere.
+  roots="$(python3 -c 'import site; print(" ".join(site.getsitepackages()))' 2>/dev/null) /usr/local/cuda /usr/lib /opt"
   for so in libcublas.so.13 libcublasLt.so.13 libcurand.so.10 libnvrtc.so.13 libcudart.so.13; do
-    local hit
-    hit=$(find / -xdev -name "$so" -not -path '*/proc/*' 2>/dev/null | head -n 1)
-    [ -n "$hit" ] && dirs="$dirs:$(dirname "$hit")"
+    # shellcheck disable=SC2086
+    hit=$(find $roots -name "$so" 2>/dev/null | head -n 1)
+    [ -n "$hit" ] || hit=$(find / -xdev -name "$so" 2>/dev/null | head -n 1)
+    [ -n "$hit" ] || { echo "warning: $so not found" >&2; continue; }
+    dir=$(dirname "$hit")
+    case ":$dirs:" in *":$dir:"*) ;; *) dirs="$dirs:$dir" ;; esac
   done
   export LD_LIBRARY_PATH="${dirs#:}${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 }
 
 run() {
-  local out="${OUT:-gpu-check-out}"
-  mkdir -p "$out"
-  exec > >(tee "$out/gpu-check.log") 2>&1
+  local dest="${OUT:-gpu-check-out}"
+  mkdir -p "$dest"
+  # Everything is written under $out and packed into one archive after each step: what comes back
+  # from the GPU machine is a few files with plain names.
+  out=/tmp/gpu-check-out
+  rm -rf "$out" && mkdir -p "$out"
+  exec > >(tee "$dest/gpu-check.log") 2>&1
+  pack() { tar czf "$dest/gpu-check.tar.gz" -C "$(dirname "$out")" "$(basename "$out")"; [ -f "$out/compare.md" ] && cp "$out/compare.md" "$dest/"; return 0; }
   local bin=/tmp/pipeline-cuda store=/tmp/gpu-check-store
   gunzip -c "$carry/pipeline.gz" > "$bin" && chmod +x "$bin"
   find_libraries
   echo "LD_LIBRARY_PATH=$LD_LIBRARY_PATH"
   ldd "$bin" | grep -E 'cuda|cublas|curand|nvrtc|not found'
   nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv | tee "$out/gpu.txt"
-  rm -rf "$store" && cp -r "$carry/store" "$store"
+  rm -rf "$store"
   local P="$bin --artifacts $store"
 
   echo "== 1. training step: cuda:0 and the CPU"
   for dev in cuda:0 cpu; do
     for points in 256 1024; do
-      timeout 240 $P bench train --variant lstm3 --points "$points" --threads 1 --device "$dev" | tee "$out/bench-$dev-$points.txt"
+      timeout 240 $P bench train --variant lstm3 --points "$points" --threads 1 --device "$dev" | tee "$out/bench-${dev%%:*}-$points.txt"
     done
   done
+  pack
 
   echo "== 2. PyTorch's step on the same GPU"
   PYTHONUNBUFFERED=1 timeout 180 python3 "$carry/torch_train_step.py" --device cuda --variants lstm3 --points 256,1024 --threads 1 --json "$out/torch.json" | tee "$out/torch.txt"
+  pack
 
   echo "== 3. the ci training and evaluation on cuda:0 and on the CPU"
   for dev in cuda:0 cpu; do
@@ -111,12 +119,14 @@ if cs and ps:
         print(f"| {k} | {c:.6g} | {p:.6g} | {sd:.3g} | {abs(c - p) / sd if sd else float('nan'):.2f} |")
 EOF
 
+  pack
   echo "== 4. one training at the paper profile's scale, 2 000 steps, on cuda:0"
   local t0=$SECONDS
-  timeout 420 $P run train/cylinders-lstm3 --profile paper --set train.steps=2000 --set train.val_every=500 --device cuda:0 --reports /tmp/reports-paper
+  timeout 420 $P run train/cylinders-lstm3 --profile paper --set train.steps=2000 --set train.val_every=500 --set train/cylinders-lstm3.seeds=1 --device cuda:0 --reports /tmp/reports-paper
   echo "paper-scale training, 2000 steps on cuda:0: $(( SECONDS - t0 )) s (exit $?)"
   local dir
-  dir=$($P path train/cylinders-lstm3 --profile paper --set train.steps=2000 --set train.val_every=500 --device cuda:0 2>/dev/null) && cp "$dir/model.json" "$out/paper-2000.model.json"
+  dir=$($P path train/cylinders-lstm3 --profile paper --set train.steps=2000 --set train.val_every=500 --set train/cylinders-lstm3.seeds=1 --device cuda:0 2>/dev/null) && cp "$dir/model.json" "$out/paper-2000.model.json"
+  pack
 }
 
 case "${1:-}" in
