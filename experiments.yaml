@@ -82,6 +82,7 @@ defaults:
     perturb_angular: 0.2      # rad/s, the yaw-rate kick is this times U(0, 1)
     unperturbed_twins: false  # with perturb, as many unperturbed simulations again
     plot_trajectories: 12     # trajectories drawn in the dataset's figure
+    on_unstable: skip         # skip | fail objects that cannot stand upright (skipped ones are named in the log and summary.json)
 
   combine:
     plot_trajectories: 12     # trajectories drawn in the combined dataset's figure

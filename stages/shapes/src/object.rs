@@ -4,7 +4,7 @@
 use crate::error::MeshProblem;
 use crate::mass::{solid_of, Solid};
 use crate::mesh::{Aabb, TriMesh};
-use crate::rest_pose::{rotate_moments, RestPose, IDENTITY};
+use crate::rest_pose::{posed, rotate_moments, RestPose, IDENTITY};
 use crate::sample::sample_surface;
 use crate::topology::edge_report;
 use crate::vec3::{self, Vec3};
@@ -112,7 +112,8 @@ impl ShapeObject {
             // The file's own pose, standing as it is: its coordinates are kept exactly.
             return o;
         }
-        o.mesh.transform(&pose.rotation, [0.0; 3]);
+        // The same product the pose was checked on (`rest_pose::posed`), to the bit.
+        o.mesh.vertices = posed(&o.mesh.vertices, &pose.rotation);
         for p in &mut o.points {
             *p = vec3::mat_vec(&pose.rotation, *p);
         }

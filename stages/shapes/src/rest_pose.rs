@@ -10,7 +10,7 @@
 //! square roots alone (no trigonometry), so the poses are the same to the bit on every machine.
 
 use stage_api::geometry::{convex_hull, polygon_area_centroid, P2};
-use stage_api::standing::{self, MIN_AREA_FRACTION};
+use stage_api::standing;
 
 use crate::error::MeshProblem;
 use crate::stability::distance_inside;
@@ -67,38 +67,93 @@ fn down_in_body(r: &Rotation) -> Vec3 {
 
 /// The distinct poses a solid (centre of mass at the origin) comes to rest in when lowered in each
 /// of `orientations`, in the order they are first found; two poses are the same when they rest
-/// on the same face. Each pose's rotation takes the given vertices to it.
+/// on the same face. Each pose's rotation takes the given vertices to it, and the vertices it
+/// gives ([`posed`], as the shapes stage writes them) stand by the simulator's rule. An
+/// orientation from which the solid finds no such pose adds none; it is an error only when none
+/// does.
 pub fn distinct_rest_poses(vertices: &[Vec3], orientations: &[Rotation]) -> Result<Vec<RestPose>, MeshProblem> {
     let mut poses: Vec<RestPose> = Vec::new();
     for start in orientations {
-        let turned: Vec<Vec3> = vertices.iter().map(|v| vec3::mat_vec(start, *v)).collect();
-        let pose = rest_pose(&turned)?;
-        let rotation = mat_mul(&pose.rotation, start);
-        let down = down_in_body(&rotation);
+        let Some(pose) = settle_from(vertices, start)? else {
+            continue;
+        };
+        let down = down_in_body(&pose.rotation);
         let same = |p: &RestPose| vec3::norm(vec3::sub(down_in_body(&p.rotation), down)) < SAME_FACE;
         if !poses.iter().any(same) {
-            poses.push(RestPose { rotation, tips: pose.tips });
+            poses.push(pose);
         }
+    }
+    if poses.is_empty() {
+        return Err(MeshProblem::NoRestingPose { tips: MAX_TIPS });
     }
     Ok(poses)
 }
 
+/// The vertices turned by `rotation`, exactly as a pose's object is written.
+pub fn posed(vertices: &[Vec3], rotation: &Rotation) -> Vec<Vec3> {
+    vertices.iter().map(|v| vec3::mat_vec(rotation, *v)).collect()
+}
+
+/// Settling a second time, from the final rotation applied to the original vertices, absorbs the
+/// rounding between that product and the turned vertices the tipping ran on; a third is never
+/// needed in practice.
+const SETTLE_PASSES: usize = 3;
+
+/// The resting pose reached from `start`, checked on the vertices it will be written with, or
+/// `None` when the solid finds none from there.
+fn settle_from(vertices: &[Vec3], start: &Rotation) -> Result<Option<RestPose>, MeshProblem> {
+    let (mut rotation, mut tips) = (*start, 0);
+    for _ in 0..SETTLE_PASSES {
+        match settle(&posed(vertices, &rotation))? {
+            // The rule accepted these very vertices.
+            Settled::Rests(RestPose { tips: 0, .. }) => return Ok(Some(RestPose { rotation, tips })),
+            Settled::Rests(pose) => {
+                rotation = mat_mul(&pose.rotation, &rotation);
+                tips += pose.tips;
+            }
+            Settled::Never => return Ok(None),
+        }
+    }
+    Ok(None)
+}
+
 /// The resting pose of a solid whose centre of mass is the origin, from its vertices.
 pub fn rest_pose(vertices: &[Vec3]) -> Result<RestPose, MeshProblem> {
+    match settle(vertices)? {
+        Settled::Rests(pose) => Ok(pose),
+        Settled::Never => Err(MeshProblem::NoRestingPose { tips: MAX_TIPS }),
+    }
+}
+
+/// How tipping ends.
+enum Settled {
+    Rests(RestPose),
+    /// It comes back to a face it has left (every face it might rest on is refused by the rule),
+    /// or it is still tipping after [`MAX_TIPS`].
+    Never,
+}
+
+fn settle(vertices: &[Vec3]) -> Result<Settled, MeshProblem> {
     let mut rotation = IDENTITY;
     let mut current = vertices.to_vec();
+    let mut left: Vec<Vec3> = Vec::new();
     for tips in 0..=MAX_TIPS {
         let support = Support::of(&current)?;
         let Some(u) = support.tipping_direction() else {
-            return Ok(RestPose { rotation, tips });
+            return Ok(Settled::Rests(RestPose { rotation, tips }));
         };
+        let down = down_in_body(&rotation);
+        if left.iter().any(|d| vec3::norm(vec3::sub(*d, down)) < SAME_FACE) {
+            return Ok(Settled::Never);
+        }
+        left.push(down);
         let step = tip(&current, &support, u)?;
         for v in &mut current {
             *v = vec3::mat_vec(&step, *v);
         }
         rotation = mat_mul(&step, &rotation);
     }
-    Err(MeshProblem::NoRestingPose { tips: MAX_TIPS })
+    Ok(Settled::Never)
 }
 
 /// The vertices on the plane, as the outline they make seen from above.
@@ -108,11 +163,10 @@ struct Support {
     /// Convex outline of the contact vertices, counter-clockwise in (x, z); one or two points for
     /// a corner or an edge.
     outline: Vec<P2>,
-    area: f64,
     /// The simulator accepts the pose (`stage_api::standing`): it stands, although its face may
     /// be a hair off the plane (a mesh's "flat" bottom rarely is).
     accepted: bool,
-    /// Plan area of the whole object, for what counts as a point or an edge.
+    /// Plan area of the whole object, for what counts as a point.
     plan_area: f64,
     tol: f64,
 }
@@ -131,7 +185,6 @@ impl Support {
         let plan = convex_hull(vertices.iter().map(|v| [v[0], v[2]]).collect(), 0.0);
         Ok(Support {
             ground,
-            area: polygon_area(&outline),
             outline,
             accepted: standing::footing(vertices).is_ok(),
             plan_area: polygon_area(&plan),
@@ -149,21 +202,20 @@ impl Support {
         }
     }
 
-    /// The horizontal direction the object tips toward, or `None` if it stands: the vertical
-    /// through its centre of mass (the origin) passes inside the contacts, or the simulator's rule
-    /// accepts the pose. An object never tips while it stands, so each tip lowers its centre of
-    /// mass and the tipping ends.
+    /// The horizontal direction the object tips toward, or `None` if it stands by the
+    /// simulator's rule (`stage_api::standing`), the one judge of that. Where the vertical through
+    /// its centre of mass (the origin) misses the contacts it tips toward it, which lowers its
+    /// centre of mass. Where it passes inside them but the rule refuses the pose (too near an
+    /// edge for the rule's margin, or over a sliver of contacts), it is nudged over the nearest
+    /// edge, as the smallest push would: the simulator would refuse it as it is.
     fn tipping_direction(&self) -> Option<[f64; 2]> {
-        let o = &self.outline;
-        let (inside, edge) = Support::inside(o);
-        if inside > 0.0 && self.area >= MIN_AREA_FRACTION * self.plan_area {
-            return None;
-        }
         if self.accepted {
             return None;
         }
+        let o = &self.outline;
+        let (inside, edge) = Support::inside(o);
         if inside > 0.0 {
-            // Over a sliver of contacts (an edge, up to rounding): off its nearest long side.
+            // Within the margin of an edge, or over a sliver of contacts: off the nearest edge.
             return Some(outward_normal(o[edge], o[(edge + 1) % o.len()]));
         }
         // Beside the contacts: toward the centre of mass, from their nearest point.

@@ -140,24 +140,8 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, F
         .enumerate()
         .map(|(i, (path, stem))| {
             let source = path.strip_prefix(&dir).unwrap_or(path).to_string_lossy().replace('\\', "/");
-            let object = read_mesh(path)?.and_then(|mut mesh| {
-                if params.z_up {
-                    mesh.z_up_to_y_up();
-                }
-                mesh.scale(params.mesh_scale);
-                resize(&mut mesh, params);
-                let mut rng = stage_api::rng::stream(ctx.seed, "points", i as u64);
-                let object = build_object(
-                    format!("{label}/{stem}"),
-                    label.clone(),
-                    source,
-                    mesh,
-                    params.voxel_size,
-                    params.points_per_object,
-                    &mut rng,
-                )?;
-                in_resting_poses(object, params.rest_poses, stage_api::rng::stream(ctx.seed, "rest_pose", i as u64))
-            });
+            let object = read_mesh(path)?
+                .and_then(|mesh| import_mesh(mesh, format!("{label}/{stem}"), &label, source, params, ctx.seed, i));
             ctx.progress.inc(1);
             Ok(object)
         })
@@ -187,6 +171,28 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, F
         return Err(ShapeError::AllMeshesBad { dir, bad });
     }
     Ok((label, FamilyObjects { objects, mesh_of }, bad))
+}
+
+/// One imported mesh as the objects of its resting poses: turned to y up, scaled, its mass
+/// properties found, then settled (`index` is the file's place in the folder's sorted list, which
+/// picks its random streams).
+pub fn import_mesh(
+    mut mesh: TriMesh,
+    id: String,
+    label: &str,
+    source: String,
+    params: &ShapesParams,
+    seed: u64,
+    index: usize,
+) -> Result<Vec<ShapeObject>, MeshProblem> {
+    if params.z_up {
+        mesh.z_up_to_y_up();
+    }
+    mesh.scale(params.mesh_scale);
+    resize(&mut mesh, params);
+    let mut rng = stage_api::rng::stream(seed, "points", index as u64);
+    let object = build_object(id, label.to_string(), source, mesh, params.voxel_size, params.points_per_object, &mut rng)?;
+    in_resting_poses(object, params.rest_poses, stage_api::rng::stream(seed, "rest_pose", index as u64))
 }
 
 /// A family's objects and the mesh each came from: a generated object is its own mesh, an

@@ -2,6 +2,7 @@
 //! threads: `cargo run --release -p stage-simulate --example bench_datasets [simulations]`.
 
 use stage_simulate::meshes;
+use stage_simulate::params::OnUnstable;
 use stage_simulate::stage::prepare;
 use stage_simulate::{bench_objects, ShapeSet, SimulateParams};
 
@@ -20,7 +21,7 @@ fn main() {
         ("trashcans", vec![meshes::bin_on_foot("trashcans/000", meshes::Bin::TALL, 48)]),
     ];
     for (name, objects) in sets {
-        let prepared = prepare(&ShapeSet { objects }, 0.5).unwrap();
+        let prepared = prepare(&ShapeSet { objects }, 0.5, OnUnstable::Fail).unwrap().objects;
         let p = SimulateParams { simulations: n, ..SimulateParams::default() };
         let r = bench_objects(&prepared, &p, 2, 1).unwrap();
         println!("{name}: {r}");

@@ -4,12 +4,13 @@
 use rand::SeedableRng;
 use stage_simulate::impulse::draw_push;
 use stage_simulate::scene::{PhysicsConfig, Scene};
+use stage_simulate::params::OnUnstable;
 use stage_simulate::stage::prepare;
 use stage_simulate::ShapeSet;
 
 fn main() {
     let dir = std::path::PathBuf::from(std::env::args().nth(1).expect("usage: profile_objects SHAPES_DIR"));
-    let objects = prepare(&ShapeSet::read(&dir).unwrap(), 0.5).unwrap();
+    let objects = prepare(&ShapeSet::read(&dir).unwrap(), 0.5, OnUnstable::Fail).unwrap().objects;
     let cfg = PhysicsConfig::new(0.07);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     for p in objects.iter().take(6) {

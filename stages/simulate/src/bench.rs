@@ -61,7 +61,7 @@ pub fn bench(
 ) -> Result<BenchReport, SimError> {
     let p: SimulateParams = serde_json::from_value(normalize_params::<SimulateParams>(params)?)
         .map_err(|e| SimError::Shapes(format!("parameters: {e}")))?;
-    let objects = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0])?;
+    let objects = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0], p.on_unstable)?.objects;
     bench_objects(&objects, &p, threads, 1)
 }
 

@@ -16,6 +16,18 @@ pub enum FrictionModelParam {
     RapierSimplified,
 }
 
+/// What the simulate stage does with an object that cannot stand upright on the plane.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OnUnstable {
+    /// Leave it out, naming it in the log and `summary.json` (default): one bad object of many
+    /// should not cost the whole dataset. The stage still fails when no object stands.
+    #[default]
+    Skip,
+    /// Fail the stage, naming every such object.
+    Fail,
+}
+
 /// Parameters of a `simulate` stage: one dataset of pushed objects sliding to rest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -69,6 +81,9 @@ pub struct SimulateParams {
     pub unperturbed_twins: bool,
     /// Trajectories drawn in `trajectories.svg`/`.png`. Default 12.
     pub plot_trajectories: u32,
+    /// `skip` (default) or `fail` on objects that cannot stand upright in the pose the shapes
+    /// give them.
+    pub on_unstable: OnUnstable,
 }
 
 impl Default for SimulateParams {
@@ -95,6 +110,7 @@ impl Default for SimulateParams {
             perturb_angular: 0.2,
             unperturbed_twins: false,
             plot_trajectories: 12,
+            on_unstable: OnUnstable::Skip,
         }
     }
 }

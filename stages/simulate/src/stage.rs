@@ -1,5 +1,6 @@
 //! The `simulate` and `combine` stage kinds: inputs, parameters, and writing the artifact.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -10,8 +11,8 @@ use stage_api::{InputSlot, StageContext, StageError, TypedStage};
 use crate::combine::combine;
 use crate::dataset::{generate, splits, Counters};
 use crate::error::SimError;
-use crate::object::Prepared;
-use crate::params::{CombineParams, SimulateParams};
+use crate::object::Prepared as PreparedObject;
+use crate::params::{CombineParams, OnUnstable, SimulateParams};
 use crate::plot::{tracks, write_plots};
 use crate::shapes::ShapeSet;
 use crate::summary::Summary;
@@ -47,8 +48,18 @@ type Params = SimulateParams;
     }
     fn produce(&self, ctx: &StageContext, p: &SimulateParams) -> Result<(), StageError> {
         let shapes_dir = ctx.input("shapes")?;
-        let objects = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0])?;
+        let Prepared { objects, unstable } = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0], p.on_unstable)?;
         ctx.log(format!("{} objects from {}", objects.len(), shapes_dir.display()));
+        if !unstable.is_empty() {
+            ctx.log(format!(
+                "skipped {} of {} objects that cannot stand upright (on_unstable: skip):",
+                unstable.len(),
+                objects.len() + unstable.len()
+            ));
+            for (object, reason) in &unstable {
+                ctx.log(format!("  {object}: {reason}"));
+            }
+        }
 
         let total = p.total();
         ctx.progress.set_length(total);
@@ -81,7 +92,7 @@ type Params = SimulateParams;
             let (from, to) = (shapes_dir.join(name), ctx.out(name));
             std::fs::copy(&from, &to).map_err(|e| StageError::io(&from, e))?;
         }
-        finish(ctx, &traj, &sims, p.plot_trajectories)?;
+        finish(ctx, &traj, &sims, p.plot_trajectories, unstable.into_iter().collect())?;
         Ok(())
     }
 }
@@ -96,39 +107,55 @@ type Params = CombineParams;
         let c = combine(dirs)?;
         ctx.log(format!("combined {} datasets: {} simulations", dirs.len(), c.simulations.rows()));
         c.write_shapes(&ctx.out_dir)?;
-        finish(ctx, &c.trajectories, &c.simulations, p.plot_trajectories)?;
+        finish(ctx, &c.trajectories, &c.simulations, p.plot_trajectories, Default::default())?;
         Ok(())
     }
 }
 
-/// Prepares every object for scale factors ≥ `min_scale`; fails naming every object that cannot
-/// stand upright.
-pub fn prepare(shapes: &ShapeSet, min_scale: f64) -> Result<Vec<Prepared>, SimError> {
-    let (mut ok, mut bad) = (Vec::new(), Vec::new());
+/// Prepares every object for scale factors ≥ `min_scale`. Objects that cannot stand upright fail
+/// the stage, all named, with `OnUnstable::Fail`; with `Skip` they are left out and returned
+/// with their reasons, unless none stands.
+pub fn prepare(shapes: &ShapeSet, min_scale: f64, on_unstable: OnUnstable) -> Result<Prepared, SimError> {
+    let (mut objects, mut unstable) = (Vec::new(), Vec::new());
     for o in &shapes.objects {
-        match Prepared::new(o.clone(), min_scale) {
-            Ok(p) => ok.push(p),
-            Err(SimError::CannotStand { object, reason }) => bad.push((object, reason)),
+        match PreparedObject::new(o.clone(), min_scale) {
+            Ok(p) => objects.push(p),
+            Err(SimError::CannotStand { object, reason }) => unstable.push((object, reason)),
             Err(e) => return Err(e),
         }
     }
-    match bad.len() {
-        0 => Ok(ok),
+    if unstable.is_empty() || (on_unstable == OnUnstable::Skip && !objects.is_empty()) {
+        return Ok(Prepared { objects, unstable });
+    }
+    match unstable.len() {
         1 => {
-            let (object, reason) = bad.remove(0);
+            let (object, reason) = unstable.remove(0);
             Err(SimError::CannotStand { object, reason })
         }
         _ => Err(SimError::CannotStandMany(
-            bad.iter().map(|(o, r)| format!("`{o}` ({r})")).collect::<Vec<_>>().join("; "),
+            unstable.iter().map(|(o, r)| format!("`{o}` ({r})")).collect::<Vec<_>>().join("; "),
         )),
     }
 }
 
+/// The objects ready to simulate, and those left out as unable to stand (id, reason).
+#[derive(Debug)]
+pub struct Prepared {
+    pub objects: Vec<PreparedObject>,
+    pub unstable: Vec<(String, String)>,
+}
+
 /// Writes the dataset tables, the summary (also logged) and the plots.
-fn finish(ctx: &StageContext, traj: &Trajectories, sims: &Simulations, plot_n: u32) -> Result<(), StageError> {
+fn finish(
+    ctx: &StageContext,
+    traj: &Trajectories,
+    sims: &Simulations,
+    plot_n: u32,
+    skipped_unstable: BTreeMap<String, String>,
+) -> Result<(), StageError> {
     traj.write(&ctx.out_dir)?;
     sims.write(&ctx.out_dir)?;
-    let summary = Summary::from_tables(traj, sims)?;
+    let summary = Summary { skipped_unstable, ..Summary::from_tables(traj, sims)? };
     write_json(&ctx.out(schema::SUMMARY), &summary)?;
     for line in summary.lines() {
         ctx.log(line);

@@ -65,6 +65,10 @@ pub struct Summary {
     pub never_at_rest: Discards,
     /// Objects with discarded attempts: object id → [fell over, never at rest].
     pub discards_by_object: BTreeMap<String, [u64; 2]>,
+    /// Objects of the shapes input left out because they cannot stand upright
+    /// (`on_unstable: skip`): object id → why. Absent when none was.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub skipped_unstable: BTreeMap<String, String>,
 }
 
 impl Summary {
@@ -127,6 +131,7 @@ impl Summary {
             fell_over: Discards { count: fell, fraction: frac(fell) },
             never_at_rest: Discards { count: stuck, fraction: frac(stuck) },
             discards_by_object,
+            skipped_unstable: BTreeMap::new(),
         })
     }
 
@@ -163,6 +168,10 @@ impl Summary {
         ]
         .into_iter()
         .chain(self.discards_by_object.iter().map(|(id, [f, s])| format!("    {id}: fell over {f}, never at rest {s}")))
+        .chain((!self.skipped_unstable.is_empty()).then(|| {
+            format!("  skipped as unable to stand upright: {} objects", self.skipped_unstable.len())
+        }))
+        .chain(self.skipped_unstable.iter().map(|(id, why)| format!("    {id}: {why}")))
         .collect()
     }
 }

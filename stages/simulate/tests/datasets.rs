@@ -6,6 +6,7 @@ mod common;
 use stage_simulate::dataset::{generate, run_config, Counters};
 use stage_simulate::impulse::Push;
 use stage_simulate::run::{run, Kick, Outcome};
+use stage_simulate::params::OnUnstable;
 use stage_simulate::stage::prepare;
 use stage_simulate::summary::Summary;
 use stage_simulate::tables::dataset_tables;
@@ -13,7 +14,7 @@ use stage_simulate::{meshes, ShapeRecord, ShapeSet};
 
 fn summary_of(objects: Vec<ShapeRecord>, params: serde_json::Value, seed: u64) -> Summary {
     let p = common::typed(params);
-    let prepared = prepare(&ShapeSet { objects }, 0.5).unwrap();
+    let prepared = prepare(&ShapeSet { objects }, 0.5, OnUnstable::Fail).unwrap().objects;
     let records = generate(&prepared, &p, seed, &Counters::default(), &|_| {}).unwrap();
     let splits = stage_simulate::dataset::splits(&records, &prepared, &p, seed);
     let (traj, sims) = dataset_tables(&records, &splits, &prepared);
@@ -62,7 +63,7 @@ fn discards_stay_below_one_percent_for_every_kind_of_object() {
 fn a_kicked_run_follows_the_plain_run_until_the_kick() {
     let p = common::typed(serde_json::json!({}));
     let cfg = run_config(&p);
-    let prepared = prepare(&ShapeSet { objects: vec![meshes::cylinder("cylinders/000", 0.3, 0.6, 48)] }, 0.5).unwrap();
+    let prepared = prepare(&ShapeSet { objects: vec![meshes::cylinder("cylinders/000", 0.3, 0.6, 48)] }, 0.5, OnUnstable::Fail).unwrap().objects;
     let obj = prepared[0].scaled([1.1, 0.9, 0.8]);
     let push = Push { point: [-0.33, 0.0, 0.05], dir: [1.0, 0.0, 0.0], speed: 1.5 };
     let Outcome::Done(plain) = run(&obj, &push, None, &cfg).outcome else { panic!("plain run discarded") };

@@ -196,3 +196,35 @@ fn random_rotations_are_rotations_spread_over_every_direction() {
     // Uniform directions average to zero (sd of each component's mean: sqrt(1/3 / 2000) = 0.013).
     assert!(vec3::norm(mean_up) < 0.06, "{mean_up:?}");
 }
+
+/// A parallelepiped whose centre of mass is over its base, but 5 mm from an edge of it: it would
+/// stay put physically, yet the simulator's rule wants 2 % of √(base area) = 2 cm, so it is
+/// refused there and nudged over that edge onto its slanted side, where it stands.
+#[test]
+fn a_pose_within_the_rules_margin_of_an_edge_is_nudged_over_it() {
+    // In (x, y): the base from (0, 0) to (1, 0), the top from (0.99, 1) to (1.99, 1); 1 m deep in z.
+    // Centre of mass (0.995, 0.5): 0.005 m inside the base's edge at x = 1.
+    let outline = [[0.0, 0.0], [1.0, 0.0], [1.99, 1.0], [0.99, 1.0]];
+    let v: Vec<Vec3> = outline.iter().flat_map(|p: &[f64; 2]| [[p[0], p[1], -0.5], [p[0], p[1], 0.5]]).collect();
+    let v = centred(v, [0.995, 0.5, 0.0]);
+    assert_eq!(standing::footing(&v), Err(standing::CannotStand::NotAboveFootprint));
+    let (pose, after) = settles(&v);
+    assert_eq!(pose.tips, 1);
+    assert!(standing::footing(&after).is_ok());
+    // It lies on the side from (1, 0) to (1.99, 1), whose outward normal is (1, −0.99)/|…|.
+    let n = (1.0f64 + 0.99 * 0.99).sqrt();
+    let down = down_in_body(&pose.rotation);
+    assert!(vec3::norm(vec3::sub(down, [1.0 / n, -0.99 / n, 0.0])) < 1e-9, "{down:?}");
+    // Its centre of mass is then the distance to that side above the plane: 0.5 / |…| = 0.355 m.
+    let ground = after.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+    assert!((-ground - 0.5 / n).abs() < 1e-9, "{ground}");
+    // Lowered in many orientations, every pose found stands by the rule on the vertices the stage
+    // writes, and the base is never among them.
+    let mut rng = stage_api::rng::stream(2, "rest_pose", 0);
+    let mut starts = vec![IDENTITY];
+    starts.extend((0..31).map(|_| random_rotation(&mut rng)));
+    for p in distinct_rest_poses(&v, &starts).unwrap() {
+        assert!(standing::footing(&posed(&v, &p.rotation)).is_ok(), "{p:?}");
+        assert!(vec3::norm(vec3::sub(down_in_body(&p.rotation), [0.0, -1.0, 0.0])) > 0.1, "rests on its base: {p:?}");
+    }
+}
