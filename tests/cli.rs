@@ -980,6 +980,125 @@ stages:
     assert!(simulated.iter().all(|id| ids.contains(id)) && simulated.iter().any(|id| id.contains('@')), "{simulated:?}");
 }
 
+/// A folder of meshes like a user's own: two public models (the Stanford bunny, y-up and open
+/// underneath; a torus, z-up, open along its seams), a cone on its tip and an open cup (z-up),
+/// ten random blobs (closed, not convex, half of them y-up) and a file that is no mesh, imported
+/// with `z_up: true` and `on_bad_mesh: skip`. Every resting pose the shapes stage emits is then
+/// simulated; kept in the files' poses, the objects that cannot stand are skipped by name, or
+/// fail the stage with `on_unstable: fail`.
+#[test]
+fn every_resting_pose_of_a_folder_of_public_and_random_meshes_is_simulated() {
+    let p = Project::new(
+        "\
+seed: 3
+stages:
+  - name: shapes/mine
+    params: {family: mesh_dir, mesh_dir: meshes, z_up: true, on_bad_mesh: skip, points_per_object: 64, voxel_size: 0.04}
+  - name: simulate/mine
+    inputs: {shapes: shapes/mine}
+    params: {simulations: 400, plot_trajectories: 0}
+",
+    );
+    let meshes = p.path().join("meshes");
+    std::fs::create_dir_all(&meshes).unwrap();
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/meshes");
+    for name in ["bunny.obj", "torus.obj"] {
+        std::fs::copy(fixtures.join(name), meshes.join(name)).unwrap();
+    }
+    let tau = 2.0 * std::f64::consts::PI;
+    // A 16-sided cone on its apex, z-up: apex, base centre, rim.
+    let n = 16;
+    let mut v = vec![[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]];
+    v.extend((0..n).map(|k| [0.2 * (tau * k as f64 / n as f64).cos(), 0.2 * (tau * k as f64 / n as f64).sin(), 0.5]));
+    let rim = |k: usize| 2 + k % n;
+    let mut t: Vec<[usize; 3]> = (0..n).map(|k| [0, rim(k + 1), rim(k)]).collect();
+    t.extend((0..n).map(|k| [1, rim(k), rim(k + 1)]));
+    write_obj(&meshes.join("cone.obj"), &v, &t);
+    // An open cup, z-up: a bottom disc and a wall, no lid.
+    let mut v = vec![[0.0, 0.0, 0.0]];
+    for z in [0.0, 0.3] {
+        v.extend((0..n).map(|k| [0.15 * (tau * k as f64 / n as f64).cos(), 0.15 * (tau * k as f64 / n as f64).sin(), z]));
+    }
+    let (lo, hi) = (|k: usize| 1 + k % n, |k: usize| 1 + n + k % n);
+    let mut t: Vec<[usize; 3]> = (0..n).map(|k| [0, lo(k + 1), lo(k)]).collect();
+    t.extend((0..n).flat_map(|k| [[lo(k), lo(k + 1), hi(k + 1)], [lo(k), hi(k + 1), hi(k)]]));
+    write_obj(&meshes.join("cup.obj"), &v, &t);
+    // Random blobs: latitude-longitude spheres whose vertices lie at random radii (closed, star
+    // shaped, not convex) and stretched at random; odd ones are tall along y (y-up files).
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (rings, segs) = (6, 10);
+    for b in 0..10 {
+        let axes = [0.2 + 0.3 * uniform(), 0.2 + 0.3 * uniform(), 0.2 + 0.3 * uniform()];
+        let tall = if b % 2 == 1 { [1.0, 2.0, 1.0] } else { [1.0, 1.0, 2.0] };
+        let mut radius = || 0.6 + 0.4 * uniform();
+        let mut v = vec![[0.0, 0.0, axes[2] * tall[2] * radius()], [0.0, 0.0, -axes[2] * tall[2] * radius()]];
+        for i in 1..rings {
+            let theta = std::f64::consts::PI * i as f64 / rings as f64;
+            for j in 0..segs {
+                let (phi, r) = (tau * j as f64 / segs as f64, radius());
+                let d = [theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()];
+                v.push(std::array::from_fn(|k| axes[k] * tall[k] * r * d[k]));
+            }
+        }
+        let at = |i: usize, j: usize| 2 + (i - 1) * segs + j % segs;
+        let mut t = Vec::new();
+        for j in 0..segs {
+            t.push([0, at(1, j), at(1, j + 1)]);
+            t.push([1, at(rings - 1, j + 1), at(rings - 1, j)]);
+        }
+        for i in 1..rings - 1 {
+            for j in 0..segs {
+                t.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+                t.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            }
+        }
+        write_obj(&meshes.join(format!("random_{b:03}.obj")), &v, &t);
+    }
+    std::fs::write(meshes.join("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+
+    let out = p.run(&["run", "simulate/mine"]);
+    assert_eq!(code(&out), 0, "{}", text(&out));
+    let log = std::fs::read_to_string(p.artifact("shapes/mine").join("stage.log")).unwrap();
+    assert!(log.contains("broken.obj") && log.contains("skipped 1 of 15 mesh files"), "{log}");
+    let objects = stage_api::Table::read_parquet(&p.artifact("shapes/mine").join("objects.parquet")).unwrap();
+    let ids = objects.get_str("object_id").unwrap();
+    // Fourteen meshes, most of them in several poses.
+    let meshes_in = |ids: &[String]| ids.iter().map(|id| id.split('@').next().unwrap().to_string()).collect::<std::collections::BTreeSet<_>>();
+    assert_eq!(meshes_in(ids).len(), 14, "{ids:?}");
+    assert!(ids.len() > 30, "{} poses: {ids:?}", ids.len());
+    let dataset = p.artifact("simulate/mine");
+    let sims = stage_api::Table::read_parquet(&dataset.join("simulations.parquet")).unwrap();
+    let simulated: std::collections::BTreeSet<&String> = sims.get_str("object_id").unwrap().iter().collect();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dataset.join("summary.json")).unwrap()).unwrap();
+    assert!(summary.get("skipped_unstable").is_none(), "no pose the shapes stage emits is refused: {summary}");
+    let sim_log = std::fs::read_to_string(dataset.join("stage.log")).unwrap();
+    assert!(!sim_log.contains("cannot stand"), "{sim_log}");
+    let missing: Vec<&String> = ids.iter().filter(|id| !simulated.contains(id)).collect();
+    assert!(missing.is_empty(), "poses never simulated: {missing:?}");
+
+    // In the files' own poses some objects cannot stand (the cone on its tip): skipped by name by
+    // default, in the log and the summary, while the others are simulated ...
+    let kept = p.run(&["run", "simulate/mine", "--set", "shapes.rest_poses=0"]);
+    assert_eq!(code(&kept), 0, "{}", text(&kept));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p.artifact("simulate/mine").join("summary.json")).unwrap()).unwrap();
+    let skipped = summary["skipped_unstable"].as_object().unwrap_or_else(|| panic!("{summary}"));
+    assert!(skipped.contains_key("meshes/cone") && !skipped.contains_key("meshes/torus"), "{skipped:?}");
+    let sim_log = std::fs::read_to_string(p.artifact("simulate/mine").join("stage.log")).unwrap();
+    assert!(sim_log.contains("cannot stand upright") && sim_log.contains("meshes/cone: "), "{sim_log}");
+    let sims = stage_api::Table::read_parquet(&p.artifact("simulate/mine").join("simulations.parquet")).unwrap();
+    assert!(sims.get_str("object_id").unwrap().iter().all(|id| !skipped.contains_key(id.as_str())));
+    // ... and with `on_unstable: fail` they fail the stage, named.
+    let failed = p.run(&["run", "simulate/mine", "--set", "shapes.rest_poses=0", "--set", "simulate.on_unstable=fail"]);
+    assert_eq!(code(&failed), 1, "{}", text(&failed));
+    assert!(text(&failed).contains("`meshes/cone`"), "{}", text(&failed));
+}
+
 /// Runs the command, killing it if it has not ended within `secs`: a hang fails the test
 /// instead of blocking it.
 fn run_within(p: &Project, args: &[&str], secs: u64) -> Output {
