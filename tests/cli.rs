@@ -1089,12 +1089,16 @@ stages:
     // default, in the log and the summary, while the others are simulated ...
     let kept = p.run(&["run", "simulate/mine", "--set", "shapes.rest_poses=0"]);
     assert_eq!(code(&kept), 0, "{}", text(&kept));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p.artifact("simulate/mine").join("summary.json")).unwrap()).unwrap();
+    // The overridden dataset is its own artifact.
+    let path = p.run(&["path", "simulate/mine", "--set", "shapes.rest_poses=0"]);
+    assert!(path.status.success(), "{}", text(&path));
+    let as_written = PathBuf::from(String::from_utf8(path.stdout).unwrap().trim());
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(as_written.join("summary.json")).unwrap()).unwrap();
     let skipped = summary["skipped_unstable"].as_object().unwrap_or_else(|| panic!("{summary}"));
     assert!(skipped.contains_key("meshes/cone") && !skipped.contains_key("meshes/torus"), "{skipped:?}");
-    let sim_log = std::fs::read_to_string(p.artifact("simulate/mine").join("stage.log")).unwrap();
+    let sim_log = std::fs::read_to_string(as_written.join("stage.log")).unwrap();
     assert!(sim_log.contains("cannot stand upright") && sim_log.contains("meshes/cone: "), "{sim_log}");
-    let sims = stage_api::Table::read_parquet(&p.artifact("simulate/mine").join("simulations.parquet")).unwrap();
+    let sims = stage_api::Table::read_parquet(&as_written.join("simulations.parquet")).unwrap();
     assert!(sims.get_str("object_id").unwrap().iter().all(|id| !skipped.contains_key(id.as_str())));
     // ... and with `on_unstable: fail` they fail the stage, named.
     let failed = p.run(&["run", "simulate/mine", "--set", "shapes.rest_poses=0", "--set", "simulate.on_unstable=fail"]);

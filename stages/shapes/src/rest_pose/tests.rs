@@ -72,7 +72,7 @@ fn a_slightly_tilted_box_settles_back_onto_the_face_it_was_tilted_from() {
     // Four corners on the plane, spanning the 1 m × 0.4 m face.
     let ground = after.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
     assert_eq!(after.iter().filter(|p| p[1] - ground < 1e-9).count(), 4);
-    assert!((Support::of(&after).unwrap().area - 0.4).abs() < 1e-9);
+    assert!((polygon_area(&Support::of(&after).unwrap().outline) - 0.4).abs() < 1e-9);
 }
 
 #[test]
