@@ -64,6 +64,8 @@ defaults:
     simulations: 10000        # simulations in the dataset (the report: about 10 000)
     friction: 0.07            # effective Coulomb coefficient (the original data decelerates at ≈0.69 m/s²)
     friction_model: coulomb   # coulomb | rapier_coulomb | rapier_simplified
+    friction_points: inset    # coulomb's friction points: inset (the original's spin) | corners (exact, the corner and rim laws)
+    friction_inset: 0.9       # inset points at this fraction of the corners' distance from the footprint's centre
     density: 25.0             # kg/m³, the same for every object (mass ∝ volume)
     scale: [0.5, 1.5]         # independent per-axis scale factor range
     speed: [1.0, 2.0]         # m/s, initial speed the impulse gives

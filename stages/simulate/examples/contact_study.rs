@@ -27,7 +27,7 @@ fn main() {
     ] {
         {
             println!("== {kind:?}");
-            let cfg = PhysicsConfig { friction: MU, kind };
+            let cfg = PhysicsConfig { kind, ..PhysicsConfig::exact_corners(MU) };
             for (o, s) in &objs {
                 let prep = Prepared::new(o.clone(), 0.5).unwrap();
                 let obj = prep.scaled(*s);

@@ -19,6 +19,7 @@ fn main() {
             PhysicsConfig {
                 friction: 0.07,
                 kind: stage_simulate::scene::FrictionKind::Rapier(rapier3d::prelude::FrictionModel::Coulomb),
+                ..cfg
             }
         } else {
             cfg

@@ -13,7 +13,7 @@ use stage_api::schema;
 use crate::error::SimError;
 use crate::impulse::{draw_push, uniform, Push};
 use crate::object::Prepared;
-use crate::params::{FrictionModelParam, SimulateParams};
+use crate::params::{FrictionModelParam, FrictionPointsParam, SimulateParams};
 use crate::perturb::KickDraw;
 use crate::rest::RestRule;
 use crate::run::{run, Kick, Outcome, Run, RunConfig};
@@ -42,6 +42,10 @@ pub fn run_config(p: &SimulateParams) -> RunConfig {
         FrictionModelParam::Coulomb => FrictionKind::Points,
         FrictionModelParam::RapierCoulomb => FrictionKind::Rapier(FrictionModel::Coulomb),
         FrictionModelParam::RapierSimplified => FrictionKind::Rapier(FrictionModel::Simplified),
+    };
+    physics.inset = match p.friction_points {
+        FrictionPointsParam::Inset => p.friction_inset,
+        FrictionPointsParam::Corners => 1.0,
     };
     RunConfig {
         density: p.density,

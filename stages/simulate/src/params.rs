@@ -16,6 +16,17 @@ pub enum FrictionModelParam {
     RapierSimplified,
 }
 
+/// Where the `coulomb` model's friction points sit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionPointsParam {
+    /// At `friction_inset` × the corners' (rim points') distance from the footprint's centre
+    /// (default): the spin of the original's Bullet contacts.
+    Inset,
+    /// At the footprint's exact corners / rim points: the analytic corner and rim laws.
+    Corners,
+}
+
 /// Parameters of a `simulate` stage: one dataset of pushed objects sliding to rest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -28,6 +39,12 @@ pub struct SimulateParams {
     pub friction: f64,
     /// Friction model: `coulomb` (default), `rapier_coulomb` or `rapier_simplified`.
     pub friction_model: FrictionModelParam,
+    /// With `friction_model: coulomb`, where the friction points sit: `inset` (default) or
+    /// `corners`.
+    pub friction_points: FrictionPointsParam,
+    /// With `friction_points: inset`, the points' distance from the footprint's centre as a
+    /// fraction of the corners' (in (0, 1]). Default 0.9.
+    pub friction_inset: f64,
     /// Density of every object (kg/m³), so mass ∝ volume. Default 25.
     pub density: f64,
     /// Range of the independent per-axis scale factors [lo, hi]. Default [0.5, 1.5].
@@ -77,6 +94,8 @@ impl Default for SimulateParams {
             simulations: 10_000,
             friction: 0.07,
             friction_model: FrictionModelParam::Coulomb,
+            friction_points: FrictionPointsParam::Inset,
+            friction_inset: crate::scene::DEFAULT_INSET,
             density: 25.0,
             scale: [0.5, 1.5],
             speed: [1.0, 2.0],
@@ -112,6 +131,7 @@ impl Params for SimulateParams {
     fn validate(&self) -> Result<(), ParamError> {
         check_range("simulations", self.simulations, 1, 100_000_000)?;
         check_open_closed("friction", self.friction, 0.0, 2.0)?;
+        check_open_closed("friction_inset", self.friction_inset, 0.0, 1.0)?;
         check_open_closed("density", self.density, 0.0, 1e5)?;
         check_interval("scale", self.scale, 0.0, 100.0)?;
         if !(self.scale[0] > 0.0) {

@@ -62,17 +62,32 @@ pub enum FrictionKind {
     Rapier(FrictionModel),
 }
 
+/// Fraction of their distance from the footprint's centre at which the friction points sit by
+/// default. Bullet's box contacts brake a spin less than friction at the exact corners does;
+/// points at this fraction reproduce the spin of the original cube data (docs/contact.md).
+pub const DEFAULT_INSET: f64 = 0.9;
+
 /// Settings of the physics, shared by all simulations of a dataset.
 #[derive(Debug, Clone, Copy)]
 pub struct PhysicsConfig {
     /// Coulomb friction coefficient between object and ground.
     pub friction: f64,
     pub kind: FrictionKind,
+    /// With `FrictionKind::Points`: the friction points' distance from the footprint's centre as a
+    /// fraction of the exact corners' (or rim points') distance; 1 puts them at the exact corners.
+    pub inset: f64,
 }
 
 impl PhysicsConfig {
+    /// The stage's default: Coulomb friction at points inset by `DEFAULT_INSET`.
     pub fn new(friction: f64) -> Self {
-        PhysicsConfig { friction, kind: FrictionKind::Points }
+        PhysicsConfig { friction, kind: FrictionKind::Points, inset: DEFAULT_INSET }
+    }
+
+    /// Coulomb friction at the footprint's exact corners / rim points, the placement the analytic
+    /// corner and rim laws describe.
+    pub fn exact_corners(friction: f64) -> Self {
+        PhysicsConfig { inset: 1.0, ..PhysicsConfig::new(friction) }
     }
 }
 
@@ -174,7 +189,7 @@ impl Scene {
             world.colliders.insert_with_parent(c.friction(mu).restitution(0.0).density(0.0), body, &mut world.bodies);
         }
         let friction =
-            (cfg.kind == FrictionKind::Points).then(|| PointFriction::new(cfg.friction, friction_points(obj), mass, i));
+            (cfg.kind == FrictionKind::Points).then(|| PointFriction::new(cfg.friction, friction_points(obj, cfg.inset), mass, i));
         let normal_impulse = mass * GRAVITY * DT;
         let mut scene = Scene { world, body, steps: 0, friction, normal_impulse };
         // Mass properties are otherwise only computed during the first step, and the impulse
@@ -305,8 +320,24 @@ fn colliders(obj: &ScaledObject) -> Vec<ColliderBuilder> {
 }
 
 /// Where friction acts (body frame, on the bottom): the corners of a rectangle or polygon, or 8
-/// points evenly spread (in angle parameter) on the rim of an ellipse.
-pub fn friction_points(obj: &ScaledObject) -> Vec<P3> {
+/// points evenly spread (in angle parameter) on the rim of an ellipse, each moved towards the
+/// footprint's centre (the rectangle's or ellipse's centre, the polygon's vertex mean) to
+/// `inset` × its distance from it.
+pub fn friction_points(obj: &ScaledObject, inset: f64) -> Vec<P3> {
+    let exact = exact_points(obj);
+    let n = exact.len() as f64;
+    let centre = match &obj.foot {
+        FootShape::Rect(r) => r.center,
+        FootShape::Round { center, .. } => *center,
+        FootShape::Polygon(_) => [exact.iter().map(|p| p[0]).sum::<f64>() / n, exact.iter().map(|p| p[2]).sum::<f64>() / n],
+    };
+    exact
+        .into_iter()
+        .map(|p| [centre[0] + inset * (p[0] - centre[0]), p[1], centre[1] + inset * (p[2] - centre[1])])
+        .collect()
+}
+
+fn exact_points(obj: &ScaledObject) -> Vec<P3> {
     let y = obj.min_y;
     match &obj.foot {
         FootShape::Rect(r) => {

@@ -81,7 +81,7 @@ type Params = SimulateParams;
             let (from, to) = (shapes_dir.join(name), ctx.out(name));
             std::fs::copy(&from, &to).map_err(|e| StageError::io(&from, e))?;
         }
-        finish(ctx, &traj, &sims, p.plot_trajectories)?;
+        finish(ctx, &traj, &sims, Some(p.friction), p.plot_trajectories)?;
         Ok(())
     }
 }
@@ -96,7 +96,8 @@ type Params = CombineParams;
         let c = combine(dirs)?;
         ctx.log(format!("combined {} datasets: {} simulations", dirs.len(), c.simulations.rows()));
         c.write_shapes(&ctx.out_dir)?;
-        finish(ctx, &c.trajectories, &c.simulations, p.plot_trajectories)?;
+        // The inputs may differ in μ, so the friction law is given per unit g.
+        finish(ctx, &c.trajectories, &c.simulations, None, p.plot_trajectories)?;
         Ok(())
     }
 }
@@ -125,10 +126,16 @@ pub fn prepare(shapes: &ShapeSet, min_scale: f64) -> Result<Vec<Prepared>, SimEr
 }
 
 /// Writes the dataset tables, the summary (also logged) and the plots.
-fn finish(ctx: &StageContext, traj: &Trajectories, sims: &Simulations, plot_n: u32) -> Result<(), StageError> {
+fn finish(
+    ctx: &StageContext,
+    traj: &Trajectories,
+    sims: &Simulations,
+    mu: Option<f64>,
+    plot_n: u32,
+) -> Result<(), StageError> {
     traj.write(&ctx.out_dir)?;
     sims.write(&ctx.out_dir)?;
-    let summary = Summary::from_tables(traj, sims)?;
+    let summary = Summary::from_tables(traj, sims, mu)?;
     write_json(&ctx.out(schema::SUMMARY), &summary)?;
     for line in summary.lines() {
         ctx.log(line);
