@@ -17,7 +17,7 @@ fn summary_of(objects: Vec<ShapeRecord>, params: serde_json::Value, seed: u64) -
     let records = generate(&prepared, &p, seed, &Counters::default(), &|_| {}).unwrap();
     let splits = stage_simulate::dataset::splits(&records, &prepared, &p, seed);
     let (traj, sims) = dataset_tables(&records, &splits, &prepared);
-    Summary::from_tables(&traj, &sims).unwrap()
+    Summary::from_tables(&traj, &sims, Some(p.friction)).unwrap()
 }
 
 #[test]
@@ -38,6 +38,33 @@ fn cube_dataset_statistics_are_comparable_to_the_original() {
     assert_eq!(s.splits.get("test"), Some(&60));
     assert_eq!(s.splits.get("val"), Some(&24));
     assert_eq!(s.splits.get("train"), Some(&216));
+}
+
+/// The original cube data (8 000 Bullet simulations of the 0.6 m cube): median and mean of
+/// displacement (m), |rotation| (degrees) and frames per simulation.
+const ORIGINAL: [(&str, f64, f64); 3] = [("displacement", 1.757, 1.824), ("|rotation|", 109.2, 144.2), ("frames", 20.0, 20.4)];
+
+fn cube_medians_and_means(params: serde_json::Value) -> [(f64, f64); 3] {
+    let s = summary_of(common::cube(), params, 2018);
+    let d = &s.distributions;
+    [d.displacement_m, d.abs_rotation_deg, d.frames].map(|q| (q.median, q.mean))
+}
+
+/// 4 000 simulations, as many as each split of the original: the standard errors of the median
+/// and mean |rotation| are then about 2 % (the rotation's spread is about its mean), well inside
+/// the 5 % band, while the full 10 000 would take the test several times as long.
+#[test]
+fn default_contact_spins_the_cube_as_the_original_did() {
+    let ours = cube_medians_and_means(serde_json::json!({"simulations": 4000}));
+    for ((name, median, mean), (m, a)) in ORIGINAL.iter().zip(ours) {
+        println!("{name}: median {m:.3} (original {median}), mean {a:.3} (original {mean})");
+        assert!((m / median - 1.0).abs() < 0.05, "{name}: median {m} against the original's {median}");
+        assert!((a / mean - 1.0).abs() < 0.05, "{name}: mean {a} against the original's {mean}");
+    }
+    // Friction at the exact corners brakes the spin harder: the cube turns over 7 % less.
+    let corners = cube_medians_and_means(serde_json::json!({"simulations": 4000, "friction_points": "corners"}));
+    let (m, a) = corners[1];
+    assert!(m < 0.93 * ORIGINAL[1].1 && a < 0.93 * ORIGINAL[1].2, "exact corners: median {m}, mean {a}");
 }
 
 #[test]

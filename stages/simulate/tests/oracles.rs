@@ -22,8 +22,9 @@ fn objects() -> Vec<ShapeRecord> {
 
 const SCALES: [[f64; 3]; 3] = [[1.0, 1.0, 1.0], [1.4, 0.8, 0.6], [0.6, 1.3, 1.2]];
 
+/// The corner and rim laws below hold for friction at the footprint's exact corners / rim points.
 fn scene(obj: &ScaledObject) -> Scene {
-    Scene::new(obj, DENSITY, &PhysicsConfig::new(MU))
+    Scene::new(obj, DENSITY, &PhysicsConfig::exact_corners(MU))
 }
 
 /// Steps until the speed and the spin first drop below the thresholds, and the final state.
@@ -182,5 +183,40 @@ fn cup_and_bin_spinning_fast_in_place_stay_upright() {
             assert!(st.max_tilt.to_degrees() < 1.0, "{} {s:?} tilted {}°", obj.id, st.max_tilt.to_degrees());
             assert!(drift < 0.01, "{} {s:?}: drifted {drift} m", obj.id);
         }
+    }
+}
+
+/// The default placement (`PhysicsConfig::new`, points at `DEFAULT_INSET` of the corners'
+/// distance) keeps the pure slide's Coulomb distance, whose friction force does not depend on
+/// where the points are, and spins a box down at the corner law with the lever shortened by the
+/// inset: α = μ m g (inset · half-diagonal) / I.
+#[test]
+fn inset_points_keep_the_slide_and_shorten_the_spin_lever() {
+    use stage_simulate::scene::DEFAULT_INSET;
+    let prep = Prepared::new(meshes::cuboid("cuboids/000", [0.6, 0.6, 0.6]), 0.5).unwrap();
+    for s in SCALES {
+        let obj = prep.scaled(s);
+        let v0 = 1.5;
+        let mut sc = Scene::new(&obj, DENSITY, &PhysicsConfig::new(MU));
+        sc.add_velocity([v0, 0.0, 0.0], [0.0; 3]);
+        let st = run_until_rest(&mut sc, 0.01, 0.02);
+        let d_ideal = v0 * v0 / (2.0 * MU * GRAVITY);
+        assert!((st.x.hypot(st.z) - d_ideal).abs() <= v0 * DT, "{s:?}: stop distance {} vs {d_ideal}", st.x);
+
+        let w0 = 8.0;
+        let mut sc = Scene::new(&obj, DENSITY, &PhysicsConfig::new(MU));
+        sc.add_velocity([0.0; 3], [0.0, w0, 0.0]);
+        let (m, iyy) = sc.mass_and_inertia_yy();
+        let mut t_half = f64::NAN;
+        while t_half.is_nan() {
+            sc.step();
+            if sc.state().angvel[1] < 0.5 * w0 {
+                t_half = sc.steps as f64 * DT;
+            }
+        }
+        let (alpha, want) = (0.5 * w0 / t_half, DEFAULT_INSET * rim_alpha(&obj, m, iyy));
+        println!("box {s:?}: α {alpha:.3} rad/s² (inset corner law {want:.3})");
+        // The half-time is resolved to a step (about 2 % here); the exact corners' law is 10 % off.
+        assert!((alpha / want - 1.0).abs() < 0.05, "{s:?}: α {alpha} vs {want}");
     }
 }
