@@ -8,7 +8,7 @@ use stage_api::{ParamError, Params};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrictionModelParam {
-    /// Coulomb's law at the footprint's corners / rim points, solved exactly (default).
+    /// Coulomb's law at points of the footprint (`friction_points`), solved exactly (default).
     Coulomb,
     /// rapier's `Coulomb` model (one friction cone per contact point of its manifold).
     RapierCoulomb,

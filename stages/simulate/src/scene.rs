@@ -12,7 +12,9 @@
 //!   drifts and tips. A 4-corner prism on the ends of an ellipse's axes spun down 0.8–1.35× the
 //!   rim law and drifted up to 0.9 m; the mean-radius cylinder stays within 3 % and 0.5 mm.)
 //! - Friction (default `FrictionKind::Points`) is Coulomb's law at fixed points of the true
-//!   footprint (its corners, or 8 points on its rim), solved exactly by `friction.rs`, while
+//!   footprint (its corners, or 8 points on its rim, by default moved in to `DEFAULT_INSET` of
+//!   their distance from its centre; the laws below are for the exact points), solved exactly by
+//!   `friction.rs`, while
 //!   rapier, with frictionless contacts, handles gravity, the normal contact and tipping. Measured
 //!   at μ = 0.07: a pure slide stops at v0²/(2μg) − v0·dt/2 for every shape; spin-down follows the
 //!   rim/corner law α = μ m g r / I within 1.5 % (3 % for ellipses); sliding and spinning stop

@@ -156,6 +156,9 @@ fn bad_parameters_are_rejected_with_their_names() {
         (serde_json::json!({"unperturbed_twins": true}), "unperturbed_twins"),
         (serde_json::json!({"frcition": 0.1}), "frcition"),
         (serde_json::json!({"friction_model": "magic"}), "friction_model"),
+        (serde_json::json!({"friction_points": "edges"}), "friction_points"),
+        (serde_json::json!({"friction_inset": 0.0}), "friction_inset"),
+        (serde_json::json!({"friction_inset": 1.1}), "friction_inset"),
     ] {
         let e = stage.params(raw.as_object().unwrap()).unwrap_err();
         assert_eq!(e.key(), key, "{raw}: {e}");
