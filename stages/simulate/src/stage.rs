@@ -92,7 +92,7 @@ type Params = SimulateParams;
             let (from, to) = (shapes_dir.join(name), ctx.out(name));
             std::fs::copy(&from, &to).map_err(|e| StageError::io(&from, e))?;
         }
-        finish(ctx, &traj, &sims, p.plot_trajectories, unstable.into_iter().collect())?;
+        finish(ctx, &traj, &sims, Some(p.friction), p.plot_trajectories, unstable.into_iter().collect())?;
         Ok(())
     }
 }
@@ -107,7 +107,8 @@ type Params = CombineParams;
         let c = combine(dirs)?;
         ctx.log(format!("combined {} datasets: {} simulations", dirs.len(), c.simulations.rows()));
         c.write_shapes(&ctx.out_dir)?;
-        finish(ctx, &c.trajectories, &c.simulations, p.plot_trajectories, Default::default())?;
+        // The inputs may differ in μ, so the friction law is given per unit g.
+        finish(ctx, &c.trajectories, &c.simulations, None, p.plot_trajectories, Default::default())?;
         Ok(())
     }
 }
@@ -150,12 +151,13 @@ fn finish(
     ctx: &StageContext,
     traj: &Trajectories,
     sims: &Simulations,
+    mu: Option<f64>,
     plot_n: u32,
     skipped_unstable: BTreeMap<String, String>,
 ) -> Result<(), StageError> {
     traj.write(&ctx.out_dir)?;
     sims.write(&ctx.out_dir)?;
-    let summary = Summary { skipped_unstable, ..Summary::from_tables(traj, sims)? };
+    let summary = Summary { skipped_unstable, ..Summary::from_tables(traj, sims, mu)? };
     write_json(&ctx.out(schema::SUMMARY), &summary)?;
     for line in summary.lines() {
         ctx.log(line);
