@@ -181,15 +181,21 @@ fn an_object_that_cannot_stand_is_named() {
         }
     }
     common::write_shapes(&shapes, vec![meshes::cuboid("cuboids/000", [0.6, 0.6, 0.6]), cone]);
-    let out = tmp.path().join("out");
-    std::fs::create_dir_all(&out).unwrap();
     let stage = SimulateStage;
-    let mut ctx = StageContext::for_test(
-        "simulate/x",
-        stage.params(serde_json::json!({"simulations": 2}).as_object().unwrap()).unwrap(),
-        out,
-    );
-    ctx.inputs.insert("shapes".into(), vec![shapes]);
-    let e = stage.run(&ctx).unwrap_err().to_string();
+    let run = |on_unstable: &str, dir: &str| {
+        let out = tmp.path().join(dir);
+        std::fs::create_dir_all(&out).unwrap();
+        let params = serde_json::json!({"simulations": 2, "on_unstable": on_unstable});
+        let mut ctx = StageContext::for_test("simulate/x", stage.params(params.as_object().unwrap()).unwrap(), out.clone());
+        ctx.inputs.insert("shapes".into(), vec![shapes.clone()]);
+        (stage.run(&ctx), out)
+    };
+    // Skipped by default, by name, and the cube alone simulated ...
+    let (ok, out) = run("skip", "skip");
+    ok.unwrap();
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("skipped_unstable") && summary.contains("cones/000"), "{summary}");
+    // ... or, with `on_unstable: fail`, the stage fails naming it.
+    let e = run("fail", "fail").0.unwrap_err().to_string();
     assert!(e.contains("cones/000") && e.contains("cannot stand"), "{e}");
 }
