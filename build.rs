@@ -25,8 +25,7 @@ fn crates() -> Vec<(String, std::path::PathBuf, String)> {
 }
 
 /// Dependencies whose versions are written into every provenance record.
-const TRACKED: [&str; 9] =
-    ["rapier3d", "parry3d", "candle-core", "candle-nn", "polars", "arrow", "parquet", "plotters", "safetensors"];
+const TRACKED: [&str; 9] = ["rapier3d", "parry3d", "candle-core", "candle-nn", "polars", "arrow", "parquet", "plotters", "safetensors"];
 
 fn main() {
     let lock = std::fs::read_to_string("Cargo.lock").unwrap_or_default();
@@ -109,9 +108,8 @@ fn toolchain() -> String {
         .map(|s| s.trim().to_string())
         .unwrap_or_else(|| "rustc (unknown)".into());
     let env = |k: &str| std::env::var(k).unwrap_or_default();
-    let mut features: Vec<String> = std::env::vars()
-        .filter_map(|(k, _)| k.strip_prefix("CARGO_FEATURE_").map(|f| f.to_lowercase()))
-        .collect();
+    let mut features: Vec<String> =
+        std::env::vars().filter_map(|(k, _)| k.strip_prefix("CARGO_FEATURE_").map(|f| f.to_lowercase())).collect();
     features.sort();
     format!(
         "{version}; target {} ({}); profile {}; features [{}]",

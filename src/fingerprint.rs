@@ -42,16 +42,31 @@ pub enum StaleReason {
     NeverBuilt,
     CodeChanged,
     DependenciesChanged,
-    DeviceChanged { from: String, to: String },
+    DeviceChanged {
+        from: String,
+        to: String,
+    },
     SeedChanged,
-    ParamChanged { key: String, from: String, to: String },
-    ParamsChanged { keys: Vec<String> },
-    InputChanged { slot: String },
-    ExternalChanged { path: String },
+    ParamChanged {
+        key: String,
+        from: String,
+        to: String,
+    },
+    ParamsChanged {
+        keys: Vec<String>,
+    },
+    InputChanged {
+        slot: String,
+    },
+    ExternalChanged {
+        path: String,
+    },
     /// The previous artifact is gone from the store (e.g. removed by `gc`).
     ArtifactMissing,
     /// The artifact is there, but its files are not what its record says.
-    Damaged { reason: String },
+    Damaged {
+        reason: String,
+    },
     Forced,
 }
 
@@ -103,7 +118,14 @@ pub fn reason(previous: Option<&FingerprintRecord>, current: &FingerprintRecord)
     if prev.params != current.params {
         let empty = serde_json::Map::new();
         let (a, b) = (prev.params.as_object().unwrap_or(&empty), current.params.as_object().unwrap_or(&empty));
-        let keys: Vec<String> = a.keys().chain(b.keys()).filter(|k| a.get(*k) != b.get(*k)).cloned().collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+        let keys: Vec<String> = a
+            .keys()
+            .chain(b.keys())
+            .filter(|k| a.get(*k) != b.get(*k))
+            .cloned()
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
         if let [key] = keys.as_slice() {
             let show = |v: Option<&Value>| v.map(short).unwrap_or_else(|| "(unset)".into());
             return StaleReason::ParamChanged { key: key.clone(), from: show(a.get(key)), to: show(b.get(key)) };

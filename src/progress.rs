@@ -154,7 +154,10 @@ mod tests {
         p.finished(3);
         // (100·2 + 60·1) thread-seconds over 2 threads.
         let s = p.summary();
-        assert!(s.starts_with("progress: 1 of 4 stage(s) done, 0 running;") && s.contains("about 2m 10s left (+ 1 stage(s) never timed)"), "{s}");
+        assert!(
+            s.starts_with("progress: 1 of 4 stage(s) done, 0 running;") && s.contains("about 2m 10s left (+ 1 stage(s) never timed)"),
+            "{s}"
+        );
         let bar = ProgressBar::hidden();
         bar.set_length(4);
         bar.set_position(1);

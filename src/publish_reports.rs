@@ -25,10 +25,18 @@ pub fn publish(
     }
     let mut index = String::new();
     writeln!(index, "# Reproduced results\n").unwrap();
-    writeln!(index, "Profile `{}`, generated {generated} from commit `{commit}`. Each table gives our value beside the paper's.\n", plan.profile)
-        .unwrap();
+    writeln!(
+        index,
+        "Profile `{}`, generated {generated} from commit `{commit}`. Each table gives our value beside the paper's.\n",
+        plan.profile
+    )
+    .unwrap();
     if commit.ends_with(crate::store::record::DIRTY_SUFFIX) {
-        writeln!(index, "*Made from a tree with uncommitted changes: no commit reproduces this record, and `pipeline check --strict` refuses it.*\n").unwrap();
+        writeln!(
+            index,
+            "*Made from a tree with uncommitted changes: no commit reproduces this record, and `pipeline check --strict` refuses it.*\n"
+        )
+        .unwrap();
     }
     for &i in plan.order.iter().filter(|i| plan.stages[**i].kind.kind() == "report") {
         let name = plan.stages[i].name.as_str();
@@ -51,7 +59,13 @@ pub fn publish(
             }
             let produced = |f: &str| files.iter().any(|g| g.as_str() == f);
             for f in files.iter().filter(|f| f.ends_with(".md")) {
-                section(&mut index, &crate::regular_file::read_to_string(&src.join(f), crate::regular_file::RECORD_LIMIT)?, f.trim_end_matches(".md"), None, &produced);
+                section(
+                    &mut index,
+                    &crate::regular_file::read_to_string(&src.join(f), crate::regular_file::RECORD_LIMIT)?,
+                    f.trim_end_matches(".md"),
+                    None,
+                    &produced,
+                );
             }
             for f in files.iter().filter(|f| f.ends_with(".png")) {
                 figure(&mut index, f.trim_end_matches(".png"), &produced);
@@ -59,7 +73,9 @@ pub fn publish(
         } else if let Some(from) = record.stages.iter().find(|s| s.stage == name).and_then(|s| s.kept_from.as_deref()) {
             // Kept from an earlier run: its files are those already here, named by its `table`.
             let stem = plan.stages[i].params["table"].as_str().unwrap_or_else(|| name.trim_start_matches("report/"));
-            let Ok(text) = crate::regular_file::read_to_string(&dest.join(format!("{stem}.md")), crate::regular_file::RECORD_LIMIT) else { continue };
+            let Ok(text) = crate::regular_file::read_to_string(&dest.join(format!("{stem}.md")), crate::regular_file::RECORD_LIMIT) else {
+                continue;
+            };
             let here = |f: &str| dest.join(f).is_file();
             section(&mut index, &text, stem, Some((name, from)), &here);
             if here(&format!("{stem}.png")) {
@@ -99,7 +115,8 @@ pub fn publish(
 fn section(index: &mut String, text: &str, stem: &str, kept: Option<(&str, &str)>, exists: &dyn Fn(&str) -> bool) {
     writeln!(index, "{}\n", text.trim_end()).unwrap();
     if let Some((stage, from)) = kept {
-        writeln!(index, "*`{stage}` was not rebuilt by this run: it is kept, with its record, from the run of commit `{from}`.*\n").unwrap();
+        writeln!(index, "*`{stage}` was not rebuilt by this run: it is kept, with its record, from the run of commit `{from}`.*\n")
+            .unwrap();
     }
     if let Some(line) = data_line(stem, exists) {
         writeln!(index, "{line}\n").unwrap();

@@ -97,7 +97,8 @@ pub fn read_no_follow(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
 
 fn read_open(file: File, path: &Path, limit: u64) -> io::Result<Vec<u8>> {
     let len = file.metadata()?.len();
-    let too_large = || io::Error::new(io::ErrorKind::InvalidData, format!("{} is larger than {} bytes, the most read here", path.display(), limit));
+    let too_large =
+        || io::Error::new(io::ErrorKind::InvalidData, format!("{} is larger than {} bytes, the most read here", path.display(), limit));
     if len > limit {
         return Err(too_large());
     }
@@ -121,8 +122,9 @@ pub fn read_to_string_no_follow(path: &Path, limit: u64) -> io::Result<String> {
 }
 
 fn text(bytes: Vec<u8>, path: &Path) -> io::Result<String> {
-    String::from_utf8(bytes)
-        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, format!("{} is not UTF-8 text (byte {})", path.display(), e.utf8_error().valid_up_to())))
+    String::from_utf8(bytes).map_err(|e| {
+        io::Error::new(io::ErrorKind::InvalidData, format!("{} is not UTF-8 text (byte {})", path.display(), e.utf8_error().valid_up_to()))
+    })
 }
 
 #[cfg(test)]
@@ -166,6 +168,10 @@ mod tests {
         write_replacing(&pipe, b"text").unwrap();
         assert_eq!(read(&pipe, 10).unwrap(), b"text");
         write_replacing(&link, b"new").unwrap();
-        assert_eq!((read(&link, 10).unwrap(), read(&f, 10).unwrap()), (b"new".to_vec(), b"12345".to_vec()), "the link is replaced, not written through");
+        assert_eq!(
+            (read(&link, 10).unwrap(), read(&f, 10).unwrap()),
+            (b"new".to_vec(), b"12345".to_vec()),
+            "the link is replaced, not written through"
+        );
     }
 }

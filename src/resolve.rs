@@ -32,10 +32,9 @@ impl Resolved {
             Resolved::Fresh { .. } => "fresh".into(),
             Resolved::Damaged { reason, .. } => format!("damaged: {reason}; a run rebuilds it"),
             Resolved::Stale { reason, .. } => reason.sentence(),
-            Resolved::Blocked { waits_on } => format!(
-                "waits on {}, which will be rebuilt",
-                waits_on.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
-            ),
+            Resolved::Blocked { waits_on } => {
+                format!("waits on {}, which will be rebuilt", waits_on.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "))
+            }
             Resolved::Unreadable { message } => message.clone(),
         }
     }

@@ -9,11 +9,11 @@ use std::time::{Instant, SystemTime};
 use stage_api::StageContext;
 
 use crate::console::{state, Console};
+use crate::error_chain::chain;
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::progress::{Expected, Progress};
 use crate::resolve::record_for;
-use crate::error_chain::chain;
 use crate::store::{index, lock, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
 
 pub struct RunOptions {
@@ -83,9 +83,13 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             progress.running(i, &s.name, &bar);
             ledger.running.insert(i, (threads, bar.clone()));
             let inputs = s.inputs.iter().map(|(slot, ups)| {
-                (slot.clone(), ups.iter().map(|u| store.artifact_dir(plan.stages[*u].kind.kind(), &ledger.summary.built[u].fingerprint)).collect())
+                (
+                    slot.clone(),
+                    ups.iter().map(|u| store.artifact_dir(plan.stages[*u].kind.kind(), &ledger.summary.built[u].fingerprint)).collect(),
+                )
             });
-            let job = Job { plan, store, i, record, fingerprint, threads, bar, inputs: inputs.collect(), device: opts.device.clone(), replace };
+            let job =
+                Job { plan, store, i, record, fingerprint, threads, bar, inputs: inputs.collect(), device: opts.device.clone(), replace };
             let (tx, display_ref) = (tx.clone(), &*display);
             scope.spawn(move || {
                 let _held = stage_lock;
@@ -138,9 +142,9 @@ impl Ledger {
 
     /// The first pending stage whose inputs have all settled (built, cached, failed or skipped).
     fn next_ready(&self, plan: &Plan) -> Option<usize> {
-        self.pending.iter().position(|&i| {
-            plan.stages[i].inputs.values().flatten().all(|u| self.digests.contains_key(u) || self.dead.contains(u))
-        })
+        self.pending
+            .iter()
+            .position(|&i| plan.stages[i].inputs.values().flatten().all(|u| self.digests.contains_key(u) || self.dead.contains(u)))
     }
 
     fn threads_in_use(&self) -> usize {
@@ -336,8 +340,8 @@ impl Job<'_> {
         if let Some(msg) = failure {
             // The log outlives the unfinished outputs: it is what the user reads next.
             let kept = self.store.failed_log(&s.name, &self.fingerprint);
-            let saved = std::fs::create_dir_all(kept.parent().expect("in the store"))
-                .and_then(|_| std::fs::copy(partial.join("stage.log"), &kept));
+            let saved =
+                std::fs::create_dir_all(kept.parent().expect("in the store")).and_then(|_| std::fs::copy(partial.join("stage.log"), &kept));
             std::fs::remove_dir_all(&partial).ok();
             return Outcome::Failed(match saved {
                 Ok(_) => format!("{msg} (log: {})", kept.display()),
@@ -350,7 +354,13 @@ impl Job<'_> {
         match publish::publish(self.store, &s.name, &self.record, &self.fingerprint, &partial, provenance, self.replace) {
             Ok(m) => {
                 std::fs::remove_dir_all(&checkpoint).ok();
-                index::record(self.store, &self.plan.profile, &s.name, &index::IndexEntry { fingerprint: self.fingerprint.clone(), record: self.record }).ok();
+                index::record(
+                    self.store,
+                    &self.plan.profile,
+                    &s.name,
+                    &index::IndexEntry { fingerprint: self.fingerprint.clone(), record: self.record },
+                )
+                .ok();
                 Outcome::Done(m, secs)
             }
             Err(e) => Outcome::Failed(format!("cannot publish the outputs: {e}")),

@@ -179,13 +179,19 @@ fn only_runs_exactly_the_named_stage_once_its_inputs_are_built() {
 
 #[test]
 fn without_a_terminal_a_heartbeat_gives_stages_done_elapsed_and_time_left() {
-    let slow = "seed: 1\nstages:\n  - name: probe/a\n    params: {value: 1, sleep_ms: 1200}\n  - name: probe/b\n    inputs: {up: probe/a}\n";
+    let slow =
+        "seed: 1\nstages:\n  - name: probe/a\n    params: {value: 1, sleep_ms: 1200}\n  - name: probe/b\n    inputs: {up: probe/a}\n";
     let p = Project::new(slow);
     let out = p.cmd(&["run"]).env("PIPELINE_HEARTBEAT_S", "0.3").output().unwrap();
     assert_eq!(code(&out), 0, "{}", text(&out));
     let t = text(&out);
     // Never built before: no estimate yet.
-    assert!(t.lines().any(|l| l.starts_with("progress: 0 of 2 stage(s) done, 1 running (probe/a") && l.contains("elapsed") && l.contains("time left unknown (2 stage(s) never timed)")), "{t}");
+    assert!(
+        t.lines().any(|l| l.starts_with("progress: 0 of 2 stage(s) done, 1 running (probe/a")
+            && l.contains("elapsed")
+            && l.contains("time left unknown (2 stage(s) never timed)")),
+        "{t}"
+    );
     // Rebuilt, each stage's last duration gives the estimate.
     let out = p.cmd(&["run", "--force-upstream", "probe/b"]).env("PIPELINE_HEARTBEAT_S", "0.3").output().unwrap();
     let t = text(&out);
@@ -366,7 +372,10 @@ fn a_damaged_artifact_is_rebuilt_before_it_is_used() {
     std::fs::write(a.join("value.txt"), b"garbage").unwrap();
     let t = text(&p.run(&["run"]));
     assert!(t.contains("run      probe/a: output `value.txt` does not match its recorded digest; rebuilding it"), "{t}");
-    assert!(t.contains("cached   probe/b") && t.contains("cached   probe/c"), "the same bytes came back, so nothing downstream reruns: {t}");
+    assert!(
+        t.contains("cached   probe/b") && t.contains("cached   probe/c"),
+        "the same bytes came back, so nothing downstream reruns: {t}"
+    );
     assert_eq!(std::fs::read(a.join("value.txt")).unwrap(), good, "repaired in place");
     // A completion record that cannot be read: rebuilt once, then fresh.
     let b = p.artifact("probe/b");
@@ -479,7 +488,11 @@ fn check_passes_and_fails_with_a_clear_row() {
     assert_eq!((j["expectations"]["passed"].as_u64(), j["expectations"]["failed"].as_u64()), (Some(1), Some(1)), "{j}");
     let rows = j["expectations"]["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
-    assert_eq!((rows[1]["expected"].as_str(), rows[1]["pass"].as_bool(), rows[1]["required"].as_bool()), (Some("≥ 100"), Some(false), Some(true)), "{j}");
+    assert_eq!(
+        (rows[1]["expected"].as_str(), rows[1]["pass"].as_bool(), rows[1]["required"].as_bool()),
+        (Some("≥ 100"), Some(false), Some(true)),
+        "{j}"
+    );
     assert!(j["provenance"].is_null(), "no record to compare with: {j}");
     // For a CI job summary: a Markdown table.
     let md = text(&p.run(&["check", "--format", "md"]));
@@ -534,14 +547,23 @@ fn bad_manifests_are_named_with_file_line_and_expectation() {
     insta::assert_snapshot!("unknown_stage_key", bad("stages:\n  - name: probe/a\n    parms: {value: 1}\n", &["run"]));
     insta::assert_snapshot!("unknown_param", bad("stages:\n  - name: probe/a\n    params:\n      valeu: 1\n", &["run"]));
     insta::assert_snapshot!("wrong_type", bad("stages:\n  - name: probe/a\n    params:\n      value: many\n", &["run"]));
-    insta::assert_snapshot!("unknown_reference", bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {up: probe/aa}\n", &["run"]));
+    insta::assert_snapshot!(
+        "unknown_reference",
+        bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {up: probe/aa}\n", &["run"])
+    );
     insta::assert_snapshot!("cycle", bad("stages:\n  - name: probe/a\n    inputs: {up: probe/c}\n  - name: probe/b\n    inputs: {up: probe/a}\n  - name: probe/c\n    inputs: {up: probe/b}\n", &["run"]));
     insta::assert_snapshot!("duplicate", bad("stages:\n  - name: probe/a\n  - name: probe/a\n", &["run"]));
     insta::assert_snapshot!("unknown_profile", bad("stages:\n  - name: probe/a\nprofiles:\n  smoke: {}\n", &["run", "--profile", "smoek"]));
     insta::assert_snapshot!("out_of_range", bad("stages:\n  - name: probe/a\n    params:\n      threads: 0\n", &["run"]));
     insta::assert_snapshot!("unknown_kind", bad("stages:\n  - name: prob/a\n", &["status"]));
-    insta::assert_snapshot!("unknown_slot", bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {upp: probe/a}\n", &["status"]));
-    insta::assert_snapshot!("bad_profile_overlay", bad("stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe/aa: {value: 1}\n", &["status"]));
+    insta::assert_snapshot!(
+        "unknown_slot",
+        bad("stages:\n  - name: probe/a\n  - name: probe/b\n    inputs: {upp: probe/a}\n", &["status"])
+    );
+    insta::assert_snapshot!(
+        "bad_profile_overlay",
+        bad("stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe/aa: {value: 1}\n", &["status"])
+    );
 }
 
 #[test]
@@ -595,7 +617,10 @@ fn hostile_manifests_end_quickly_in_located_errors() {
         (deep.as_str(), "experiments.yaml:3: collections nested more than 64 deep"),
         ("stages:\n  - name: probe/a\n    params: {value: .nan}\n", "experiments.yaml:3: `stages.0.params.value` is not a finite number"),
         ("defaults:\n  probe: {sleep_ms: .inf}\nstages:\n  - name: probe/a\n", "experiments.yaml:2:"),
-        ("stages:\n  - name: probe/a\nexpectations:\n  default:\n    - {cell: probe/a probe value, value: .NaN}\n", "is not a finite number"),
+        (
+            "stages:\n  - name: probe/a\nexpectations:\n  default:\n    - {cell: probe/a probe value, value: .NaN}\n",
+            "is not a finite number",
+        ),
         ("stages:\n  - name: probe/a\n---\nstages: []\n", "experiments.yaml:3: a second YAML document"),
         (matrix.as_str(), "expands to more than 10000 stages (a: 10 × b: 10"),
         (long.as_str(), "refers to unknown stage `probe/xxxx"),
@@ -678,7 +703,8 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(csv.contains("lstm3,multi_25_pos_cm,mean,") && csv.contains(",4.497"), "{csv}");
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
     assert!(index.contains("Profile `smoke`") && index.contains("figure5.png"), "{index}");
-    let sampled = p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--samples", "2", "--profile", "smoke"]);
+    let sampled =
+        p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--samples", "2", "--profile", "smoke"]);
     assert_eq!(code(&sampled), 0, "{}", text(&sampled));
     let csv = String::from_utf8_lossy(&sampled.stdout);
     assert_eq!(csv.lines().count(), 1 + 5 * 6, "{csv}");
@@ -701,10 +727,19 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let n = damaged.len();
     damaged[n - 256..].fill(0xff);
     std::fs::write(&weights, &damaged).unwrap();
-    for args in [&["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke"][..], &["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--profile", "smoke"]] {
+    for args in [
+        &["score", "--model", "train/cylinders-lstm3", "--sim", "0", "--profile", "smoke"][..],
+        &["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--profile", "smoke"],
+    ] {
         let out = p.run(args);
         assert_eq!(code(&out), 1, "{}", text(&out));
-        assert!(text(&out).contains("the artifact of `train/cylinders-lstm3` is damaged: output `weights.safetensors` does not match its recorded digest"), "{}", text(&out));
+        assert!(
+            text(&out).contains(
+                "the artifact of `train/cylinders-lstm3` is damaged: output `weights.safetensors` does not match its recorded digest"
+            ),
+            "{}",
+            text(&out)
+        );
     }
     std::fs::write(&weights, &good).unwrap();
     // A truncated point cloud: `status` calls its stage stale and says which output.
@@ -713,7 +748,12 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&points, &good[..good.len() / 2]).unwrap();
     let status = p.run(&["status", "--profile", "smoke"]);
     assert_eq!(code(&status), 0, "{}", text(&status));
-    assert!(text(&status).contains("stale  shapes/cylinders: damaged: output `points.parquet` does not match its recorded digest; a run rebuilds it"), "{}", text(&status));
+    assert!(
+        text(&status)
+            .contains("stale  shapes/cylinders: damaged: output `points.parquet` does not match its recorded digest; a run rebuilds it"),
+        "{}",
+        text(&status)
+    );
     std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
@@ -726,13 +766,17 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     // A run of one report keeps the others' record and index sections, marked as kept.
     let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
     assert_eq!(code(&one), 0, "{}", text(&one));
-    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p.path().join("reports/provenance.json")).unwrap()).unwrap();
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.path().join("reports/provenance.json")).unwrap()).unwrap();
     let kept = |name: &str| record["stages"].as_array().unwrap().iter().find(|s| s["stage"] == name).map(|s| s.get("kept_from").is_some());
     assert_eq!((kept("report/table1"), kept("train/cylinders-lstm3")), (Some(false), Some(false)), "{record}");
     assert_eq!((kept("report/table3"), kept("train/combined-mlp+")), (Some(true), Some(true)), "{record}");
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
     assert!(index.contains("# Model performance on Cylinders"), "{index}");
-    assert!(index.contains("# Final-state error against baselines") && index.contains("`report/table3` was not rebuilt by this run"), "{index}");
+    assert!(
+        index.contains("# Final-state error against baselines") && index.contains("`report/table3` was not rebuilt by this run"),
+        "{index}"
+    );
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert!(text(&again).contains("96 of 96 stage(s) identical to the record"), "{}", text(&again));
@@ -824,7 +868,17 @@ fn a_sweep_runs_every_combination_and_tabulates_the_chosen_cell() {
     assert_eq!(table, vec!["| 1 | 4 | 4.0000 |", "| 1 | 5 | 5.0000 |", "| 5 | 4 | 4.0000 |", "| 5 | 5 | 5.0000 |"], "{t}");
     assert!(!p.path().join("reports").exists(), "a sweep writes no reports/");
     // Rerun: every combination is already built, so nothing runs again.
-    let again = p.run(&["sweep", "probe/c", "--sweep", "probe/a.value=1,5", "--sweep", "probe/c.value=4,5", "--cell", "probe/c probe value", "--json"]);
+    let again = p.run(&[
+        "sweep",
+        "probe/c",
+        "--sweep",
+        "probe/a.value=1,5",
+        "--sweep",
+        "probe/c.value=4,5",
+        "--cell",
+        "probe/c probe value",
+        "--json",
+    ]);
     assert_eq!(code(&again), 0, "{}", text(&again));
     let json: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), 4);
@@ -1072,7 +1126,8 @@ stages:
     let objects = stage_api::Table::read_parquet(&p.artifact("shapes/mine").join("objects.parquet")).unwrap();
     let ids = objects.get_str("object_id").unwrap();
     // Fourteen meshes, most of them in several poses.
-    let meshes_in = |ids: &[String]| ids.iter().map(|id| id.split('@').next().unwrap().to_string()).collect::<std::collections::BTreeSet<_>>();
+    let meshes_in =
+        |ids: &[String]| ids.iter().map(|id| id.split('@').next().unwrap().to_string()).collect::<std::collections::BTreeSet<_>>();
     assert_eq!(meshes_in(ids).len(), 14, "{ids:?}");
     assert!(ids.len() > 30, "{} poses: {ids:?}", ids.len());
     let dataset = p.artifact("simulate/mine");
@@ -1183,7 +1238,11 @@ fn special_files_where_files_belong_are_errors_not_hangs() {
     std::fs::remove_file(&index).unwrap();
     mkfifo(&index);
     let out = run_within(&p, &["verify"], 20);
-    assert!(text(&out).contains("its completion record cannot be read") && text(&out).contains("manifest.json is a FIFO"), "{}", text(&out));
+    assert!(
+        text(&out).contains("its completion record cannot be read") && text(&out).contains("manifest.json is a FIFO"),
+        "{}",
+        text(&out)
+    );
     let out = run_within(&p, &["run", "all"], 20);
     assert_eq!(code(&out), 0, "{}", text(&out));
     assert!(text(&out).contains("run      probe/c"), "{}", text(&out));
@@ -1237,7 +1296,11 @@ fn status_calls_a_damaged_artifact_stale_with_the_reason() {
     assert_eq!(json["stages"][0]["state"], "stale", "{json}");
     let out = p.run(&["path", "probe/a"]);
     assert_eq!(code(&out), 1);
-    assert!(text(&out).contains("the artifact of `probe/a` is damaged: output `value.txt` does not match its recorded digest"), "{}", text(&out));
+    assert!(
+        text(&out).contains("the artifact of `probe/a` is damaged: output `value.txt` does not match its recorded digest"),
+        "{}",
+        text(&out)
+    );
     let dry = text(&p.run(&["run", "--dry-run"]));
     assert!(dry.contains("would run") && dry.contains("probe/a: damaged"), "{dry}");
     assert_eq!(code(&p.run(&["run"])), 0);
@@ -1292,7 +1355,11 @@ fn a_sweep_past_ten_thousand_combinations_is_refused_at_once() {
     let start = Instant::now();
     let out = run_within(&p, &["sweep", "--sweep", &a, "--sweep", &b, "--cell", "probe/c probe value"], 20);
     assert_eq!(code(&out), 2, "{}", text(&out));
-    assert!(text(&out).contains("the sweep has more than 10000 combinations (probe/a.value: 1000 × probe/b.value: 1000)"), "{}", text(&out));
+    assert!(
+        text(&out).contains("the sweep has more than 10000 combinations (probe/a.value: 1000 × probe/b.value: 1000)"),
+        "{}",
+        text(&out)
+    );
     assert!(start.elapsed() < Duration::from_secs(2), "took {:?}", start.elapsed());
     assert!(!p.path().join("artifacts").exists());
 }
@@ -1324,7 +1391,10 @@ stages:
     params: {seeds: 1}
 ";
     let msg = bad(seeds, &["status"]);
-    assert!(msg.starts_with("error: experiments.yaml:3: `defaults.train`: `seeds` must be a whole number from 1 to 100, got \"lots\""), "{msg}");
+    assert!(
+        msg.starts_with("error: experiments.yaml:3: `defaults.train`: `seeds` must be a whole number from 1 to 100, got \"lots\""),
+        "{msg}"
+    );
     let profile = "stages:\n  - name: probe/a\nprofiles:\n  smoke:\n    probe: {threads: 0}\n    probe/a: {threads: 2}\n";
     let msg = bad(profile, &["status"]);
     assert!(msg.starts_with("error: experiments.yaml:5: profile `smoke`: `probe`: parameter `threads`"), "{msg}");
@@ -1376,7 +1446,9 @@ fn non_finite_overrides_unknown_variants_and_read_only_stores() {
                 f(&e.path(), t.is_dir());
             }
         }
-        each(&store, &|path, dir| std::fs::set_permissions(path, std::fs::Permissions::from_mode(if dir { mode_dir } else { mode_file })).unwrap());
+        each(&store, &|path, dir| {
+            std::fs::set_permissions(path, std::fs::Permissions::from_mode(if dir { mode_dir } else { mode_file })).unwrap()
+        });
         std::fs::set_permissions(&store, std::fs::Permissions::from_mode(mode_dir)).unwrap();
     };
     std::fs::set_permissions(p.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
@@ -1398,7 +1470,11 @@ fn a_special_file_among_the_meshes_is_named_not_read() {
     let p = Project::new("seed: 1\nstages:\n  - name: shapes/m\n    params: {family: mesh_dir, mesh_dir: meshes, points_per_object: 64}\n");
     let meshes = p.path().join("meshes");
     std::fs::create_dir_all(&meshes).unwrap();
-    write_obj(&meshes.join("a.obj"), &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]);
+    write_obj(
+        &meshes.join("a.obj"),
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        &[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    );
     mkfifo(&meshes.join("b.obj"));
     let status = run_within(&p, &["status"], 20);
     assert!(text(&status).contains("cannot read `meshes`") && text(&status).contains("b.obj is not a regular file"), "{}", text(&status));

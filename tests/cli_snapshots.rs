@@ -48,7 +48,8 @@ fn measures(s: &str) -> String {
                 let tail = &core[digits.len()..];
                 let next = words.get(k + 1).map_or("", |n| n.trim_end_matches([')', ',', ';']));
                 let number = !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit() || c == '.');
-                let unit = UNITS.contains(&tail.trim_end_matches([')', ',', ';'])) || (tail.is_empty() || tail == ")") && UNITS.contains(&next);
+                let unit =
+                    UNITS.contains(&tail.trim_end_matches([')', ',', ';'])) || (tail.is_empty() || tail == ")") && UNITS.contains(&next);
                 if w.contains('T') && w.contains(':') && w.chars().next().is_some_and(|c| c.is_ascii_digit()) {
                     "[TIME]".to_string()
                 } else if number && unit {

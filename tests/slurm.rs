@@ -8,12 +8,19 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn cluster() -> Result<(), String> {
-    let out = Command::new("sinfo").args(["-h", "-N", "-o", "%T"]).output().map_err(|e| format!("`sinfo` cannot run ({e}): Slurm is not installed"))?;
+    let out = Command::new("sinfo")
+        .args(["-h", "-N", "-o", "%T"])
+        .output()
+        .map_err(|e| format!("`sinfo` cannot run ({e}): Slurm is not installed"))?;
     let states = String::from_utf8_lossy(&out.stdout).to_string();
     if states.lines().any(|s| matches!(s.trim(), "idle" | "mixed" | "allocated")) {
         Ok(())
     } else {
-        Err(format!("no Slurm node is up (sinfo: {:?}{}); start one with scripts/slurm-up.sh", states.trim(), String::from_utf8_lossy(&out.stderr).trim()))
+        Err(format!(
+            "no Slurm node is up (sinfo: {:?}{}); start one with scripts/slurm-up.sh",
+            states.trim(),
+            String::from_utf8_lossy(&out.stderr).trim()
+        ))
     }
 }
 
@@ -41,7 +48,8 @@ fn built(store: &Path, profile: &str) -> Vec<(String, String, String)> {
         let path = e.unwrap().path();
         let entry: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
         let (kind, fp) = (entry["record"]["kind"].as_str().unwrap(), entry["fingerprint"].as_str().unwrap());
-        let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(store.join(kind).join(fp).join("manifest.json")).unwrap()).unwrap();
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(store.join(kind).join(fp).join("manifest.json")).unwrap()).unwrap();
         out.push((m["stage"].as_str().unwrap().to_string(), fp.to_string(), m["content_digest"].as_str().unwrap().to_string()));
     }
     out.sort();
@@ -110,9 +118,11 @@ fn a_cancelled_job_fails_its_stage_cancels_its_dependents_and_a_rerun_completes(
     let start = Instant::now();
     let job = loop {
         assert!(start.elapsed() < Duration::from_secs(60), "the jobs were never submitted");
-        if let Some(job) = std::fs::read_to_string(&jobs_file).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()).and_then(|v| {
-            v.as_array()?.iter().find(|j| j["stage"] == "probe/a").and_then(|j| j["job"].as_u64())
-        }) {
+        if let Some(job) = std::fs::read_to_string(&jobs_file)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v.as_array()?.iter().find(|j| j["stage"] == "probe/a").and_then(|j| j["job"].as_u64()))
+        {
             let st = Command::new("squeue").args(["-h", "-j", &job.to_string(), "-o", "%T"]).output().unwrap();
             if String::from_utf8_lossy(&st.stdout).trim() == "RUNNING" {
                 break job;
@@ -126,7 +136,10 @@ fn a_cancelled_job_fails_its_stage_cancels_its_dependents_and_a_rerun_completes(
     let out = driver.wait_with_output().unwrap();
     let t = text(&out);
     assert_eq!(out.status.code(), Some(1), "{t}");
-    assert!(t.lines().any(|l| l.starts_with("FAILED   probe/a") && l.contains(&format!("job {job} CANCELLED")) && l.contains("log: ")), "{t}");
+    assert!(
+        t.lines().any(|l| l.starts_with("FAILED   probe/a") && l.contains(&format!("job {job} CANCELLED")) && l.contains("log: ")),
+        "{t}"
+    );
     for dependent in ["probe/b", "probe/c"] {
         assert!(t.lines().any(|l| l.starts_with(&format!("skipped  {dependent}")) && l.contains("an input failed")), "{dependent}: {t}");
     }

@@ -24,7 +24,19 @@ pub fn bench(manifest_file: &Path, store: &Store, cmd: BenchCommand) -> Result<(
             let selection = plan.select(&[plan.stages[shapes].name.clone()])?;
             let summary = {
                 let _lock = lock::acquire(&store.root, true)?;
-                scheduler::run(&plan, store, &selection, &RunOptions { jobs: 2, force: Default::default(), device: "cpu".into(), prebuilt: Default::default(), stage_locks: false }, &Console::new())
+                scheduler::run(
+                    &plan,
+                    store,
+                    &selection,
+                    &RunOptions {
+                        jobs: 2,
+                        force: Default::default(),
+                        device: "cpu".into(),
+                        prebuilt: Default::default(),
+                        stage_locks: false,
+                    },
+                    &Console::new(),
+                )
             };
             let built = summary.built.get(&shapes).ok_or_else(|| CliError::Failed("the shapes stage failed".into()))?;
             let dir = store.artifact_dir("shapes", &built.fingerprint);

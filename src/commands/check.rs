@@ -94,7 +94,9 @@ fn check_provenance(
         let detail = match a {
             Agreement::Identical => String::new(),
             Agreement::DifferentBytes { recorded, actual } => format!("recorded {recorded}, here {actual}"),
-            Agreement::OtherFingerprint { recorded, actual } => format!("recorded {recorded}, here {actual}: code, parameters or inputs differ"),
+            Agreement::OtherFingerprint { recorded, actual } => {
+                format!("recorded {recorded}, here {actual}: code, parameters or inputs differ")
+            }
             Agreement::NotBuilt(why) => why.clone(),
         };
         let shown = if detail.is_empty() { String::new() } else { format!(" ({detail})") };
@@ -161,7 +163,9 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
             let v = evaluate(&pe.expectation, &tables, adjusted);
             let what = match &pe.expectation {
                 Expectation::Near { cell, .. } | Expectation::Bound { cell, .. } => cell.to_string(),
-                Expectation::Order { cells, .. } => format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < ")),
+                Expectation::Order { cells, .. } => {
+                    format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < "))
+                }
             };
             listed.push(json!({
                 "expectation": what, "note": pe.note, "required": pe.required, "expected": v.expected,
@@ -215,11 +219,8 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
         out.line(format!("{} passed, {failed} failed", rows.len() - failed));
     }
     let summary = json!({"passed": rows.len() - failed - reported, "failed": failed, "not_required_unmet": reported, "rows": listed});
-    let result = if failed > 0 {
-        Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile)))
-    } else {
-        Ok(())
-    };
+    let result =
+        if failed > 0 { Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile))) } else { Ok(()) };
     (result, summary)
 }
 
@@ -345,7 +346,13 @@ fn holm_by_table(plan: &Plan, tables: &BTreeMap<String, Vec<ReportTable>>) -> Ve
 /// `adjusted`: for an ordering, the Holm-adjusted p of each neighbouring pair within its table's
 /// family (see `holm_by_table`); a pair holds when that is below α.
 fn evaluate(e: &Expectation, tables: &BTreeMap<String, Vec<ReportTable>>, adjusted: &[f64]) -> Verdict {
-    let missing = |expected: String, tolerance: String, why: String| Verdict { expected, got: why, tolerance, verdict: "missing".into(), pass: false };
+    let missing = |expected: String, tolerance: String, why: String| Verdict {
+        expected,
+        got: why,
+        tolerance,
+        verdict: "missing".into(),
+        pass: false,
+    };
     let plain = |expected: String, got: &ReportCell, tolerance: String, pass: bool| Verdict {
         expected,
         got: fmt_cell(got),

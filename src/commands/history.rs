@@ -44,7 +44,10 @@ pub fn history(store: &Store, stage: Option<&str>, json: bool) -> Result<(), Cli
     }
     match stage {
         None => {
-            println!("{:>4}  {:<20}  {:>8}  {:<8}  {:<7}  {:>4}  {:>6}  what", "run", "started", "took", "profile", "outcome", "ran", "failed");
+            println!(
+                "{:>4}  {:<20}  {:>8}  {:<8}  {:<7}  {:>4}  {:>6}  what",
+                "run", "started", "took", "profile", "outcome", "ran", "failed"
+            );
             for r in &shown {
                 let sets: Vec<String> = r.overrides.iter().map(|o| format!("--set {o}")).collect();
                 println!(
@@ -91,10 +94,15 @@ fn side(store: &Store, runs: &[RunEntry], arg: &str) -> Result<Side, CliError> {
     let n: i64 = arg.parse().map_err(|_| {
         CliError::Usage(format!("`{arg}` is neither a run number (see `pipeline history`; -1 = the last) nor a folder of reports"))
     })?;
-    let found = if n < 0 { runs.len().checked_sub(n.unsigned_abs() as usize).and_then(|i| runs.get(i)) } else { runs.iter().find(|r| r.run as i64 == n) };
-    found.cloned().map(Side::Run).ok_or_else(|| {
-        CliError::Usage(format!("no run {arg} in {} ({} recorded)", store.root.join(journal::FILE).display(), runs.len()))
-    })
+    let found = if n < 0 {
+        runs.len().checked_sub(n.unsigned_abs() as usize).and_then(|i| runs.get(i))
+    } else {
+        runs.iter().find(|r| r.run as i64 == n)
+    };
+    found
+        .cloned()
+        .map(Side::Run)
+        .ok_or_else(|| CliError::Usage(format!("no run {arg} in {} ({} recorded)", store.root.join(journal::FILE).display(), runs.len())))
 }
 
 /// Parameters flattened to dotted keys.
@@ -150,7 +158,8 @@ fn stage_changes(store: &Store, kind: &str, a: &str, b: &str) -> Vec<String> {
 /// a folder that cannot be listed is an error.
 fn tables_in(dir: &Path) -> Result<Vec<ReportTable>, CliError> {
     let entries = std::fs::read_dir(dir).map_err(CliError::io(format!("cannot list the report folder {}", dir.display())))?;
-    let mut files: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "json")).collect();
+    let mut files: Vec<PathBuf> =
+        entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "json")).collect();
     files.sort();
     let mut out = Vec::new();
     for f in files {

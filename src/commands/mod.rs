@@ -46,9 +46,16 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let use_slurm = settings.kind == ExecutorKind::Slurm && !only && !dry_run;
             if use_slurm {
                 if force || force_upstream {
-                    return Err(CliError::Usage("--force with the Slurm executor: force the stages with a local run, or remove their artifacts".into()));
+                    return Err(CliError::Usage(
+                        "--force with the Slurm executor: force the stages with a local run, or remove their artifacts".into(),
+                    ));
                 }
-                for (field, given) in [(&mut settings.partition, slurm.slurm_partition), (&mut settings.account, slurm.slurm_account), (&mut settings.time, slurm.slurm_time), (&mut settings.mem, slurm.slurm_mem)] {
+                for (field, given) in [
+                    (&mut settings.partition, slurm.slurm_partition),
+                    (&mut settings.account, slurm.slurm_account),
+                    (&mut settings.time, slurm.slurm_time),
+                    (&mut settings.mem, slurm.slurm_mem),
+                ] {
                     if given.is_some() {
                         *field = given;
                     }
@@ -58,13 +65,21 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
                 let opts = slurm::SlurmRun { manifest, settings, device, jobs, detach, reports, targets: &targets };
                 return slurm::run(&plan, &store, &opts);
             }
-            run::run(&plan, &store, &targets, run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only, quiet: false })
+            run::run(
+                &plan,
+                &store,
+                &targets,
+                run::Options { jobs, force, force_upstream, dry_run, json, device, reports, wait: !no_wait, only, quiet: false },
+            )
         }
         Command::Sweep { targets, profile, sweep: axes, cell, jobs, json } => {
             let axes = axes.iter().map(|a| sweep::parse_axis(a)).collect::<Result<Vec<_>, _>>()?;
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
             let store = store_for(&cli.manifest);
-            sweep::sweep(&store, sweep::SweepOptions { manifest: &cli.manifest, profile: &profile, axes, cells: cell, targets: &targets, jobs, json })
+            sweep::sweep(
+                &store,
+                sweep::SweepOptions { manifest: &cli.manifest, profile: &profile, axes, cells: cell, targets: &targets, jobs, json },
+            )
         }
         Command::Status { profile, json } => {
             let plan = load_plan(&cli.manifest, &profile)?;
@@ -119,9 +134,7 @@ fn plan_with(file: &Path, profile: &crate::cli::ProfileArg, sets: &[String]) -> 
 
 /// `--artifacts`/`PIPELINE_ARTIFACTS`, else `artifacts/` beside the manifest.
 fn store_root(given: &Option<PathBuf>, manifest: &Path) -> PathBuf {
-    given.clone().unwrap_or_else(|| {
-        manifest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).join("artifacts")
-    })
+    given.clone().unwrap_or_else(|| manifest.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).join("artifacts"))
 }
 
 /// The plan of every profile the manifest declares.

@@ -31,7 +31,9 @@ pub fn built_dir(plan: &Plan, store: &Store, stage: &str) -> Result<PathBuf, Cli
     let selection = plan.select(&[stage.to_string()])?;
     match resolve(plan, store, &selection).remove(&i) {
         Some(Resolved::Fresh { fingerprint, .. }) => Ok(store.artifact_dir(plan.stages[i].kind.kind(), &fingerprint)),
-        Some(Resolved::Damaged { reason, .. }) => Err(CliError::Failed(format!("the artifact of `{stage}` is damaged: {reason}; `pipeline run {stage}` rebuilds it"))),
+        Some(Resolved::Damaged { reason, .. }) => {
+            Err(CliError::Failed(format!("the artifact of `{stage}` is damaged: {reason}; `pipeline run {stage}` rebuilds it")))
+        }
         Some(other) => Err(CliError::Failed(format!("`{stage}` is not built: {}", other.sentence()))),
         None => Err(CliError::Failed(format!("`{stage}` is not built"))),
     }

@@ -79,7 +79,13 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     let started = std::time::Instant::now();
     let wall_start = std::time::SystemTime::now();
     let display = if opts.quiet { Console::new().on_stderr() } else { Console::new() };
-    let summary = scheduler::run(plan, store, &selection, &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt, stage_locks: opts.only }, &display);
+    let summary = scheduler::run(
+        plan,
+        store,
+        &selection,
+        &RunOptions { jobs: opts.jobs, force: forced, device: opts.device.clone(), prebuilt, stage_locks: opts.only },
+        &display,
+    );
     let total = selection.len();
     if summary.ran.is_empty() && summary.failed.is_empty() && summary.skipped.is_empty() {
         display.say(&format!("nothing to run: all {total} stage(s) are fresh (profile `{}`)", plan.profile));
@@ -114,11 +120,13 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     if let Err(e) = journal::append(store, entry) {
         eprintln!("warning: cannot append to {}: {e}", store.root.join(journal::FILE).display());
     }
-    let reports: Vec<usize> = selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && summary.built.contains_key(i)).collect();
+    let reports: Vec<usize> =
+        selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && summary.built.contains_key(i)).collect();
     match (&opts.reports, reports.is_empty()) {
         (_, true) => {}
         (Some(dest), false) => {
-            publish_reports::publish(plan, store, &summary.built, &reports, dest).map_err(CliError::io(format!("cannot write {}", dest.display())))?;
+            publish_reports::publish(plan, store, &summary.built, &reports, dest)
+                .map_err(CliError::io(format!("cannot write {}", dest.display())))?;
             display.say(&format!("reports written to {}", dest.display()));
         }
         (None, false) => display.say("reports not written: the store is not the default one (give --reports DIR to write them)"),
@@ -172,7 +180,8 @@ fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<us
 /// The artifacts of the inputs of `selection` that lie outside it, which must all be built.
 fn built_inputs(plan: &Plan, store: &Store, selection: &[usize]) -> Result<BTreeMap<usize, ArtifactManifest>, CliError> {
     let chosen: BTreeSet<usize> = selection.iter().copied().collect();
-    let outside: BTreeSet<usize> = selection.iter().flat_map(|&i| plan.stages[i].inputs.values().flatten().copied()).filter(|u| !chosen.contains(u)).collect();
+    let outside: BTreeSet<usize> =
+        selection.iter().flat_map(|&i| plan.stages[i].inputs.values().flatten().copied()).filter(|u| !chosen.contains(u)).collect();
     let needed = plan.select(&outside.iter().map(|&u| plan.stages[u].name.clone()).collect::<Vec<_>>())?;
     let resolved = resolve(plan, store, &needed);
     let mut out = BTreeMap::new();

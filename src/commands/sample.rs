@@ -58,7 +58,16 @@ pub const MAX_STEPS: usize = 10_000;
 /// Most sampled rollouts besides the mean.
 pub const MAX_SAMPLES: usize = 1_000;
 
-pub fn sample(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: i64, steps: usize, samples: usize, seed: u64) -> Result<(), CliError> {
+pub fn sample(
+    plan: &Plan,
+    store: &Store,
+    model: &str,
+    data: Option<&str>,
+    sim: i64,
+    steps: usize,
+    samples: usize,
+    seed: u64,
+) -> Result<(), CliError> {
     if steps == 0 || steps > MAX_STEPS {
         return Err(CliError::Usage(format!("--steps {steps}: expected 1 to {MAX_STEPS}")));
     }
@@ -107,7 +116,9 @@ pub fn score(plan: &Plan, store: &Store, model: &str, data: Option<&str>, sim: i
         });
         println!("{}", serde_json::to_string_pretty(&out).expect("JSON serialises"));
     } else {
-        println!("simulation {sim}: {transitions} transitions, log-likelihood {ll:.4} (normalised units, summed over steps and dimensions)");
+        println!(
+            "simulation {sim}: {transitions} transitions, log-likelihood {ll:.4} (normalised units, summed over steps and dimensions)"
+        );
     }
     Ok(())
 }

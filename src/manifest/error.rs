@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use super::executor::ExecutorError;
 use super::expand::{MatrixError, ParamsError};
-use super::replicate::ReplicateError;
 use super::expectations::ExpectationError;
 use super::overrides::OverrideError;
+use super::replicate::ReplicateError;
 
 /// Printed whole by `error_chain::chain`: its own text says where, its `cause` (the source) what.
 #[derive(Debug)]
@@ -107,7 +107,10 @@ mod tests {
         assert_eq!(chain(&e), "m.yaml: `--set a.b=`: no value after `=` (write `null` to unset a parameter)");
         let e = e.within("profile `ci`");
         assert_eq!(chain(&e), "m.yaml: profile `ci`: `--set a.b=`: no value after `=` (write `null` to unset a parameter)");
-        assert_eq!(chain(&e.within("profile `ci`")), "m.yaml: profile `ci`: `--set a.b=`: no value after `=` (write `null` to unset a parameter)");
+        assert_eq!(
+            chain(&e.within("profile `ci`")),
+            "m.yaml: profile `ci`: `--set a.b=`: no value after `=` (write `null` to unset a parameter)"
+        );
         let plain = ManifestError::new(Path::new("m.yaml"), Some(2), "duplicate stage name `a/b`").within("profile `ci`");
         assert_eq!(chain(&plain), "m.yaml:2: profile `ci`: duplicate stage name `a/b`");
         assert_eq!(chain(&plain.within("profile `ci`")), "m.yaml:2: profile `ci`: duplicate stage name `a/b`");

@@ -151,7 +151,11 @@ mod tests {
 
     #[test]
     fn non_finite_numbers_are_refused() {
-        for (yaml, field) in [("{cell: s r c, value: .nan, abs: 1}", "value"), ("{cell: s r c, value: 1, abs: .inf}", "abs"), ("{cell: s r c, max: .nan}", "max")] {
+        for (yaml, field) in [
+            ("{cell: s r c, value: .nan, abs: 1}", "value"),
+            ("{cell: s r c, value: 1, abs: .inf}", "abs"),
+            ("{cell: s r c, max: .nan}", "max"),
+        ] {
             let e = validate(&raw(yaml)).unwrap_err();
             assert!(matches!(e, ExpectationError::NotFinite { field: f, .. } if f == field), "{yaml}: {e:?}");
             assert_eq!(e.to_string(), format!("`{field}` must be a finite number"));
@@ -165,7 +169,10 @@ mod tests {
         let Expectation::Order { alpha, .. } = validate(&raw("{order: [s r a, s r b], alpha: 0.01}")).unwrap() else { panic!("an order") };
         assert_eq!(alpha, 0.01);
         let e = validate(&raw("{order: [s r a, s r b], alpha: 0.7}")).unwrap_err();
-        assert_eq!((e.clone(), e.to_string()), (ExpectationError::AlphaOutOfRange { alpha: 0.7 }, "`alpha` must lie in (0, 0.5), got 0.7".into()));
+        assert_eq!(
+            (e.clone(), e.to_string()),
+            (ExpectationError::AlphaOutOfRange { alpha: 0.7 }, "`alpha` must lie in (0, 0.5), got 0.7".into())
+        );
         assert_eq!(validate(&raw("{cell: s r c, max: 1, alpha: 0.1}")).unwrap_err(), ExpectationError::AlphaWithoutOrder);
         assert_eq!(validate(&raw("{order: [s r a]}")).unwrap_err(), ExpectationError::OrderTooShort { cells: 1 });
     }
@@ -175,7 +182,10 @@ mod tests {
         let e = validate(&raw("{order: [s r a, s r]}")).unwrap_err();
         assert_eq!(e, ExpectationError::Cell(CellRefError { text: "s r".into() }));
         assert_eq!(e.to_string(), "cell `s r` must be written `STAGE ROW COLUMN`");
-        assert_eq!(validate(&raw("{cell: s r c, value: 1, rel: -0.5}")).unwrap_err(), ExpectationError::NegativeTolerance { field: "rel", value: -0.5 });
+        assert_eq!(
+            validate(&raw("{cell: s r c, value: 1, rel: -0.5}")).unwrap_err(),
+            ExpectationError::NegativeTolerance { field: "rel", value: -0.5 }
+        );
         assert_eq!(validate(&raw("{cell: s r c, value: 1}")).unwrap_err(), ExpectationError::NoTolerance);
         assert_eq!(validate(&raw("{cell: s r c}")).unwrap_err(), ExpectationError::NoTarget);
         assert_eq!(validate(&raw("{value: 1, abs: 1}")).unwrap_err(), ExpectationError::NoCell);

@@ -48,7 +48,18 @@ fn timed_with(text: &str, sets: &[String]) -> (bool, Duration) {
 }
 
 /// Scopes and keys an override may start with: real ones, near misses and nonsense.
-const SCOPES: &[&str] = &["probe.value", "probe/a.value", "probe/m-p.sleep_ms", "probe/c.table", "probe.threads", "probe.valeu", "prob.value", "probe", "probe/zz.value", ""];
+const SCOPES: &[&str] = &[
+    "probe.value",
+    "probe/a.value",
+    "probe/m-p.sleep_ms",
+    "probe/c.table",
+    "probe.threads",
+    "probe.valeu",
+    "prob.value",
+    "probe",
+    "probe/zz.value",
+    "",
+];
 
 #[test]
 fn the_base_manifest_is_valid() {

@@ -149,7 +149,19 @@ mod tests {
         // Aliases that expand past the parser's limit: the first line that uses one.
         let mut bomb = String::from("stages: []\na: &a [x, x, x, x, x, x, x, x, x, x]\n");
         for k in 0..8 {
-            bomb.push_str(&format!("{}: &{} [*{}, *{}, *{}, *{}, *{}, *{}, *{}, *{}]\n", (b'b' + k) as char, (b'b' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char, (b'a' + k) as char));
+            bomb.push_str(&format!(
+                "{}: &{} [*{}, *{}, *{}, *{}, *{}, *{}, *{}, *{}]\n",
+                (b'b' + k) as char,
+                (b'b' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char,
+                (b'a' + k) as char
+            ));
         }
         let e = serde_yaml::from_str::<serde_yaml::Value>(&bomb).unwrap_err();
         assert!(e.location().is_none() && e.to_string().contains("repetition limit"), "{e}");

@@ -3,8 +3,8 @@
 //! laid over the manifest and profile as a last layer. Nested keys are dotted
 //! (`shapes.cylinder.radius=[0.1,0.2]`); values are YAML (`1e-5`, `true`, `[1, 2]`, `text`).
 
-use serde_json::{Map, Value};
 use super::plan::nearest;
+use serde_json::{Map, Value};
 
 /// One parsed `--set`.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,8 +95,7 @@ pub fn parse<'a>(text: &str, kinds: &[&'a str], stages: &[&'a str]) -> Result<Ov
     if path.iter().any(String::is_empty) {
         return Err(syntax());
     }
-    let yaml: serde_yaml::Value =
-        serde_yaml::from_str(rhs).map_err(|source| OverrideError::NotYaml { text: text.to_string(), source })?;
+    let yaml: serde_yaml::Value = serde_yaml::from_str(rhs).map_err(|source| OverrideError::NotYaml { text: text.to_string(), source })?;
     // JSON has no NaN or infinity: they would become `null`, "use the default".
     if let Some(at) = super::limits::first_non_finite(&yaml, "") {
         return Err(OverrideError::NotFinite { text: text.to_string(), at });
@@ -138,7 +137,10 @@ mod tests {
     #[test]
     fn scopes_keys_and_values_are_read() {
         let o = parse("train.steps=5000", &KINDS, &STAGES).unwrap();
-        assert_eq!((o.scope.as_str(), o.path.clone(), o.value.clone(), o.is_kind()), ("train", vec!["steps".to_string()], Value::from(5000), true));
+        assert_eq!(
+            (o.scope.as_str(), o.path.clone(), o.value.clone(), o.is_kind()),
+            ("train", vec!["steps".to_string()], Value::from(5000), true)
+        );
         let o = parse("train/cylinders-gru.lr_end=1e-5", &KINDS, &STAGES).unwrap();
         assert_eq!((o.scope.as_str(), o.value.as_f64(), o.is_kind()), ("train/cylinders-gru", Some(1e-5), false));
         // The longest scope wins: a stage name with a dot.
@@ -161,8 +163,14 @@ mod tests {
         assert!(matches!(&e, OverrideError::UnknownScope { scope, suggestion: Some(s), .. } if scope == "trian" && s == "train"), "{e:?}");
         assert_eq!(text(e), "`--set trian.steps=3`: `trian` is neither a stage kind nor a stage; did you mean `train`?");
         assert!(matches!(parse("train.steps=", &KINDS, &STAGES), Err(OverrideError::NoValue { .. })));
-        assert_eq!(text(parse("train.lr=.nan", &KINDS, &STAGES).unwrap_err()), "`--set train.lr=.nan`: the value is not a finite number (`.nan` and `.inf` are not accepted)");
-        assert_eq!(text(parse("shapes.cylinder.radius=[0.1, -.inf]", &KINDS, &STAGES).unwrap_err()), "`--set shapes.cylinder.radius=[0.1, -.inf]`: `1` is not a finite number (`.nan` and `.inf` are not accepted)");
+        assert_eq!(
+            text(parse("train.lr=.nan", &KINDS, &STAGES).unwrap_err()),
+            "`--set train.lr=.nan`: the value is not a finite number (`.nan` and `.inf` are not accepted)"
+        );
+        assert_eq!(
+            text(parse("shapes.cylinder.radius=[0.1, -.inf]", &KINDS, &STAGES).unwrap_err()),
+            "`--set shapes.cylinder.radius=[0.1, -.inf]`: `1` is not a finite number (`.nan` and `.inf` are not accepted)"
+        );
         let o = parse("train.steps.inner=1", &KINDS, &STAGES).unwrap();
         let mut m = serde_json::json!({"steps": 5}).as_object().unwrap().clone();
         let e = apply(&o, &mut m).unwrap_err();

@@ -9,9 +9,9 @@ use serde_json::{Map, Value};
 use stage_api::{ParamError, Stage};
 
 use super::error::{Cause, ManifestError};
+use super::executor::{self, ExecutorSettings};
 use super::expand::{expand, params_map, ExpandedStage};
 use super::expectations::{self, Expectation};
-use super::executor::{self, ExecutorSettings};
 use super::limits;
 use super::locate;
 use super::overrides::{self, Override, OverrideError};
@@ -252,7 +252,14 @@ fn in_profile(src: &Source, expanded: Vec<ExpandedStage>, profile: &str, profile
         for p in s.only.iter().flatten() {
             if !profiles.iter().any(|q| q == p) {
                 let line = locate::stage_line(src.text, &s.written_name);
-                return Err(src.err(line, format!("stage `{}`: `only` names profile `{p}`, which the manifest does not declare ({})", s.name, profiles.join(", "))));
+                return Err(src.err(
+                    line,
+                    format!(
+                        "stage `{}`: `only` names profile `{p}`, which the manifest does not declare ({})",
+                        s.name,
+                        profiles.join(", ")
+                    ),
+                ));
             }
         }
     }
@@ -263,7 +270,13 @@ fn in_profile(src: &Source, expanded: Vec<ExpandedStage>, profile: &str, profile
             if let Some(other) = left_out.get(name.as_str()) {
                 let line = locate::stage_line(src.text, &s.written_name);
                 let only = other.only.as_deref().unwrap_or_default().join(", ");
-                return Err(src.err(line, format!("stage `{}` reads `{name}`, which only the profile(s) {only} have: give `{}` the same `only`, or none", s.name, s.name)));
+                return Err(src.err(
+                    line,
+                    format!(
+                        "stage `{}` reads `{name}`, which only the profile(s) {only} have: give `{}` the same `only`, or none",
+                        s.name, s.name
+                    ),
+                ));
             }
         }
     }
@@ -331,7 +344,8 @@ fn overlay_of(
     }
     let mut overlay = raw.profiles.get(profile).cloned().unwrap_or_default();
     let executor = match overlay.remove(executor::KEY) {
-        Some(m) => executor::parse(&m).map_err(|e| src.caused(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`"), e))?,
+        Some(m) => executor::parse(&m)
+            .map_err(|e| src.caused(locate::section_key_line(text, "profiles", executor::KEY), format!("profile `{profile}`"), e))?,
         None => ExecutorSettings::default(),
     };
     for (p, entries) in &raw.profiles {
@@ -354,8 +368,11 @@ fn overlay_of(
 fn parse_overrides(src: &Source, overrides: &[String], names: &BTreeSet<String>) -> Result<Vec<Override>, ManifestError> {
     let kind_names = registry::kind_names();
     let stage_names: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut parsed: Vec<Override> =
-        overrides.iter().map(|o| overrides::parse(o, &kind_names, &stage_names)).collect::<Result<_, _>>().map_err(|e| src.caused(None, String::new(), e))?;
+    let mut parsed: Vec<Override> = overrides
+        .iter()
+        .map(|o| overrides::parse(o, &kind_names, &stage_names))
+        .collect::<Result<_, _>>()
+        .map_err(|e| src.caused(None, String::new(), e))?;
     parsed.sort_by_key(|o| !o.is_kind());
     for o in parsed.iter().filter(|o| o.is_kind()) {
         if registry::kind(&o.scope).is_none() {
@@ -386,7 +403,8 @@ fn merge_params(
             } else {
                 match layer {
                     None => continue,
-                    Some(m) => params_map(&serde_yaml::Value::Mapping(m.clone())).map_err(|e| src.caused(None, format!("stage `{}`", s.name), e))?,
+                    Some(m) => params_map(&serde_yaml::Value::Mapping(m.clone()))
+                        .map_err(|e| src.caused(None, format!("stage `{}`", s.name), e))?,
                 }
             };
             merged.extend(m);
@@ -397,7 +415,8 @@ fn merge_params(
         units.push(Unit { name: s.name.clone(), origin: i, kind, inputs: s.inputs.clone(), params: merged });
     }
     check_shadowed(src, "defaults", &|kind| format!("`defaults.{kind}`"), &raw.defaults, &units)?;
-    let kind_overlay: BTreeMap<String, serde_yaml::Mapping> = overlay.iter().filter(|(k, _)| registry::kind(k).is_some()).map(|(k, m)| (k.clone(), m.clone())).collect();
+    let kind_overlay: BTreeMap<String, serde_yaml::Mapping> =
+        overlay.iter().filter(|(k, _)| registry::kind(k).is_some()).map(|(k, m)| (k.clone(), m.clone())).collect();
     check_shadowed(src, "profiles", &|kind| format!("profile `{profile}`: `{kind}`"), &kind_overlay, &units)?;
     replicate(units).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
 }
@@ -432,7 +451,9 @@ fn check_shadowed(
             if key == super::replicate::SEEDS {
                 match super::replicate::seeds_count(kind.kind(), kind_name, value.clone()) {
                     Ok(_) => continue,
-                    Err(super::replicate::SeedsError::NotSeeded { .. }) => return Err(why(format!("`{key}` is not a parameter of {kind_name} stages"))),
+                    Err(super::replicate::SeedsError::NotSeeded { .. }) => {
+                        return Err(why(format!("`{key}` is not a parameter of {kind_name} stages")))
+                    }
                     Err(super::replicate::SeedsError::OutOfRange { got, .. }) => {
                         return Err(why(format!("`{key}` must be a whole number from 1 to 100, got {got}")))
                     }
@@ -442,7 +463,9 @@ fn check_shadowed(
             params.remove(super::replicate::SEEDS);
             params.insert(key.clone(), value.clone());
             match kind.params(&params) {
-                Err(e @ (ParamError::UnknownKey { .. } | ParamError::WrongType { .. } | ParamError::OutOfRange { .. })) if e.key() == key => {
+                Err(e @ (ParamError::UnknownKey { .. } | ParamError::WrongType { .. } | ParamError::OutOfRange { .. }))
+                    if e.key() == key =>
+                {
                     return Err(why(e.to_string()));
                 }
                 _ => {}
@@ -473,7 +496,15 @@ fn plan_stages(
             let spec = kind.inputs().iter().find(|x| x.name == slot).ok_or_else(|| {
                 let valid: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
                 let hint = nearest(slot, valid.iter().copied()).map(|v| format!("; did you mean `{v}`?")).unwrap_or_default();
-                src.err(line, format!("stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}", u.name, kind.kind(), if valid.is_empty() { "none".into() } else { valid.join(", ") }))
+                src.err(
+                    line,
+                    format!(
+                        "stage `{}`: kind `{}` has no input `{slot}` (inputs: {}){hint}",
+                        u.name,
+                        kind.kind(),
+                        if valid.is_empty() { "none".into() } else { valid.join(", ") }
+                    ),
+                )
             })?;
             if !spec.many && names.len() != 1 {
                 return Err(src.err(line, format!("stage `{}`: input `{slot}` takes exactly one stage, got {}", u.name, names.len())));
@@ -486,7 +517,14 @@ fn plan_stages(
                 })?;
                 let up_kind = units[j].kind.kind();
                 if !spec.kinds.is_empty() && !spec.kinds.contains(&up_kind) {
-                    return Err(src.err(line, format!("stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage", u.name, spec.kinds.join(" or "))));
+                    return Err(src.err(
+                        line,
+                        format!(
+                            "stage `{}`: input `{slot}` takes stages of kind {}, but `{n}` is a `{up_kind}` stage",
+                            u.name,
+                            spec.kinds.join(" or ")
+                        ),
+                    ));
                 }
                 idx.push(j);
             }
@@ -497,7 +535,14 @@ fn plan_stages(
             let given: Vec<&str> = kind.inputs().iter().map(|x| x.name).collect();
             return Err(src.err(
                 locate::stage_line(text, &s.written_name),
-                format!("stage `{}`: input `{}` is missing ({}; kind `{}` takes: {})", u.name, missing.name, missing.about, kind.kind(), given.join(", ")),
+                format!(
+                    "stage `{}`: input `{}` is missing ({}; kind `{}` takes: {})",
+                    u.name,
+                    missing.name,
+                    missing.about,
+                    kind.kind(),
+                    given.join(", ")
+                ),
             ));
         }
         let params = kind.params(&u.params).map_err(|e| {
@@ -507,12 +552,16 @@ fn plan_stages(
             }
             let line = locate::key_line(text, &s.written_name, e.key())
                 .filter(|_| s.params.contains_key(e.key()))
-                .or_else(|| locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key()))))
+                .or_else(|| {
+                    locate::section_key_line(text, "profiles", e.key()).filter(|_| overlay.values().any(|m| m.contains_key(e.key())))
+                })
                 .or_else(|| locate::section_key_line(text, "defaults", e.key()))
                 .or_else(|| locate::stage_line(text, &s.written_name));
             src.caused(line, String::new(), Cause::Param { stage: u.name.clone(), source: e })
         })?;
-        if let Some(slot) = registry::required_lists(kind.kind(), &params).into_iter().find(|slot| inputs.get(*slot).is_none_or(Vec::is_empty)) {
+        if let Some(slot) =
+            registry::required_lists(kind.kind(), &params).into_iter().find(|slot| inputs.get(*slot).is_none_or(Vec::is_empty))
+        {
             let about = kind.inputs().iter().find(|x| x.name == slot).map_or("", |x| x.about);
             return Err(src.err(
                 locate::key_line(text, &s.written_name, slot),
@@ -540,12 +589,16 @@ fn plan_expectations(
             return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectations for unknown profile `{p}`")));
         }
         for e in list {
-            let ex = expectations::validate(e).map_err(|m| src.caused(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`"), m))?;
+            let ex = expectations::validate(e)
+                .map_err(|m| src.caused(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}`"), m))?;
             // A profile's expectations read its own stages (`only:` may leave some out of
             // others); each profile is planned, and so checked, in turn.
             for c in ex.cells().into_iter().filter(|_| p == profile) {
                 if !index.contains_key(c.stage.as_str()) {
-                    return Err(src.err(locate::section_key_line(text, "expectations", p), format!("expectation under `{p}` reads unknown stage `{}`", c.stage)));
+                    return Err(src.err(
+                        locate::section_key_line(text, "expectations", p),
+                        format!("expectation under `{p}` reads unknown stage `{}`", c.stage),
+                    ));
                 }
             }
             if p == profile {
@@ -616,7 +669,10 @@ fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
     let mut message = msg.split(" at line ").next().unwrap_or(&msg).to_string();
     let (line, column) = match e.location() {
         Some(l) => (Some(l.line()), Some(l.column())),
-        None => (Some(limits::unlocated_line(text, &message, |t| serde_yaml::from_str::<serde_yaml::Value>(t).err().map(|e| e.to_string()))), None),
+        None => (
+            Some(limits::unlocated_line(text, &message, |t| serde_yaml::from_str::<serde_yaml::Value>(t).err().map(|e| e.to_string()))),
+            None,
+        ),
     };
     if let (Some(key), Some(l), Some(c)) = (message.split("duplicate key `").nth(1).and_then(|r| r.split('`').next()), line, column) {
         // The parser points at the first of the two; name the second too.
@@ -627,7 +683,13 @@ fn yaml_error(file: &Path, text: &str, e: &serde_yaml::Error) -> ManifestError {
             None => format!("line {l}"),
         };
         let within = message.split(": duplicate key").next().unwrap_or("").to_string();
-        return ManifestError { file: file.into(), line, column, message: format!("duplicate key `{key}` in `{within}` ({both}): the second would silently replace the first"), cause: None };
+        return ManifestError {
+            file: file.into(),
+            line,
+            column,
+            message: format!("duplicate key `{key}` in `{within}` ({both}): the second would silently replace the first"),
+            cause: None,
+        };
     }
     if !message.contains("unknown field") && !message.contains("invalid type") && !message.contains("missing field") {
         message = format!("YAML syntax error: {message}");

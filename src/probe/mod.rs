@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use stage_api::params::{check_range, Params};
-use stage_api::{ParamError, InputSlot, TypedStage, StageContext, StageError};
+use stage_api::{InputSlot, ParamError, StageContext, StageError, TypedStage};
 
 pub struct ProbeStage;
 
@@ -44,10 +44,10 @@ impl Params for ProbeParams {
 const SLOTS: &[InputSlot] = &[InputSlot { name: "up", many: true, kinds: &["probe"], about: "upstream probes" }];
 
 impl TypedStage for ProbeStage {
-const KIND: &'static str = "probe";
-const ABOUT: &'static str = "test stage: writes its value and its inputs' values, optionally slowly or failing";
-const INPUTS: &'static [InputSlot] = SLOTS;
-type Params = ProbeParams;
+    const KIND: &'static str = "probe";
+    const ABOUT: &'static str = "test stage: writes its value and its inputs' values, optionally slowly or failing";
+    const INPUTS: &'static [InputSlot] = SLOTS;
+    type Params = ProbeParams;
     fn threads_for(&self, params: &Self::Params, available: usize) -> usize {
         params.threads.min(available).max(1)
     }

@@ -69,9 +69,8 @@ pub fn state(job: u64) -> Result<Option<JobState>, SlurmError> {
         Err(SlurmError::Failed { said, .. }) if said.contains("Invalid job id") => return Ok(None),
         Err(e) => return Err(e),
     };
-    let field = |name: &str| {
-        out.split_whitespace().find_map(|w| w.strip_prefix(name).and_then(|r| r.strip_prefix('='))).unwrap_or("").to_string()
-    };
+    let field =
+        |name: &str| out.split_whitespace().find_map(|w| w.strip_prefix(name).and_then(|r| r.strip_prefix('='))).unwrap_or("").to_string();
     let state = field("JobState");
     if state.is_empty() {
         return Ok(None);

@@ -20,7 +20,10 @@ fn path(store: &Store) -> PathBuf {
 }
 
 pub fn read(store: &Store) -> Vec<Submitted> {
-    crate::regular_file::read_to_string(&path(store), crate::regular_file::RECORD_LIMIT).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default()
+    crate::regular_file::read_to_string(&path(store), crate::regular_file::RECORD_LIMIT)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default()
 }
 
 pub fn write(store: &Store, jobs: &[Submitted]) -> std::io::Result<()> {

@@ -219,7 +219,11 @@ fn finished_line(sub: &Submitted, js: &JobState) -> String {
     } else if js.reason == "DependencyNeverSatisfied" {
         state("skipped", &sub.stage, &format!("job {} cancelled: an input failed", sub.job))
     } else {
-        state("FAILED", &sub.stage, &format!("job {} {} (exit {}, {}); log: {}", sub.job, js.state, js.exit_code, js.reason, sub.log.display()))
+        state(
+            "FAILED",
+            &sub.stage,
+            &format!("job {} {} (exit {}, {}); log: {}", sub.job, js.state, js.exit_code, js.reason, sub.log.display()),
+        )
     }
 }
 
@@ -227,7 +231,11 @@ fn finished_line(sub: &Submitted, js: &JobState) -> String {
 fn finished_by_store(plan: &Plan, store: &Store, i: usize) -> JobState {
     let closure = plan.select(&[plan.stages[i].name.clone()]).unwrap_or_default();
     let fresh = matches!(resolve(plan, store, &closure).get(&i), Some(Resolved::Fresh { .. }));
-    JobState { state: if fresh { "COMPLETED" } else { "FAILED" }.into(), reason: "forgotten by the controller".into(), exit_code: "?".into() }
+    JobState {
+        state: if fresh { "COMPLETED" } else { "FAILED" }.into(),
+        reason: "forgotten by the controller".into(),
+        exit_code: "?".into(),
+    }
 }
 
 /// The reports of the built report stages, as a local run writes them.
@@ -241,11 +249,13 @@ fn publish(plan: &Plan, store: &Store, selection: &[usize], opts: &SlurmRun) -> 
             _ => None,
         })
         .collect();
-    let reports: Vec<usize> = selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && built.contains_key(i)).collect();
+    let reports: Vec<usize> =
+        selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && built.contains_key(i)).collect();
     if reports.is_empty() {
         return Ok(());
     }
-    crate::publish_reports::publish(plan, store, &built, &reports, dest).map_err(CliError::io(format!("cannot write {}", dest.display())))?;
+    crate::publish_reports::publish(plan, store, &built, &reports, dest)
+        .map_err(CliError::io(format!("cannot write {}", dest.display())))?;
     println!("reports written to {}", dest.display());
     Ok(())
 }
@@ -276,7 +286,11 @@ fn job_script(exe: &Path, manifest: &Path, store: &Path, plan: &Plan, stage: &st
         cmd.push("--set".into());
         cmd.push(quote(&o.text));
     }
-    format!("#!/bin/sh\n# Stage `{stage}` of profile `{}`, one Slurm job (written by `pipeline run --executor slurm`).\nexec {}\n", plan.profile, cmd.join(" "))
+    format!(
+        "#!/bin/sh\n# Stage `{stage}` of profile `{}`, one Slurm job (written by `pipeline run --executor slurm`).\nexec {}\n",
+        plan.profile,
+        cmd.join(" ")
+    )
 }
 
 /// `pipeline cancel`: cancels the jobs the last Slurm run submitted into this store.
@@ -297,6 +311,8 @@ pub fn queued_states(store: &Store) -> BTreeMap<String, String> {
     let jobs = jobs::read(store);
     let Ok(q) = commands::queued(&jobs.iter().map(|j| j.job).collect::<Vec<_>>()) else { return BTreeMap::new() };
     jobs.iter()
-        .filter_map(|j| q.iter().find(|(id, _)| *id == j.job).map(|(_, st)| (j.stage.clone(), format!("job {} {}", j.job, st.to_lowercase()))))
+        .filter_map(|j| {
+            q.iter().find(|(id, _)| *id == j.job).map(|(_, st)| (j.stage.clone(), format!("job {} {}", j.job, st.to_lowercase())))
+        })
         .collect()
 }

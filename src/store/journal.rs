@@ -46,7 +46,10 @@ impl Journal {
     /// One warning line per skipped line, naming the file and the line.
     pub fn warnings(&self, store: &Store) -> Vec<String> {
         let file = store.root.join(FILE);
-        self.skipped.iter().map(|(l, why)| format!("warning: {}:{l}: skipped a line that is not a run entry ({why})", file.display())).collect()
+        self.skipped
+            .iter()
+            .map(|(l, why)| format!("warning: {}:{l}: skipped a line that is not a run entry ({why})", file.display()))
+            .collect()
     }
 }
 

@@ -36,7 +36,9 @@ impl LockError {
     pub fn is_read_only(&self) -> bool {
         use std::io::ErrorKind::{PermissionDenied, ReadOnlyFilesystem};
         match self {
-            LockError::Create { source, .. } | LockError::Open { source, .. } => matches!(source.kind(), PermissionDenied | ReadOnlyFilesystem),
+            LockError::Create { source, .. } | LockError::Open { source, .. } => {
+                matches!(source.kind(), PermissionDenied | ReadOnlyFilesystem)
+            }
             _ => false,
         }
     }

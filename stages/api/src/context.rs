@@ -41,18 +41,14 @@ pub struct StageContext {
 impl StageContext {
     /// Parameters deserialised into the stage's typed struct.
     pub fn typed_params<P: serde::de::DeserializeOwned>(&self) -> Result<P, StageError> {
-        serde_json::from_value(self.params.clone())
-            .map_err(|e| StageError::failed(format!("parameters do not fit their type: {e}")))
+        serde_json::from_value(self.params.clone()).map_err(|e| StageError::failed(format!("parameters do not fit their type: {e}")))
     }
 
     /// The single artifact folder of an input slot.
     pub fn input(&self, slot: &str) -> Result<&Path, StageError> {
         match self.inputs.get(slot).map(Vec::as_slice) {
             Some([one]) => Ok(one),
-            Some(many) => Err(StageError::Input {
-                slot: slot.into(),
-                reason: format!("expected one stage, got {}", many.len()),
-            }),
+            Some(many) => Err(StageError::Input { slot: slot.into(), reason: format!("expected one stage, got {}", many.len()) }),
             None => Err(StageError::Input { slot: slot.into(), reason: "not given".into() }),
         }
     }

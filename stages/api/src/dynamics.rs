@@ -50,8 +50,7 @@ pub trait Dynamics {
     fn prepare_cloud(&self, canonical: &[[f32; 3]], scale: [f64; 3]) -> Cloud;
     /// The most likely trajectory from each initial state: `steps + 1` states, the first being
     /// the initial state.
-    fn rollout_mean(&self, clouds: &[Cloud], initial: &[State], steps: usize)
-        -> Result<Vec<Vec<State>>, DynamicsError>;
+    fn rollout_mean(&self, clouds: &[Cloud], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, DynamicsError>;
     /// Sampled trajectories, `[trajectory][sample][frame]`, `steps + 1` frames each.
     fn rollout_sample(
         &self,

@@ -22,8 +22,7 @@ pub fn convex_hull(mut points: Vec<P2>, collinear: f64) -> Vec<P2> {
     let mut hull: Vec<P2> = Vec::with_capacity(2 * points.len());
     for pass in 0..2 {
         let start = hull.len();
-        let chain: Box<dyn Iterator<Item = &P2>> =
-            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
+        let chain: Box<dyn Iterator<Item = &P2>> = if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
         for &q in chain {
             while hull.len() >= start + 2 && turn(hull[hull.len() - 2], hull[hull.len() - 1], q) <= collinear {
                 hull.pop();

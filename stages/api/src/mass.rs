@@ -121,7 +121,20 @@ mod tests {
     fn a_closed_unit_cube_integrates_exactly_about_any_origin() {
         let v: Vec<[f64; 3]> = (0..8).map(|k| [(k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64]).collect();
         // Two counter-clockwise triangles per face, seen from outside.
-        let t = [[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4], [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]];
+        let t = [
+            [0, 2, 3],
+            [0, 3, 1],
+            [4, 5, 7],
+            [4, 7, 6],
+            [0, 1, 5],
+            [0, 5, 4],
+            [2, 6, 7],
+            [2, 7, 3],
+            [0, 4, 6],
+            [0, 6, 2],
+            [1, 3, 7],
+            [1, 7, 5],
+        ];
         for origin in [[0.0; 3], [0.5, 0.5, 0.5], [-3.0, 2.0, 7.0]] {
             let (mp, c) = Moments::of_closed_mesh(&v, &t, origin).about_centre();
             assert!((mp.volume - 1.0).abs() < 1e-12, "{origin:?}: volume {}", mp.volume);

@@ -26,8 +26,7 @@ pub trait Stage: Sync {
     /// Validates raw parameters (defaults not yet applied) and returns the complete, canonical
     /// parameter record: every field, defaults filled in. This record is what gets fingerprinted,
     /// so restating a default does not change it. Usually `normalize_params::<P>(raw)`.
-    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>)
-        -> Result<serde_json::Value, ParamError>;
+    fn params(&self, raw: &serde_json::Map<String, serde_json::Value>) -> Result<serde_json::Value, ParamError>;
     /// How many threads the stage keeps busy with these (normalised) parameters; the scheduler
     /// never runs more threads at once than `-j` allows.
     fn threads(&self, _params: &serde_json::Value, available: usize) -> usize {

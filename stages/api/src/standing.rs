@@ -71,9 +71,7 @@ mod tests {
 
     /// A box of half extents `h` with its centre of mass at `com`, as its eight corners about it.
     fn box_about(h: [f64; 3], com: [f64; 3]) -> Vec<[f64; 3]> {
-        (0..8)
-            .map(|k| std::array::from_fn(|d| if (k >> d) & 1 == 1 { h[d] } else { -h[d] } - com[d]))
-            .collect()
+        (0..8).map(|k| std::array::from_fn(|d| if (k >> d) & 1 == 1 { h[d] } else { -h[d] } - com[d])).collect()
     }
 
     #[test]

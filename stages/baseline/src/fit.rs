@@ -88,10 +88,12 @@ pub fn fit(samples: &[Sample<'_>], horizon: usize, rounds: usize) -> (Coefficien
 pub fn one_step_sd(samples: &[Sample<'_>], c: &Coefficients) -> [f64; 6] {
     let residuals: Vec<State> = samples
         .par_iter()
-        .flat_map_iter(|s| s.frames.windows(2).map(|w| {
-            let p = step(s.body, c, &w[0]);
-            std::array::from_fn(|d| w[1][d] - p[d])
-        }))
+        .flat_map_iter(|s| {
+            s.frames.windows(2).map(|w| {
+                let p = step(s.body, c, &w[0]);
+                std::array::from_fn(|d| w[1][d] - p[d])
+            })
+        })
         .collect();
     let n = residuals.len().max(2) as f64;
     std::array::from_fn(|d| {

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use stage_api::schema::{TEST, TRAIN};
-use stage_api::{InputSlot, TypedStage, StageContext, StageError};
+use stage_api::{InputSlot, StageContext, StageError, TypedStage};
 
 use crate::data::{read, Simulation};
 use crate::fit::{fit, one_step_sd, truth_at, Sample};
@@ -67,14 +67,18 @@ pub fn errors(sims: &[(&Simulation, Body)], c: &Coefficients, horizons: &[usize]
 }
 
 impl TypedStage for BaselineStage {
-const KIND: &'static str = "baseline";
-const ABOUT: &'static str = "Fits a physics baseline (Coulomb friction at footprint points read off the point cloud) on a dataset's training split";
-const INPUTS: &'static [InputSlot] = &INPUTS;
-type Params = BaselineParams;
+    const KIND: &'static str = "baseline";
+    const ABOUT: &'static str =
+        "Fits a physics baseline (Coulomb friction at footprint points read off the point cloud) on a dataset's training split";
+    const INPUTS: &'static [InputSlot] = &INPUTS;
+    type Params = BaselineParams;
     fn produce(&self, ctx: &StageContext, p: &BaselineParams) -> Result<(), StageError> {
         let sims = read(ctx.input("data")?)?;
         let with_body = |split: &str| -> Vec<(&Simulation, Body)> {
-            sims.iter().filter(|s| s.split == split && !s.frames.is_empty()).map(|s| (s, Body::from_cloud(&s.cloud, p.support_points))).collect()
+            sims.iter()
+                .filter(|s| s.split == split && !s.frames.is_empty())
+                .map(|s| (s, Body::from_cloud(&s.cloud, p.support_points)))
+                .collect()
         };
         let train: Vec<_> = with_body(TRAIN).into_iter().take(p.fit_simulations).collect();
         if train.is_empty() {

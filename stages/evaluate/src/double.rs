@@ -62,12 +62,7 @@ impl Dynamics for OffsetModel {
         canonical.iter().map(|p| [p[0] * scale[0] as f32, p[1] * scale[1] as f32, p[2] * scale[2] as f32]).collect()
     }
 
-    fn rollout_mean(
-        &self,
-        clouds: &[Cloud],
-        initial: &[State],
-        steps: usize,
-    ) -> Result<Vec<Vec<State>>, DynamicsError> {
+    fn rollout_mean(&self, clouds: &[Cloud], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, DynamicsError> {
         assert_eq!(clouds.len(), initial.len());
         self.saw(initial.len());
         initial.iter().map(|s| self.rollout(s, steps, 0.0)).collect()
@@ -94,11 +89,7 @@ impl Dynamics for OffsetModel {
         let means = trajectories.iter().map(|t| t[1..].iter().map(|s| self.shifted(s, 0.0)).collect()).collect();
         let log_likelihood = trajectories
             .iter()
-            .map(|t| {
-                -t.windows(2)
-                    .map(|w| (speed(&w[1]) - speed(&w[0])).max(0.0) + (w[1][OMEGA] - w[0][OMEGA]).max(0.0))
-                    .sum::<f64>()
-            })
+            .map(|t| -t.windows(2).map(|w| (speed(&w[1]) - speed(&w[0])).max(0.0) + (w[1][OMEGA] - w[0][OMEGA]).max(0.0)).sum::<f64>())
             .collect();
         Ok(TeacherForced { means, log_likelihood })
     }

@@ -3,10 +3,10 @@
 //! every step of a long rollout, and the rollouts kept for figures.
 
 use serde::Serialize;
-use stage_api::schema::evaluation::{FinalStateRow, StoppingRow};
 use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind};
+use stage_api::schema::evaluation::{FinalStateRow, StoppingRow};
 
-use crate::dataset::{TrajectorySet, Trajectory};
+use crate::dataset::{Trajectory, TrajectorySet};
 use crate::first_step::{self, FirstStepRow};
 use crate::metrics::{average_errors, final_errors, rest_errors, single_errors, state_errors};
 use crate::params::EvaluateParams;
@@ -46,7 +46,15 @@ impl HorizonErrors {
 
     pub fn from_values(v: [f64; 7]) -> Self {
         let [single_pos_cm, single_coord_pos_cm, single_rot_deg, multi_pos_cm, multi_rot_deg, multi_avg_pos_cm, multi_avg_rot_deg] = v;
-        HorizonErrors { single_pos_cm, single_coord_pos_cm, single_rot_deg, multi_pos_cm, multi_rot_deg, multi_avg_pos_cm, multi_avg_rot_deg }
+        HorizonErrors {
+            single_pos_cm,
+            single_coord_pos_cm,
+            single_rot_deg,
+            multi_pos_cm,
+            multi_rot_deg,
+            multi_avg_pos_cm,
+            multi_avg_rot_deg,
+        }
     }
 }
 
@@ -193,16 +201,12 @@ fn step_errors(
     ev.first_steps.extend(first_step::rows(model, clouds, chunk, &forced.means)?);
     for (i, t) in chunk.iter().enumerate() {
         if forced.means[i].len() < hmax {
-            return Err(DynamicsError(format!(
-                "returned {} teacher-forced steps for {hmax} transitions",
-                forced.means[i].len()
-            )));
+            return Err(DynamicsError(format!("returned {} teacher-forced steps for {hmax} transitions", forced.means[i].len())));
         }
         check_count("rollout states", rolled[i].len(), len + 1)?;
         let truth = padded(&t.states, len + 1);
         for &h in &p.horizons {
-            let (single_pos_cm, single_coord_pos_cm, single_rot_deg) =
-                single_errors(&forced.means[i], &forced_truth[i], h);
+            let (single_pos_cm, single_coord_pos_cm, single_rot_deg) = single_errors(&forced.means[i], &forced_truth[i], h);
             let (multi_pos_cm, multi_rot_deg) = final_errors(&rolled[i], &truth, h);
             let (multi_avg_pos_cm, multi_avg_rot_deg) = average_errors(&rolled[i], &truth, h);
             ev.horizons.push(HorizonRow {
@@ -251,12 +255,7 @@ fn step_errors(
     Ok(())
 }
 
-fn direct_final_errors(
-    model: &dyn Dynamics,
-    clouds: &[Cloud],
-    chunk: &[Trajectory],
-    ev: &mut Evaluation,
-) -> Result<(), DynamicsError> {
+fn direct_final_errors(model: &dyn Dynamics, clouds: &[Cloud], chunk: &[Trajectory], ev: &mut Evaluation) -> Result<(), DynamicsError> {
     let poses = model.predict_final(clouds, &initial_states(chunk))?;
     check_count("predicted rest poses", poses.len(), chunk.len())?;
     for (t, pose) in chunk.iter().zip(poses) {
@@ -305,11 +304,7 @@ fn qualitative(
     let initial = initial_states(shown);
     let means = model.rollout_mean(clouds, &initial, steps)?;
     check_count("mean rollouts", means.len(), shown.len())?;
-    let samples = if p.samples > 0 {
-        model.rollout_sample(clouds, &initial, steps, p.samples, seed)?
-    } else {
-        vec![vec![]; shown.len()]
-    };
+    let samples = if p.samples > 0 { model.rollout_sample(clouds, &initial, steps, p.samples, seed)? } else { vec![vec![]; shown.len()] };
     check_count("sampled rollouts", samples.len(), shown.len())?;
     for (i, t) in shown.iter().enumerate() {
         check_count("rollout states", means[i].len(), steps + 1)?;

@@ -30,11 +30,7 @@ fn params() -> EvaluateParams {
 #[test]
 fn a_known_offset_gives_known_errors_at_every_horizon_and_step() {
     let data = dataset(vec![sliding(1, 10, 1.0), sliding(2, 30, 1.5)]);
-    let model = OffsetModel::new(
-        DynamicsKind::Recurrent,
-        data.trajectories.iter().map(|t| t.states.clone()).collect(),
-        [0.03, 0.04, 0.1],
-    );
+    let model = OffsetModel::new(DynamicsKind::Recurrent, data.trajectories.iter().map(|t| t.states.clone()).collect(), [0.03, 0.04, 0.1]);
     let done = std::cell::Cell::new(0);
     let ev = evaluate(&model, &data, &params(), 3, &|n| done.set(done.get() + n)).unwrap();
     assert_eq!(done.get(), 2);
@@ -50,10 +46,7 @@ fn a_known_offset_gives_known_errors_at_every_horizon_and_step() {
         assert!(close(r.errors.multi_avg_pos_cm, 5.0 * h / (h + 1.0)), "{r:?}");
         assert!(close(r.errors.multi_avg_rot_deg, DEG_01 * h / (h + 1.0)), "{r:?}");
     }
-    assert_eq!(
-        (ev.horizons[0].sim_id, ev.horizons[0].horizon, ev.horizons[3].sim_id, ev.horizons[3].horizon),
-        (1, 5, 2, 15)
-    );
+    assert_eq!((ev.horizons[0].sim_id, ev.horizons[0].horizon, ev.horizons[3].sim_id, ev.horizons[3].horizon), (1, 5, 2, 15));
     assert_eq!(ev.steps.len(), 2 * 21);
     assert_eq!(ev.steps[0].pos_cm, 0.0);
     assert!(ev.steps[1..21].iter().all(|s| close(s.pos_cm, 5.0) && close(s.rot_deg, DEG_01)));
@@ -81,11 +74,7 @@ fn the_final_state_is_compared_with_the_rest_state_not_the_frame_at_the_cap() {
 #[test]
 fn qualitative_rollouts_hold_truth_mean_and_samples_covering_the_whole_trajectory() {
     let data = dataset(vec![sliding(1, 30, 1.0), sliding(2, 10, 1.5)]);
-    let model = OffsetModel::new(
-        DynamicsKind::Recurrent,
-        data.trajectories.iter().map(|t| t.states.clone()).collect(),
-        [0.03, 0.0, 0.0],
-    );
+    let model = OffsetModel::new(DynamicsKind::Recurrent, data.trajectories.iter().map(|t| t.states.clone()).collect(), [0.03, 0.0, 0.0]);
     let ev = evaluate(&model, &data, &EvaluateParams { qualitative: 1, ..params() }, 3, &|_| ()).unwrap();
     let sources: Vec<(i64, &str, usize)> = ev.rollouts.iter().map(|r| (r.sim_id, r.source.label(), r.sample)).collect();
     assert_eq!(sources, vec![(1, "truth", 0), (1, "mean", 0), (1, "sample", 0), (1, "sample", 1)]);
@@ -99,11 +88,7 @@ fn qualitative_rollouts_hold_truth_mean_and_samples_covering_the_whole_trajector
 #[test]
 fn the_direct_baseline_gets_only_the_final_state() {
     let data = dataset(vec![sliding(1, 10, 1.0), sliding(2, 12, 1.5)]);
-    let model = OffsetModel::new(
-        DynamicsKind::NoRnn,
-        data.trajectories.iter().map(|t| t.states.clone()).collect(),
-        [0.0, 0.06, -0.1],
-    );
+    let model = OffsetModel::new(DynamicsKind::NoRnn, data.trajectories.iter().map(|t| t.states.clone()).collect(), [0.0, 0.06, -0.1]);
     let ev = evaluate(&model, &data, &params(), 3, &|_| ()).unwrap();
     assert!(ev.horizons.is_empty() && ev.steps.is_empty());
     assert_eq!(ev.finals.len(), 2);
@@ -116,11 +101,7 @@ fn the_direct_baseline_gets_only_the_final_state() {
 #[test]
 fn one_step_is_measured_from_the_fresh_and_the_carried_state_at_each_first_frame() {
     let data = dataset(vec![sliding(1, 10, 1.0), sliding(2, 4, 1.5)]);
-    let model = OffsetModel::new(
-        DynamicsKind::Recurrent,
-        data.trajectories.iter().map(|t| t.states.clone()).collect(),
-        [0.03, 0.04, 0.0],
-    );
+    let model = OffsetModel::new(DynamicsKind::Recurrent, data.trajectories.iter().map(|t| t.states.clone()).collect(), [0.03, 0.04, 0.0]);
     let ev = evaluate(&model, &data, &params(), 3, &|_| ()).unwrap();
     // The 4-frame simulation moves on from frames 0, 1 and 2 only; the 10-frame one from all four.
     let frames: Vec<(i64, usize)> = ev.first_steps.iter().map(|r| (r.sim_id, r.frame)).collect();

@@ -60,7 +60,12 @@ pub struct FirstStepMeans {
 
 /// The rows of one batch. `forced[i][k]` is trajectory i's teacher-forced prediction of state
 /// k + 1 from frames 0..=k (the model's `teacher_forced` means).
-pub fn rows(model: &dyn Dynamics, clouds: &[Cloud], chunk: &[Trajectory], forced: &[Vec<State>]) -> Result<Vec<FirstStepRow>, DynamicsError> {
+pub fn rows(
+    model: &dyn Dynamics,
+    clouds: &[Cloud],
+    chunk: &[Trajectory],
+    forced: &[Vec<State>],
+) -> Result<Vec<FirstStepRow>, DynamicsError> {
     let mut out = Vec::new();
     for frame in FRAMES {
         // Trajectories with a recorded frame after `frame`.
@@ -122,7 +127,15 @@ mod tests {
 
     fn row(frame: usize, truth: f64, fresh: f64, carried: f64) -> FirstStepRow {
         let c = |m: f64| Change { motion_m: m, turn_rad: m / 2.0 };
-        FirstStepRow { sim_id: 0, frame, truth: c(truth), fresh: c(fresh), carried: c(carried), fresh_pos_cm: 100.0 * (truth - fresh).abs(), carried_pos_cm: 100.0 * (truth - carried).abs() }
+        FirstStepRow {
+            sim_id: 0,
+            frame,
+            truth: c(truth),
+            fresh: c(fresh),
+            carried: c(carried),
+            fresh_pos_cm: 100.0 * (truth - fresh).abs(),
+            carried_pos_cm: 100.0 * (truth - carried).abs(),
+        }
     }
 
     #[test]

@@ -8,9 +8,9 @@ pub mod evaluation;
 pub mod first_step;
 pub mod metrics;
 mod model_loader;
-mod physics;
 pub mod outputs;
 pub mod params;
+mod physics;
 pub mod stage;
 pub mod state;
 #[cfg(feature = "model")]

@@ -105,11 +105,7 @@ mod tests {
 
     /// The same slide with position off by (3 cm, 4 cm) and yaw off by 0.1 rad from frame 1 on.
     fn offset(truth: &[State]) -> Vec<State> {
-        truth
-            .iter()
-            .enumerate()
-            .map(|(i, s)| if i == 0 { *s } else { [s[0], s[1], s[2], s[3] + 0.03, s[4] + 0.04, s[5] + 0.1] })
-            .collect()
+        truth.iter().enumerate().map(|(i, s)| if i == 0 { *s } else { [s[0], s[1], s[2], s[3] + 0.03, s[4] + 0.04, s[5] + 0.1] }).collect()
     }
 
     #[test]
@@ -176,8 +172,7 @@ mod tests {
     #[test]
     fn per_step_errors_grow_with_the_drift() {
         let truth = slide(4);
-        let pred: Vec<State> =
-            truth.iter().enumerate().map(|(i, s)| [s[0], s[1], s[2], s[3] + 0.01 * i as f64, s[4], s[5]]).collect();
+        let pred: Vec<State> = truth.iter().enumerate().map(|(i, s)| [s[0], s[1], s[2], s[3] + 0.01 * i as f64, s[4], s[5]]).collect();
         let e = per_step_errors(&pred, &truth);
         let pos: Vec<f64> = e.iter().map(|p| p.0).collect();
         for (got, want) in pos.iter().zip([0.0, 1.0, 2.0, 3.0]) {

@@ -27,8 +27,5 @@ pub fn load(dir: &Path, _device: &str, _overrides: &Overrides) -> Result<Box<dyn
     if crate::physics::is_baseline(dir) {
         return crate::physics::load(dir);
     }
-    Err(StageError::failed(format!(
-        "cannot load the model in {}: stage-evaluate was built without its `model` feature",
-        dir.display()
-    )))
+    Err(StageError::failed(format!("cannot load the model in {}: stage-evaluate was built without its `model` feature", dir.display())))
 }

@@ -8,8 +8,8 @@ use stage_api::schema::evaluation::{FinalState, HorizonErrorRow, PerStep, PerTra
 use stage_api::StageError;
 
 use crate::evaluation::{Evaluation, HorizonErrors, HorizonRow, Rollout, StepRow};
-use crate::metrics::frame_time_s;
 use crate::first_step::{self, FirstStepMeans};
+use crate::metrics::frame_time_s;
 
 pub use stage_api::schema::evaluation::{FINAL_STATE, PER_STEP, PER_TRAJECTORY, ROLLOUTS, STOPPING};
 pub use stage_api::schema::SUMMARY;
@@ -239,13 +239,7 @@ mod tests {
     use stage_api::schema::evaluation::StoppingRow;
 
     fn row(sim_id: i64, horizon: usize, frames: usize, pos: f64) -> HorizonRow {
-        HorizonRow {
-            sim_id,
-            object_id: "o".into(),
-            frames,
-            horizon,
-            errors: HorizonErrors::from_values([pos; 7]),
-        }
+        HorizonRow { sim_id, object_id: "o".into(), frames, horizon, errors: HorizonErrors::from_values([pos; 7]) }
     }
 
     #[test]
@@ -287,13 +281,13 @@ mod tests {
         assert_eq!(FinalState::read(dir.path()).unwrap().rows(), 0);
         // The summary's keys are the per-trajectory table's error columns.
         let keys: Vec<&str> = PerTrajectory::ERRORS.to_vec();
-        let mut summary_keys: Vec<String> = serde_json::to_value(ev.horizons[0].errors).unwrap().as_object().unwrap().keys().cloned().collect();
+        let mut summary_keys: Vec<String> =
+            serde_json::to_value(ev.horizons[0].errors).unwrap().as_object().unwrap().keys().cloned().collect();
         summary_keys.sort();
         let mut sorted = keys.clone();
         sorted.sort();
         assert_eq!(summary_keys, sorted, "HorizonErrors' fields are the columns {keys:?}");
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.path().join(SUMMARY)).unwrap()).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join(SUMMARY)).unwrap()).unwrap();
         assert_eq!(json["horizons"][0]["multi_pos_cm"], 1.5);
         assert_eq!(json["model_kind"], "recurrent");
         assert!(json["final_state"].is_null());

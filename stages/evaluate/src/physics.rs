@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use stage_api::StageError;
 use stage_api::dynamics::{Cloud, Dynamics, DynamicsError, DynamicsKind, TeacherForced};
+use stage_api::StageError;
 use stage_baseline::Physics;
 
 use crate::state::State;
@@ -27,7 +27,10 @@ impl Dynamics for Baseline {
     }
 
     fn prepare_cloud(&self, canonical: &[[f32; 3]], scale: [f64; 3]) -> Cloud {
-        canonical.iter().map(|p| [(p[0] as f64 * scale[0]) as f32, (p[1] as f64 * scale[1]) as f32, (p[2] as f64 * scale[2]) as f32]).collect()
+        canonical
+            .iter()
+            .map(|p| [(p[0] as f64 * scale[0]) as f32, (p[1] as f64 * scale[1]) as f32, (p[2] as f64 * scale[2]) as f32])
+            .collect()
     }
 
     fn rollout_mean(&self, clouds: &[Cloud], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, DynamicsError> {

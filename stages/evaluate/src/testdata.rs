@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::dataset::{TrajectorySet, Trajectory};
+use crate::dataset::{Trajectory, TrajectorySet};
 use crate::metrics::FRAME_DT_S;
 use crate::state::State;
 
@@ -39,9 +39,7 @@ pub fn kicked(mut t: Trajectory, frame: usize, dv: f64) -> Trajectory {
 
 /// A dataset of these trajectories with a unit cloud for each object.
 pub fn dataset(trajectories: Vec<Trajectory>) -> TrajectorySet {
-    let clouds: BTreeMap<String, Vec<[f32; 3]>> = trajectories
-        .iter()
-        .map(|t| (t.object_id.clone(), vec![[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]]))
-        .collect();
+    let clouds: BTreeMap<String, Vec<[f32; 3]>> =
+        trajectories.iter().map(|t| (t.object_id.clone(), vec![[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]])).collect();
     TrajectorySet { trajectories, clouds }
 }

@@ -14,9 +14,7 @@ pub fn load(dir: &Path, device: &str, overrides: &Overrides) -> Result<Box<dyn D
     let mut model = TrainedModel::load(dir, device)
         .map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
     if let Some(how) = overrides.integrate_pose {
-        model
-            .set_integrate_pose(how)
-            .map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
+        model.set_integrate_pose(how).map_err(|e| StageError::Input { slot: "model".into(), reason: format!("{}: {e}", dir.display()) })?;
     }
     if let Some(rule) = overrides.rest_rule {
         model.set_rest_rule(Some(rule));
@@ -39,12 +37,7 @@ impl Dynamics for Trained {
         self.0.prepare_cloud(canonical, scale)
     }
 
-    fn rollout_mean(
-        &self,
-        clouds: &[Cloud],
-        initial: &[State],
-        steps: usize,
-    ) -> Result<Vec<Vec<State>>, DynamicsError> {
+    fn rollout_mean(&self, clouds: &[Cloud], initial: &[State], steps: usize) -> Result<Vec<Vec<State>>, DynamicsError> {
         self.0.rollout_mean(clouds, initial, steps).map_err(err)
     }
 

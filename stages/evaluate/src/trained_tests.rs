@@ -59,14 +59,12 @@ fn a_tiny_recurrent_model_is_evaluated_and_scored() {
     std::fs::create_dir_all(&data).unwrap();
     fixture::write(&data, &trajectories(false));
     train(&data, &model, "lstm");
-    let params =
-        serde_json::json!({"horizons": [1, 6], "per_step_horizon": 8, "qualitative": 2, "samples": 2, "batch": 3});
+    let params = serde_json::json!({"horizons": [1, 6], "per_step_horizon": 8, "qualitative": 2, "samples": 2, "batch": 3});
     run(&EvaluateStage, params.clone(), &model, &data, &out);
 
     let per = Table::read_parquet(&out.join(outputs::PER_TRAJECTORY)).unwrap();
     assert_eq!(per.rows(), 4 * 2);
-    let (h, single, multi) =
-        (per.get_i64("horizon").unwrap(), per.get_f64("single_pos_cm").unwrap(), per.get_f64("multi_pos_cm").unwrap());
+    let (h, single, multi) = (per.get_i64("horizon").unwrap(), per.get_f64("single_pos_cm").unwrap(), per.get_f64("multi_pos_cm").unwrap());
     for i in 0..per.rows() {
         assert!(single[i].is_finite() && multi[i].is_finite());
         // After one step both measures compare the same prediction from the same true state.
@@ -91,14 +89,12 @@ fn a_tiny_recurrent_model_is_evaluated_and_scored() {
     fixture::write(&perturbed, &trajectories(true));
     let scored = tmp.path().join("anomaly");
     run(&AnomalyStage, serde_json::json!({"window": 8, "batch": 5}), &model, &perturbed, &scored);
-    let a: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(scored.join("anomaly.json")).unwrap()).unwrap();
+    let a: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(scored.join("anomaly.json")).unwrap()).unwrap();
     assert_eq!((a["test"]["real"].as_u64(), a["test"]["fake"].as_u64()), (Some(4), Some(4)));
     let auc = a["auc"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&auc), "{auc}");
     let pct = &a["confusion_pct"];
-    let real_sum =
-        pct["real_classified_real_pct"].as_f64().unwrap() + pct["real_classified_fake_pct"].as_f64().unwrap();
+    let real_sum = pct["real_classified_real_pct"].as_f64().unwrap() + pct["real_classified_fake_pct"].as_f64().unwrap();
     assert!((real_sum - 100.0).abs() < 1e-9);
 }
 

@@ -121,7 +121,16 @@ fn time_step(variant: Variant, layers: usize, points: usize, share: usize, dev: 
 
 /// `net` as a trained model with unit normalisation, for timing and checking its inference.
 pub(crate) fn untrained_model(net: Network, config: ModelConfig) -> TrainedModel {
-    let norm = Normaliser { com_max: 1.0, total_rot_max: 1.0, init_vel_max: 1.0, init_angvel_max: 1.0, pc_max: 1.0, frame_dt: 0.0, input_rms: [1.0; 3], delta_rms: [1.0; 6] };
+    let norm = Normaliser {
+        com_max: 1.0,
+        total_rot_max: 1.0,
+        init_vel_max: 1.0,
+        init_angvel_max: 1.0,
+        pc_max: 1.0,
+        frame_dt: 0.0,
+        input_rms: [1.0; 3],
+        delta_rms: [1.0; 6],
+    };
     let file = ModelFile {
         format: FORMAT,
         trainable_parameters: net.store.parameter_count(),
@@ -198,7 +207,15 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
     let _ = writeln!(
         out,
         "{:<8} {:>6} {:>7} {:>22} {:>22} {:>14} {:>16} {:>20} {:>20}",
-        "variant", "points", "threads", "paper (1 window/pass)", "shared (4 windows/pass)", "first loss", "rollout traj/s", "paper: GFLOP, floor", "shared: GFLOP, floor"
+        "variant",
+        "points",
+        "threads",
+        "paper (1 window/pass)",
+        "shared (4 windows/pass)",
+        "first loss",
+        "rollout traj/s",
+        "paper: GFLOP, floor",
+        "shared: GFLOP, floor"
     );
     for &(name, model, layers) in variants {
         for &p in &point_list {

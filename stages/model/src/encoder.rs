@@ -42,11 +42,8 @@ impl Encoder {
         // Channels-first (C, N·P): every reduction (batch norm, pool) is over the contiguous dim.
         let x = clouds.reshape((n * p, 3))?.t()?.contiguous()?;
         // The per-point layers and the pool run as one op (see `ops::point_trunk`).
-        let layers: Vec<TrunkLayer> = self
-            .points
-            .iter()
-            .map(|(lin, bn)| TrunkLayer { kernel: &lin.w, gamma: bn.gamma(), beta: bn.beta() })
-            .collect();
+        let layers: Vec<TrunkLayer> =
+            self.points.iter().map(|(lin, bn)| TrunkLayer { kernel: &lin.w, gamma: bn.gamma(), beta: bn.beta() }).collect();
         let eps = self.points[0].1.eps();
         let mut f = match mode {
             Mode::Train { bn_decay } => {

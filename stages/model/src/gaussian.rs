@@ -61,14 +61,13 @@ mod tests {
     #[test]
     fn gradient_matches_finite_differences() {
         let dev = Device::Cpu;
-        let p = Var::from_tensor(&Tensor::new(&[[0.3f64, -0.2, 0.1, 0.0, 0.5, -1.0, 0.2, -0.4, 0.1, 0.3, -0.2, 0.05]], &dev).unwrap()).unwrap();
+        let p =
+            Var::from_tensor(&Tensor::new(&[[0.3f64, -0.2, 0.1, 0.0, 0.5, -1.0, 0.2, -0.4, 0.1, 0.3, -0.2, 0.05]], &dev).unwrap()).unwrap();
         let t = Tensor::new(&[[0.1f64, 0.4, -0.3, 0.2, 0.2, -0.7]], &dev).unwrap();
         let g = nll_sum(p.as_tensor(), &t).unwrap().backward().unwrap();
         let g = g.get(p.as_tensor()).unwrap().flatten_all().unwrap().to_vec1::<f64>().unwrap();
         let base = p.as_tensor().flatten_all().unwrap().to_vec1::<f64>().unwrap();
-        let f = |v: &[f64]| {
-            nll_sum(&Tensor::from_slice(v, (1, 12), &dev).unwrap(), &t).unwrap().to_scalar::<f64>().unwrap()
-        };
+        let f = |v: &[f64]| nll_sum(&Tensor::from_slice(v, (1, 12), &dev).unwrap(), &t).unwrap().to_scalar::<f64>().unwrap();
         let mut worst = 0f64;
         for i in 0..12 {
             let (mut a, mut b) = (base.clone(), base.clone());

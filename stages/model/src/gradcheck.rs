@@ -7,8 +7,8 @@ use rand::{Rng, SeedableRng};
 use crate::cells::Recurrent;
 use crate::ops::batch_norm::BatchNormParams;
 use crate::ops::{bn_relu, lstm_cell, max_pool};
-use crate::params::Variant;
 use crate::param_store::ParamStore;
+use crate::params::Variant;
 
 fn random(shape: &[usize], seed: u64) -> Tensor {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -59,11 +59,7 @@ fn lstm_cell_kernel_matches_finite_differences_and_the_plain_ops() {
     let gates = (random(&[3, 16], 7) * 2.0).unwrap();
     let c = random(&[3, 4], 8);
     let f = |t: &[Tensor], custom: bool| {
-        let (h, c) = if custom {
-            lstm_cell::lstm_cell(&t[0], &t[1], 1.0).unwrap()
-        } else {
-            lstm_cell::plain(&t[0], &t[1], 1.0).unwrap()
-        };
+        let (h, c) = if custom { lstm_cell::lstm_cell(&t[0], &t[1], 1.0).unwrap() } else { lstm_cell::plain(&t[0], &t[1], 1.0).unwrap() };
         (weighted(&h, 9) + weighted(&c, 10)).unwrap()
     };
     let custom = worst_error(&[gates.clone(), c.clone()], &|t| f(t, true));
@@ -213,11 +209,16 @@ fn point_trunk_matches_the_chain_of_layer_ops_and_finite_differences() {
         .map(|t| Var::from_tensor(&t).unwrap())
         .collect();
     let ts: Vec<Tensor> = params.iter().map(|v| v.as_tensor().clone()).collect();
-    let layers = |t: &[Tensor]| -> Vec<(Tensor, Tensor, Tensor)> { t.chunks(3).map(|c| (c[0].clone(), c[1].clone(), c[2].clone())).collect() };
+    let layers =
+        |t: &[Tensor]| -> Vec<(Tensor, Tensor, Tensor)> { t.chunks(3).map(|c| (c[0].clone(), c[1].clone(), c[2].clone())).collect() };
     let run = |t: &[Tensor], fused: bool| {
         let ls = layers(t);
         let tl: Vec<TrunkLayer> = ls.iter().map(|(k, g, b)| TrunkLayer { kernel: k, gamma: g, beta: b }).collect();
-        if fused { trunk(&x, &tl, 1e-3, 3, None).unwrap() } else { plain(&x, &tl, 1e-3, 3, None).unwrap() }
+        if fused {
+            trunk(&x, &tl, 1e-3, 3, None).unwrap()
+        } else {
+            plain(&x, &tl, 1e-3, 3, None).unwrap()
+        }
     };
     let max_diff = |a: &Tensor, b: &Tensor| (a - b).unwrap().abs().unwrap().max_all().unwrap().to_scalar::<f64>().unwrap();
     let ((yf, sf), (yp, sp)) = (run(&ts, true), run(&ts, false));
@@ -252,7 +253,8 @@ fn fused_lstm_layer_matches_finite_differences_and_the_step_by_step_cell() {
     eprintln!("lstm layer: {err:.2e}");
     assert!(err < 1e-6, "{err}");
     // Same hidden states as stepping the cell kernel.
-    let (mut h, mut c) = (Tensor::zeros((3, 2), DType::F64, &Device::Cpu).unwrap(), Tensor::zeros((3, 2), DType::F64, &Device::Cpu).unwrap());
+    let (mut h, mut c) =
+        (Tensor::zeros((3, 2), DType::F64, &Device::Cpu).unwrap(), Tensor::zeros((3, 2), DType::F64, &Device::Cpu).unwrap());
     let fused = lstm_layer(&xp, &w, 1.0).unwrap().unwrap();
     for k in 0..4 {
         let gates = (xp.get(k).unwrap() + h.matmul(&w).unwrap()).unwrap();

@@ -31,11 +31,6 @@ pub fn read_parquet(path: &Path) -> Result<Vec<LossRow>, StageError> {
     let t = Table::read_parquet(path)?;
     let (step, loss, val, lr) = (t.get_i64("step")?, t.get_f64("loss")?, t.get_f64("val_loss")?, t.get_f64("lr")?);
     Ok((0..t.rows())
-        .map(|i| LossRow {
-            step: step[i] as usize,
-            loss: loss[i],
-            val_loss: Some(val[i]).filter(|v| !v.is_nan()),
-            lr: lr[i],
-        })
+        .map(|i| LossRow { step: step[i] as usize, loss: loss[i], val_loss: Some(val[i]).filter(|v| !v.is_nan()), lr: lr[i] })
         .collect())
 }

@@ -10,7 +10,10 @@ use crate::ModelError;
 pub enum Init {
     Const(f64),
     /// Glorot/Xavier uniform: U(−a, a), a = sqrt(6 / (fan_in + fan_out)).
-    Xavier { fan_in: usize, fan_out: usize },
+    Xavier {
+        fan_in: usize,
+        fan_out: usize,
+    },
 }
 
 impl Init {

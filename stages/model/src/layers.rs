@@ -7,15 +7,17 @@ use candle_core::{Tensor, Var};
 use crate::init::Init;
 use crate::ops::batch_norm::BatchNormParams;
 use crate::ops::linear_bn;
-use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 /// Whether batch norm uses and updates batch statistics (training) or uses the running ones.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Mode {
     /// `bn_decay` is the EMA decay of the running statistics for this step.
-    Train { bn_decay: f64 },
+    Train {
+        bn_decay: f64,
+    },
     Eval,
 }
 

@@ -37,8 +37,7 @@ struct WeightsMetadata<'a> {
 /// temporary file's 0600 mode).
 pub fn write_tensors(path: &Path, tensors: &BTreeMap<String, Tensor>, metadata: Option<(&str, String)>) -> Result<(), ModelError> {
     let info = metadata.map(|(k, v)| HashMap::from([(k.to_string(), v)]));
-    let bytes = safetensors::serialize(tensors.iter().map(|(k, v)| (k.as_str(), v)), info)
-        .map_err(|e| ModelError::io(path, e))?;
+    let bytes = safetensors::serialize(tensors.iter().map(|(k, v)| (k.as_str(), v)), info).map_err(|e| ModelError::io(path, e))?;
     std::fs::write(path, bytes).map_err(|e| ModelError::io(path, e))
 }
 
@@ -70,8 +69,7 @@ impl ModelFile {
     pub fn read(dir: &Path) -> Result<ModelFile, ModelError> {
         let path = dir.join(MODEL_JSON);
         let text = std::fs::read_to_string(&path).map_err(|e| ModelError::io(&path, e))?;
-        let m: ModelFile =
-            serde_json::from_str(&text).map_err(|e| ModelError::Format { path: path.clone(), reason: e.to_string() })?;
+        let m: ModelFile = serde_json::from_str(&text).map_err(|e| ModelError::Format { path: path.clone(), reason: e.to_string() })?;
         if m.format != FORMAT {
             return Err(ModelError::Format { path, reason: format!("format {} (this build reads {FORMAT})", m.format) });
         }

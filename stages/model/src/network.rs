@@ -12,8 +12,8 @@ use crate::encoder::Encoder;
 use crate::init::Init;
 use crate::layers::{Linear, Mode};
 use crate::mlp::Mlp;
-use crate::params::Variant;
 use crate::param_store::{ParamStore, Vb};
+use crate::params::Variant;
 use crate::ModelError;
 
 pub enum Body {

@@ -65,10 +65,7 @@ impl Normaliser {
             vel = vel.max(first[0].hypot(first[1]));
             ang = ang.max(first[2].abs());
         }
-        let pt = clouds
-            .flat_map(|c| c.iter())
-            .map(|p| (p[0] as f64).hypot(p[1] as f64).hypot(p[2] as f64))
-            .fold(0f64, f64::max);
+        let pt = clouds.flat_map(|c| c.iter()).map(|p| (p[0] as f64).hypot(p[1] as f64).hypot(p[2] as f64)).fold(0f64, f64::max);
         let smax = scales.flat_map(|s| s.into_iter()).fold(0f64, f64::max);
         Normaliser {
             com_max: or_one(com),
@@ -142,11 +139,8 @@ mod tests {
         let a: Vec<State> = vec![[1.0, 0.0, -3.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 3.0, 4.0, -2.0]];
         let b: Vec<State> = vec![[0.0, 2.0, 1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0, 0.0, 0.5]];
         let clouds: Vec<Vec<[f32; 3]>> = vec![vec![[0.0, 0.3, 0.4]]];
-        let n = Normaliser::fit(
-            [a.as_slice(), b.as_slice()].into_iter(),
-            clouds.iter().map(|c| c.as_slice()),
-            [[1.0, 2.0, 0.5]].into_iter(),
-        );
+        let n =
+            Normaliser::fit([a.as_slice(), b.as_slice()].into_iter(), clouds.iter().map(|c| c.as_slice()), [[1.0, 2.0, 0.5]].into_iter());
         assert_eq!(n.com_max, 5.0);
         assert_eq!(n.total_rot_max, 2.0);
         assert_eq!(n.init_vel_max, 2.0);

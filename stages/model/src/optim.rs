@@ -32,11 +32,12 @@ fn fused<T: Activation>(p: &Tensor, g: &Tensor, (m, v): (&Tensor, &Tensor), step
     with_all::<T, _>(&[p, g, m, v], |t| {
         let &[p, g, m, v] = t else { unreachable!("four tensors") };
         const CHUNK: usize = 1 << 14;
-        np.par_chunks_mut(CHUNK).zip(nm.par_chunks_mut(CHUNK)).zip(nv.par_chunks_mut(CHUNK)).enumerate().for_each(
-            |(c, ((op, om), ov))| {
-                let r = c * CHUNK..c * CHUNK + op.len();
-                let (p, g, m, v) = (&p[r.clone()], &g[r.clone()], &m[r.clone()], &v[r]);
-                simd::dispatch(#[inline(always)] || {
+        np.par_chunks_mut(CHUNK).zip(nm.par_chunks_mut(CHUNK)).zip(nv.par_chunks_mut(CHUNK)).enumerate().for_each(|(c, ((op, om), ov))| {
+            let r = c * CHUNK..c * CHUNK + op.len();
+            let (p, g, m, v) = (&p[r.clone()], &g[r.clone()], &m[r.clone()], &v[r]);
+            simd::dispatch(
+                #[inline(always)]
+                || {
                     for k in 0..op.len() {
                         let mk = b1 * m[k] + (one - b1) * g[k];
                         let vk = b2 * v[k] + (one - b2) * g[k] * g[k];
@@ -44,9 +45,9 @@ fn fused<T: Activation>(p: &Tensor, g: &Tensor, (m, v): (&Tensor, &Tensor), step
                         ov[k] = vk;
                         op[k] = p[k] - lr_t * mk / (vk.sqrt_() + eps);
                     }
-                })
-            },
-        )
+                },
+            )
+        })
     })?;
     let t = |d: Vec<T>| Tensor::from_vec(d, p.shape(), p.device());
     Ok((t(np)?, t(nm)?, t(nv)?))

@@ -33,12 +33,7 @@ impl ParamStore {
 
     /// A store whose tensors come from `tensors` (e.g. a safetensors file).
     pub fn from_tensors(tensors: HashMap<String, Tensor>, dtype: DType, device: &Device) -> Arc<ParamStore> {
-        Arc::new(ParamStore {
-            entries: Mutex::default(),
-            source: Mutex::new(Some(tensors)),
-            device: device.clone(),
-            dtype,
-        })
+        Arc::new(ParamStore { entries: Mutex::default(), source: Mutex::new(Some(tensors)), device: device.clone(), dtype })
     }
 
     pub fn root(self: &Arc<Self>) -> Vb {

@@ -249,10 +249,7 @@ impl Params for TrainParams {
         }
         check_range("windows_per_cloud", self.windows_per_cloud, 1, self.batch)?;
         if !self.batch.is_multiple_of(self.windows_per_cloud()) {
-            return Err(ParamError::Invalid {
-                key: "windows_per_cloud".into(),
-                reason: format!("must divide batch = {}", self.batch),
-            });
+            return Err(ParamError::Invalid { key: "windows_per_cloud".into(), reason: format!("must divide batch = {}", self.batch) });
         }
         // Batch norm in the shape head needs at least two clouds per step.
         if self.batch / self.windows_per_cloud() < 2 {

@@ -32,13 +32,7 @@ where
         .y_label_area_size(60)
         .build_cartesian_2d(0f64..xmax, (lo - pad)..(hi + pad))
         .map_err(|x| e(&x))?;
-    chart
-        .configure_mesh()
-        .x_desc("step")
-        .y_desc("loss")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|x| e(&x))?;
+    chart.configure_mesh().x_desc("step").y_desc("loss").label_style(("sans-serif", 14)).draw().map_err(|x| e(&x))?;
     chart
         .draw_series(LineSeries::new(train, &BLUE))
         .map_err(|x| e(&x))?

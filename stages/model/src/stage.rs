@@ -1,6 +1,6 @@
 //! The `train` stage kind: trains one model on a dataset artifact.
 
-use stage_api::{InputSlot, TypedStage, StageContext, StageError};
+use stage_api::{InputSlot, StageContext, StageError, TypedStage};
 
 use crate::params::TrainParams;
 use crate::train::train;
@@ -15,11 +15,11 @@ static INPUTS: [InputSlot; 1] = [InputSlot {
 }];
 
 impl TypedStage for TrainStage {
-const USES_DEVICE: bool = true;
-const KIND: &'static str = "train";
-const ABOUT: &'static str = "Trains a PointNet + recurrent Gaussian dynamics model (or a baseline) on a dataset";
-const INPUTS: &'static [InputSlot] = &INPUTS;
-type Params = TrainParams;
+    const USES_DEVICE: bool = true;
+    const KIND: &'static str = "train";
+    const ABOUT: &'static str = "Trains a PointNet + recurrent Gaussian dynamics model (or a baseline) on a dataset";
+    const INPUTS: &'static [InputSlot] = &INPUTS;
+    type Params = TrainParams;
     fn threads_for(&self, _params: &Self::Params, _available: usize) -> usize {
         // One thread each, so that two trainings run side by side: measured on the default
         // widths at 256 points, a step takes 81 ms on two threads and 93–96 ms on one while

@@ -12,7 +12,7 @@ use stage_api::{StageContext, StageError};
 use crate::checkpoint::{self, Checkpoint};
 use crate::config::ModelConfig;
 use crate::data::batch::BatchMaker;
-use crate::data::dataset::{TrainingSet, Sim};
+use crate::data::dataset::{Sim, TrainingSet};
 use crate::data::sampler::Sampler;
 use crate::data::windows::random_start;
 use crate::device::device;
@@ -125,10 +125,8 @@ fn batch_loss(
     }
     let k = p.windows_per_cloud();
     let mut wrng = stream(seed, "windows", step as u64);
-    let starts: Vec<Vec<usize>> = sims
-        .iter()
-        .map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect())
-        .collect();
+    let starts: Vec<Vec<usize>> =
+        sims.iter().map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect()).collect();
     let mut nrng = stream(seed, "input_noise", step as u64);
     let noise = (p.input_noise > 0.0).then_some((p.input_noise, &mut nrng));
     let b = maker.sequences(sims, &starts, sub, noise)?;
@@ -137,7 +135,12 @@ fn batch_loss(
 
 /// The step and loss history of the checkpoint in `ctx.checkpoint_dir` written with these
 /// parameters, restored into `net` and `adam`; `None` if there is none.
-fn resume(ctx: &StageContext, params_json: &serde_json::Value, net: &Network, adam: &mut Adam) -> Result<Option<(usize, Vec<LossRow>)>, crate::ModelError> {
+fn resume(
+    ctx: &StageContext,
+    params_json: &serde_json::Value,
+    net: &Network,
+    adam: &mut Adam,
+) -> Result<Option<(usize, Vec<LossRow>)>, crate::ModelError> {
     let Some((ck, tensors)) = checkpoint::load(&ctx.checkpoint_dir, params_json)? else { return Ok(None) };
     net.store.restore(&tensors)?;
     adam.restore(&tensors, ck.adam_t)?;
@@ -173,7 +176,14 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
     let save_checkpoint = |step: usize, history: &[LossRow], adam: &Adam| -> Result<(), StageError> {
         let mut tensors = net.store.tensors();
         tensors.extend(adam.state());
-        let ck = Checkpoint { step, adam_t: adam.t, history: history.to_vec(), params: params_json.clone(), tensors_file: String::new(), history_file: String::new() };
+        let ck = Checkpoint {
+            step,
+            adam_t: adam.t,
+            history: history.to_vec(),
+            params: params_json.clone(),
+            tensors_file: String::new(),
+            history_file: String::new(),
+        };
         checkpoint::save(&ctx.checkpoint_dir, &ck, &tensors)?;
         Ok(())
     };
@@ -186,11 +196,8 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
         let value = train_step(&net, &mut adam, &batches, step, lr)?;
 
         let done = step + 1;
-        let val_loss = if (p.val_every > 0 && done % p.val_every == 0) || done == p.steps {
-            validation.loss(&net, &maker, p)?
-        } else {
-            None
-        };
+        let val_loss =
+            if (p.val_every > 0 && done % p.val_every == 0) || done == p.steps { validation.loss(&net, &maker, p)? } else { None };
         if let Some(v) = val_loss {
             ctx.log(format!("step {done}: loss {value:.4}, validation loss {v:.4}, lr {lr:.3e}"));
         }
@@ -216,7 +223,13 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
 /// run of the same parameters. A checkpoint that cannot be read is set aside and the training
 /// starts over from freshly initialised weights (a restore that failed half-way may have
 /// overwritten some).
-fn start_or_resume(ctx: &StageContext, cfg: &ModelConfig, params_json: &serde_json::Value, net: &mut Network, adam: &mut Adam) -> Result<(usize, Vec<LossRow>), StageError> {
+fn start_or_resume(
+    ctx: &StageContext,
+    cfg: &ModelConfig,
+    params_json: &serde_json::Value,
+    net: &mut Network,
+    adam: &mut Adam,
+) -> Result<(usize, Vec<LossRow>), StageError> {
     match resume(ctx, params_json, net, adam) {
         Ok(Some((step, history))) => {
             ctx.log(format!("resuming from the checkpoint after step {step}"));

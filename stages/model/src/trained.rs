@@ -16,10 +16,10 @@ use crate::layers::Mode;
 use crate::model_file::{ModelFile, WEIGHTS};
 use crate::network::Network;
 use crate::normalise::Normaliser;
-use crate::params::Variant;
-use stage_api::rollout_rules::{PoseIntegration, RestRule};
 use crate::param_store::ParamStore;
+use crate::params::Variant;
 use crate::ModelError;
+use stage_api::rollout_rules::{PoseIntegration, RestRule};
 
 pub use stage_api::dynamics::{DynamicsKind, TeacherForced};
 pub use stage_api::State;
@@ -106,10 +106,7 @@ impl TrainedModel {
 
     /// Per trajectory, the frame it is predicted in: its heading frame, or the world.
     fn headings(&self, initial: &[State]) -> Vec<Heading> {
-        initial
-            .iter()
-            .map(|s| if self.file.config.heading_frame { Heading::of(s) } else { Heading::default() })
-            .collect()
+        initial.iter().map(|s| if self.file.config.heading_frame { Heading::of(s) } else { Heading::default() }).collect()
     }
 
     /// Clouds seen in each trajectory's frame (unchanged in the world frame).
@@ -243,11 +240,7 @@ impl TrainedModel {
         let n = &self.file.normaliser;
         let init: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| n.to_normalised(&h.to_canonical(s))).collect();
         let rolled = self.rollout_rows(&shape, &init, steps, None)?;
-        Ok(rolled
-            .into_iter()
-            .zip(&headings)
-            .map(|(t, h)| t.iter().map(|s| h.to_world(&n.to_si(s))).collect())
-            .collect())
+        Ok(rolled.into_iter().zip(&headings).map(|(t, h)| t.iter().map(|s| h.to_world(&n.to_si(s))).collect()).collect())
     }
 
     /// N sampled rollouts per trajectory from its initial state: [trajectory][sample][step].
@@ -270,21 +263,14 @@ impl TrainedModel {
         let n = &self.file.normaliser;
         let owner: Vec<u32> = (0..clouds.len() as u32).flat_map(|i| std::iter::repeat_n(i, samples)).collect();
         let rows = shape.index_select(&Tensor::new(owner.as_slice(), &self.device)?, 0)?;
-        let init: Vec<State> = initial
-            .iter()
-            .zip(&headings)
-            .flat_map(|(s, h)| std::iter::repeat_n(n.to_normalised(&h.to_canonical(s)), samples))
-            .collect();
+        let init: Vec<State> =
+            initial.iter().zip(&headings).flat_map(|(s, h)| std::iter::repeat_n(n.to_normalised(&h.to_canonical(s)), samples)).collect();
         let mut rngs: Vec<_> = (0..init.len()).map(|r| stage_api::rng::stream(seed, "rollout", r as u64)).collect();
         let rolled = self.rollout_rows(&rows, &init, steps, Some(&mut rngs))?;
         let mut out = Vec::with_capacity(clouds.len());
         let mut it = rolled.into_iter();
         for h in &headings {
-            out.push(
-                (0..samples)
-                    .map(|_| it.next().expect("one per row").iter().map(|s| h.to_world(&n.to_si(s))).collect())
-                    .collect(),
-            );
+            out.push((0..samples).map(|_| it.next().expect("one per row").iter().map(|s| h.to_world(&n.to_si(s))).collect()).collect());
         }
         Ok(out)
     }
@@ -361,10 +347,8 @@ impl TrainedModel {
         let Some((headings, shape)) = self.encode(clouds, initial)? else { return Ok(Vec::new()) };
         let n = &self.file.normaliser;
         let canonical: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| h.to_canonical(s)).collect();
-        let vel: Vec<f32> = canonical
-            .iter()
-            .flat_map(|s| n.to_normalised(s)[..VEL_DIMS].iter().map(|&v| v as f32).collect::<Vec<_>>())
-            .collect();
+        let vel: Vec<f32> =
+            canonical.iter().flat_map(|s| n.to_normalised(s)[..VEL_DIMS].iter().map(|&v| v as f32).collect::<Vec<_>>()).collect();
         let vel = Tensor::from_vec(vel, (initial.len(), VEL_DIMS), &self.device)?;
         let pred = self.net.final_pose(&shape, &vel, Mode::Eval)?.to_vec2::<f32>()?;
         let k = [n.com_max, n.com_max, n.total_rot_max];

@@ -79,7 +79,8 @@ fn two_trainings_give_identical_weight_bytes() {
     let tmp = tempfile::tempdir().unwrap();
     common::write_dataset(&tmp.path().join("data"), 12);
     let run = |name: &str| {
-        let ctx = common::context(&tmp.path().join("data"), tmp.path().join(name), common::tiny_params(serde_json::json!({"train_points": 24})));
+        let ctx =
+            common::context(&tmp.path().join("data"), tmp.path().join(name), common::tiny_params(serde_json::json!({"train_points": 24})));
         TrainStage.run(&ctx).unwrap();
         std::fs::read(ctx.out("weights.safetensors")).unwrap()
     };
@@ -101,7 +102,11 @@ fn one_and_two_threads_give_identical_weight_bytes() {
         let mut extra = extra.clone();
         extra["model"] = serde_json::json!(model);
         let run = |threads: usize| {
-            let mut ctx = common::context(&tmp.path().join("data"), tmp.path().join(format!("{model}-{threads}")), common::tiny_params(extra.clone()));
+            let mut ctx = common::context(
+                &tmp.path().join("data"),
+                tmp.path().join(format!("{model}-{threads}")),
+                common::tiny_params(extra.clone()),
+            );
             ctx.threads = threads;
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| TrainStage.run(&ctx)).unwrap();

@@ -22,5 +22,8 @@ pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), Repo
         stopping::NOTE,
         count_list(&counts)
     );
-    Ok((ReportTable { name: "ablation".into(), title: "Beyond the report: one change at a time (Cylinders, LSTM-3)".into(), cells: all }, note))
+    Ok((
+        ReportTable { name: "ablation".into(), title: "Beyond the report: one change at a time (Cylinders, LSTM-3)".into(), cells: all },
+        note,
+    ))
 }

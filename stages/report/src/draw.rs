@@ -94,11 +94,7 @@ fn fit(((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)), pixels: (u32, u32)) -> ((
 }
 
 /// Draws a panel of footprints with axes in metres over the given bounds.
-pub fn draw_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    panel: &Panel,
-    view: ((f64, f64), (f64, f64)),
-) -> Result<(), String> {
+pub fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, view: ((f64, f64), (f64, f64))) -> Result<(), String> {
     let (label_x, label_y) = (28u32, 44u32);
     let (w, h) = area.dim_in_pixel();
     let plot = (w.saturating_sub(label_y + 10), h.saturating_sub(label_x + 30));

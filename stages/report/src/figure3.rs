@@ -27,11 +27,7 @@ fn family(shown: &[Shown]) -> String {
     shown.first().map(|s| s.object_id.split('/').next().unwrap_or_default().to_string()).unwrap_or_default()
 }
 
-pub fn build(
-    inputs: &[(String, PathBuf)],
-    data: &[PathBuf],
-    examples: usize,
-) -> Result<(Figure3, String), ReportError> {
+pub fn build(inputs: &[(String, PathBuf)], data: &[PathBuf], examples: usize) -> Result<(Figure3, String), ReportError> {
     let all: Vec<Vec<Shown>> = inputs.iter().map(|(_, d)| rollouts::read(d)).collect::<Result<_, _>>()?;
     // The evaluations of each family, in the order the families first appear; each family's
     // models are the columns (row labels are unique, so a family's own may carry its name), and

@@ -27,19 +27,12 @@ pub fn frames(last: usize) -> Vec<usize> {
     (0..FRAMES).map(|i| ((i * last) as f64 / (FRAMES - 1) as f64).round() as usize).collect()
 }
 
-pub fn build(
-    inputs: &[(String, PathBuf)],
-    data: &[PathBuf],
-    examples: usize,
-) -> Result<(Figure4, String), ReportError> {
+pub fn build(inputs: &[(String, PathBuf)], data: &[PathBuf], examples: usize) -> Result<(Figure4, String), ReportError> {
     let mut chosen: Vec<(&str, Shown)> = Vec::new();
     for (label, dir) in inputs {
         let shown = rollouts::read(dir)?;
         if shown.is_empty() {
-            return Err(ReportError::Input(format!(
-                "{}: no stored test trajectory (evaluate with qualitative > 0)",
-                dir.display()
-            )));
+            return Err(ReportError::Input(format!("{}: no stored test trajectory (evaluate with qualitative > 0)", dir.display())));
         }
         chosen.extend(shown.into_iter().take(examples).map(|s| (label.as_str(), s)));
     }
@@ -58,7 +51,11 @@ pub fn build(
             .into_iter()
             .map(|f| Panel {
                 // The first panel of a row names the object; the others only the time.
-                title: if f == 0 { format!("{label} · {} · t = 0 s", s.object_id) } else { format!("t = {:.2} s", f as f64 * FRAME_DT_S) },
+                title: if f == 0 {
+                    format!("{label} · {} · t = 0 s", s.object_id)
+                } else {
+                    format!("t = {:.2} s", f as f64 * FRAME_DT_S)
+                },
                 shapes: vec![
                     (footprint::place(hull, s.scale, s.truth[0]), INITIAL),
                     (footprint::place(hull, s.scale, s.truth[f]), SIMULATED),

@@ -62,9 +62,8 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
         let (mut pos, mut rot) = (Vec::new(), Vec::new());
         for dir in dirs {
             let steps = means_by(&evaluation_file(dir, PER_STEP)?, "step", &["pos_cm", "rot_deg"])?;
-            let last = steps
-                .last()
-                .ok_or_else(|| ReportError::Input(format!("{}: no per-step errors (a no-RNN model?)", dir.display())))?;
+            let last =
+                steps.last().ok_or_else(|| ReportError::Input(format!("{}: no per-step errors (a no-RNN model?)", dir.display())))?;
             if keys.is_empty() {
                 counts.push(format!("{label} {}", last.count));
                 keys = steps.iter().map(|k| k.key).collect();
@@ -83,8 +82,18 @@ pub fn build(inputs: &[(String, Vec<PathBuf>)]) -> Result<(Figure5, ReportTable,
             let values: Vec<Option<f64>> = per.iter().map(|c| pick(c)).collect();
             ReportCell::over(label, &column, &values, paper)
         };
-        cells.push(over(format!("step_{n}_pos_cm"), &pos, &|c| c.last().copied(), at_paper_step.then_some(p.last_step_pos_cm_from_original_script)));
-        cells.push(over(format!("step_{n}_rot_deg"), &rot, &|c| c.last().copied(), at_paper_step.then_some(p.last_step_rot_deg_from_original_script)));
+        cells.push(over(
+            format!("step_{n}_pos_cm"),
+            &pos,
+            &|c| c.last().copied(),
+            at_paper_step.then_some(p.last_step_pos_cm_from_original_script),
+        ));
+        cells.push(over(
+            format!("step_{n}_rot_deg"),
+            &rot,
+            &|c| c.last().copied(),
+            at_paper_step.then_some(p.last_step_rot_deg_from_original_script),
+        ));
         // Does the curve level out? The error at the last step over the error ten steps before
         // (1 = flat; the bar for "levels out" is 1.15).
         if keys.len() > 10 {
@@ -217,8 +226,7 @@ impl Figure5 {
             let sd = spread(s);
             pick(s).iter().enumerate().map(|(i, m)| m + sd.get(i).copied().filter(|x| x.is_finite()).unwrap_or(0.0)).collect()
         };
-        let t_max =
-            self.series.iter().flat_map(|s| s.t_s().last().copied()).fold(PAPER_LAST_STEP as f64 * FRAME_DT_S, f64::max);
+        let t_max = self.series.iter().flat_map(|s| s.t_s().last().copied()).fold(PAPER_LAST_STEP as f64 * FRAME_DT_S, f64::max);
         let y_max = top(self.series.iter().flat_map(upper), paper_value);
         let caption = format!("{} ({} axis)", if rot { "Rotation" } else { "Position" }, if log { "log" } else { "linear" });
         let mut builder = ChartBuilder::on(area);

@@ -65,5 +65,8 @@ pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), Repo
          baseline) predicts alike from both. Trajectories moving on from frame 0: {}.",
         counts.join(", ")
     );
-    Ok((ReportTable { name: "first_step".into(), title: "The first step of a rollout: fresh state against carried state".into(), cells }, note))
+    Ok((
+        ReportTable { name: "first_step".into(), title: "The first step of a rollout: fresh state against carried state".into(), cells },
+        note,
+    ))
 }

@@ -30,8 +30,7 @@ pub const MULTI_AVG: [Metric; 2] = [
     Metric { prefix: "multi_avg", unit: "rot_deg", source: "multi_avg_rot_deg" },
 ];
 /// The original code's single-step position error: per coordinate rather than Euclidean.
-pub const SINGLE_COORD: [Metric; 1] =
-    [Metric { prefix: "single_coord", unit: "pos_cm", source: "single_coord_pos_cm" }];
+pub const SINGLE_COORD: [Metric; 1] = [Metric { prefix: "single_coord", unit: "pos_cm", source: "single_coord_pos_cm" }];
 
 /// Cells for each row (in order), each group of metrics at each horizon, and the number of test
 /// trajectories behind each row.

@@ -3,13 +3,13 @@
 //! paper's.
 
 pub mod ablation;
-pub mod first_step;
 pub mod aggregate;
 pub mod draw;
 pub mod error;
 pub mod figure3;
 pub mod figure4;
 pub mod figure5;
+pub mod first_step;
 pub mod footprint;
 pub mod horizon_cells;
 pub mod long_table;

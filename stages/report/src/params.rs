@@ -62,7 +62,12 @@ impl ReportParams {
         }
         let total: usize = counts.iter().sum();
         if evaluations.len() != total {
-            return Err(format!("{} evaluations for {} row labels ({}) with {total} replicates in all", evaluations.len(), self.rows.len(), self.rows.join(", ")));
+            return Err(format!(
+                "{} evaluations for {} row labels ({}) with {total} replicates in all",
+                evaluations.len(),
+                self.rows.len(),
+                self.rows.join(", ")
+            ));
         }
         let mut at = 0;
         Ok(self
@@ -86,18 +91,12 @@ impl Default for ReportParams {
 impl Params for ReportParams {
     fn validate(&self) -> Result<(), ParamError> {
         if self.rows.is_empty() {
-            return Err(ParamError::Invalid {
-                key: "rows".into(),
-                reason: "name the row of each evaluation input".into(),
-            });
+            return Err(ParamError::Invalid { key: "rows".into(), reason: "name the row of each evaluation input".into() });
         }
         let mut seen: Vec<&str> = Vec::new();
         for r in &self.rows {
             if r.is_empty() || r.contains([',', '|', '\n', '"']) {
-                return Err(ParamError::Invalid {
-                    key: "rows".into(),
-                    reason: format!("`{r}` is not a usable row label"),
-                });
+                return Err(ParamError::Invalid { key: "rows".into(), reason: format!("`{r}` is not a usable row label") });
             }
             if seen.contains(&r.as_str()) {
                 return Err(ParamError::Invalid { key: "rows".into(), reason: format!("`{r}` appears twice") });

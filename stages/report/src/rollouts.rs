@@ -62,10 +62,7 @@ pub fn read(dir: &Path) -> Result<Vec<Shown>, ReportError> {
     let mut meta: BTreeMap<i64, (String, [f64; 3])> = BTreeMap::new();
     for i in 0..t.rows() {
         meta.entry(sim[i]).or_insert_with(|| (obj[i].clone(), [sx[i], sy[i], sz[i]]));
-        series
-            .entry((sim[i], source[i].clone(), sample[i]))
-            .or_default()
-            .push((frame[i], Pose { x: x[i], z: z[i], yaw: yaw[i] }));
+        series.entry((sim[i], source[i].clone(), sample[i])).or_default().push((frame[i], Pose { x: x[i], z: z[i], yaw: yaw[i] }));
     }
     let mut out: BTreeMap<i64, Shown> = BTreeMap::new();
     for ((s, src, _), mut frames) in series {

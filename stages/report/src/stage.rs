@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use stage_api::{InputSlot, ReportTable, TypedStage, StageContext, StageError};
+use stage_api::{InputSlot, ReportTable, StageContext, StageError, TypedStage};
 
 use crate::draw::render;
 use crate::error::ReportError;
@@ -28,10 +28,10 @@ const INPUTS: &[InputSlot] = &[
 ];
 
 impl TypedStage for ReportStage {
-const KIND: &'static str = "report";
-const ABOUT: &'static str = "One table or figure of the report, our numbers beside the paper's";
-const INPUTS: &'static [InputSlot] = INPUTS;
-type Params = ReportParams;
+    const KIND: &'static str = "report";
+    const ABOUT: &'static str = "One table or figure of the report, our numbers beside the paper's";
+    const INPUTS: &'static [InputSlot] = INPUTS;
+    type Params = ReportParams;
     fn produce(&self, ctx: &StageContext, p: &ReportParams) -> Result<(), StageError> {
         let evaluations = ctx.inputs_of("evaluations");
         let inputs = p.rows_of(evaluations).map_err(|reason| StageError::Input { slot: "evaluations".into(), reason })?;

@@ -12,8 +12,7 @@ use crate::stopping;
 use crate::ROTATION_NOTE;
 
 pub fn build(inputs: &[(String, PathBuf)]) -> Result<(ReportTable, String), ReportError> {
-    let (mut cells, counts) =
-        cells("table1", inputs, &[&SINGLE[..], &MULTI[..], &MULTI_AVG[..], &SINGLE_COORD[..]], &[15, 25])?;
+    let (mut cells, counts) = cells("table1", inputs, &[&SINGLE[..], &MULTI[..], &MULTI_AVG[..], &SINGLE_COORD[..]], &[15, 25])?;
     for (row, dir) in inputs {
         cells.extend(stopping::cells("table1", row, dir)?);
     }

@@ -53,11 +53,7 @@ pub struct Counts {
 pub fn read(dir: &Path) -> Result<Anomaly, ReportError> {
     let path = dir.join(ANOMALY);
     if !path.is_file() {
-        return Err(ReportError::Input(format!(
-            "{} is missing: is {} an `anomaly` artifact?",
-            path.display(),
-            dir.display()
-        )));
+        return Err(ReportError::Input(format!("{} is missing: is {} an `anomaly` artifact?", path.display(), dir.display())));
     }
     let text = std::fs::read_to_string(&path).map_err(|e| ReportError::io(&path, e))?;
     serde_json::from_str(&text).map_err(|e| ReportError::Json { path, reason: e.to_string() })

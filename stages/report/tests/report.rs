@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use stage_api::schema::evaluation::{FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, StoppingRow, Stopping};
+use stage_api::schema::evaluation::{
+    FinalState, FinalStateRow, HorizonErrorRow, PerStep, PerTrajectory, RolloutRow, Rollouts, StepErrorRow, Stopping, StoppingRow,
+};
 use stage_api::schema::MeshVertices;
 use stage_api::{ReportTable, Stage, StageContext};
 use stage_report::ReportStage;
@@ -44,7 +46,14 @@ fn evaluation(dir: &Path, scale: f64, horizons: &[i64]) -> PathBuf {
     t.write(dir).unwrap();
     let mut finals = FinalState::default();
     for (sim, pos, rot) in [(1, 2.0, 1.0), (2, 6.0, 2.0)] {
-        let row = FinalStateRow { sim_id: sim, object_id: "cylinders/007".into(), frames: 20, steps: 30, final_pos_cm: pos * scale, final_rot_deg: rot * scale };
+        let row = FinalStateRow {
+            sim_id: sim,
+            object_id: "cylinders/007".into(),
+            frames: 20,
+            steps: 30,
+            final_pos_cm: pos * scale,
+            final_rot_deg: rot * scale,
+        };
         finals.push(row);
     }
     finals.write(dir).unwrap();
@@ -77,7 +86,20 @@ fn rollouts(dir: &Path, scale: f64) {
     let mut t = Rollouts::default();
     for (sim_id, source, frame, x, z, yaw) in rows {
         let (object_id, source, t_s) = ("cylinders/007".to_string(), source.to_string(), frame as f64 / 6.0);
-        t.push(RolloutRow { sim_id, object_id, source, frame, t_s, x, z, yaw, scale_x: 1.2, scale_y: 1.0, scale_z: 0.7, ..RolloutRow::default() });
+        t.push(RolloutRow {
+            sim_id,
+            object_id,
+            source,
+            frame,
+            t_s,
+            x,
+            z,
+            yaw,
+            scale_x: 1.2,
+            scale_y: 1.0,
+            scale_z: 0.7,
+            ..RolloutRow::default()
+        });
     }
     t.write(dir).unwrap();
 }
@@ -143,7 +165,9 @@ fn table1_means_sit_beside_the_paper_values() {
     // 4 rows × (8 report + 4 averaged + 2 per-coordinate + 2 stopping) columns.
     assert_eq!(lines.len(), 1 + 4 * 16);
     // The stopping cells are the means over the simulations at rest early: (1 + 3) / 2 · scale.
-    let stop = |col: &str| lines.iter().find(|l| l.starts_with(&format!("lstm3,{col},mean,"))).unwrap().split(',').nth(3).unwrap().parse::<f64>().unwrap();
+    let stop = |col: &str| {
+        lines.iter().find(|l| l.starts_with(&format!("lstm3,{col},mean,"))).unwrap().split(',').nth(3).unwrap().parse::<f64>().unwrap()
+    };
     assert!((stop("stop_speed_cm_s") - 10.0 * stop("stop_omega_rad_s")).abs() < 1e-9 && stop("stop_speed_cm_s") > 0.0);
     let json: ReportTable = serde_json::from_str(&std::fs::read_to_string(out.join("table1.json")).unwrap()).unwrap();
     assert_eq!(json.name, "table1");
@@ -203,16 +227,9 @@ fn replicates_of_a_row_give_its_mean_and_spread() {
 fn table2_and_table3_rows_follow_the_labels() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let evals: Vec<PathBuf> =
-        [("a", 1.0), ("b", 2.0), ("c", 4.0)].iter().map(|(n, s)| evaluation(&d.join(n), *s, &[15, 25])).collect();
+    let evals: Vec<PathBuf> = [("a", 1.0), ("b", 2.0), ("c", 4.0)].iter().map(|(n, s)| evaluation(&d.join(n), *s, &[15, 25])).collect();
     let out2 = d.join("out2");
-    run(
-        &out2,
-        serde_json::json!({"table": "table2", "rows": ["mugs", "trashcans", "combined"]}),
-        evals.clone(),
-        vec![],
-    )
-    .unwrap();
+    run(&out2, serde_json::json!({"table": "table2", "rows": ["mugs", "trashcans", "combined"]}), evals.clone(), vec![]).unwrap();
     let lines = csv_lines(&out2, "table2");
     assert_eq!(lines[1], "mugs,multi_15_pos_cm,mean,22.5,,1,3.36");
     assert!(lines.contains(&"trashcans,multi_15_rot_deg,mean,90,,1,11.18".to_string()), "{lines:?}");
@@ -346,8 +363,7 @@ fn figures_3_and_4_draw_footprints_from_the_meshes() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let data = dataset(&d.join("data"));
-    let evals: Vec<PathBuf> =
-        ["rnn", "gru", "lstm1", "lstm3"].iter().map(|n| evaluation(&d.join(n), 1.0, &[15])).collect();
+    let evals: Vec<PathBuf> = ["rnn", "gru", "lstm1", "lstm3"].iter().map(|n| evaluation(&d.join(n), 1.0, &[15])).collect();
     let out3 = d.join("out3");
     run(
         &out3,
@@ -363,13 +379,8 @@ fn figures_3_and_4_draw_footprints_from_the_meshes() {
     assert!(std::fs::read_to_string(out3.join("figure3.md")).unwrap().contains("cylinders/007"));
 
     let out4 = d.join("out4");
-    run(
-        &out4,
-        serde_json::json!({"table": "figure4", "rows": ["mug", "trashcan"], "examples": 1}),
-        evals[..2].to_vec(),
-        vec![data],
-    )
-    .unwrap();
+    run(&out4, serde_json::json!({"table": "figure4", "rows": ["mug", "trashcan"], "examples": 1}), evals[..2].to_vec(), vec![data])
+        .unwrap();
     assert_images(&out4, "figure4");
     let svg = std::fs::read_to_string(out4.join("figure4.svg")).unwrap();
     assert!(svg.matches("<polygon").count() >= 2 * 5 * 3);
@@ -382,8 +393,7 @@ fn mismatched_inputs_are_named() {
     let tmp = tempfile::tempdir().unwrap();
     let e = evaluation(&tmp.path().join("e"), 1.0, &[15]);
     let out = tmp.path().join("out");
-    let err =
-        run(&out, serde_json::json!({"table": "table1", "rows": ["a", "b"]}), vec![e.clone()], vec![]).unwrap_err();
+    let err = run(&out, serde_json::json!({"table": "table1", "rows": ["a", "b"]}), vec![e.clone()], vec![]).unwrap_err();
     assert!(err.contains("1 evaluations for 2 row labels"), "{err}");
     let err = run(&out, serde_json::json!({"table": "figure3", "rows": ["a"]}), vec![e.clone()], vec![]).unwrap_err();
     assert!(err.contains("data"), "{err}");

@@ -188,10 +188,8 @@ mod tests {
 
     #[test]
     fn degenerate_triangles_are_counted_and_dropped() {
-        let mut m = TriMesh::new(
-            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0]],
-            vec![[0, 1, 2], [0, 0, 1], [0, 1, 3]],
-        );
+        let mut m =
+            TriMesh::new(vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0]], vec![[0, 1, 2], [0, 0, 1], [0, 1, 3]]);
         assert_eq!(m.drop_degenerate(), 2);
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
     }

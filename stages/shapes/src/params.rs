@@ -208,7 +208,10 @@ impl Params for ShapesParams {
             check_range(&format!("cuboid.size[{k}]"), *v, 0.005, 10.0)?;
         }
         if s[1] / s[0].min(s[2]) > MAX_ASPECT {
-            return invalid("cuboid.size", &format!("a box more than {MAX_ASPECT} times as tall as its narrowest side tips over too easily"));
+            return invalid(
+                "cuboid.size",
+                &format!("a box more than {MAX_ASPECT} times as tall as its narrowest side tips over too easily"),
+            );
         }
         self.cylinder.validate("cylinder")?;
         self.mug.validate("mug")?;

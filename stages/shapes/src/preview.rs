@@ -68,11 +68,8 @@ pub fn write_previews(dir: &Path, title: &str, objects: &[ShapeObject], splits: 
             let side_centre = [c[0], b.min[1], c[2]];
             let side = render(&o.mesh, &SIDE, side_centre, (v / 2.0, v - 3.0), mpp, VIEW, VIEW);
             let top = render(&o.mesh, &TOP, c, (v / 2.0, v / 2.0), mpp, VIEW, VIEW);
-            let volume = if o.solid.volume < 1e-3 {
-                format!("{:.0} cm³", o.solid.volume * 1e6)
-            } else {
-                format!("{:.2} L", o.solid.volume * 1e3)
-            };
+            let volume =
+                if o.solid.volume < 1e-3 { format!("{:.0} cm³", o.solid.volume * 1e6) } else { format!("{:.2} L", o.solid.volume * 1e3) };
             let e = b.extent();
             Cell {
                 side,
@@ -87,7 +84,10 @@ pub fn write_previews(dir: &Path, title: &str, objects: &[ShapeObject], splits: 
         .collect();
     let rows = cells.len().div_ceil(COLUMNS).max(1);
     let size = ((COLUMNS * CELL_W) as u32, (TITLE_H + rows * CELL_H) as u32);
-    let subtitle = format!("side (x right, y up) and top (x right, z down) views; 1 px = {:.1} mm; blue train, green val, orange test, grey any", mpp * 1e3);
+    let subtitle = format!(
+        "side (x right, y up) and top (x right, z down) views; 1 px = {:.1} mm; blue train, green val, orange test, grey any",
+        mpp * 1e3
+    );
 
     let svg = dir.join("preview.svg");
     {
@@ -112,8 +112,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, subtitle
         let y0 = (TITLE_H + k / COLUMNS * CELL_H) as i32;
         for (v, img) in [&cell.side, &cell.top].into_iter().enumerate() {
             let vx = x0 + (v * (VIEW + 8)) as i32;
-            root.draw(&Rectangle::new([(vx, y0), (vx + VIEW as i32, y0 + VIEW as i32)], RGBColor(245, 245, 245).filled()))
-                .map_err(e)?;
+            root.draw(&Rectangle::new([(vx, y0), (vx + VIEW as i32, y0 + VIEW as i32)], RGBColor(245, 245, 245).filled())).map_err(e)?;
             draw_image(root, img, (vx, y0), cell.colour).map_err(e)?;
         }
         for (l, line) in cell.lines.iter().enumerate() {

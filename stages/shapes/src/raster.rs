@@ -35,7 +35,15 @@ impl Image {
 
 /// Renders `mesh` seen through `view` (Lambert shading, dimmed with depth if the view says so), the world point `centre` at pixel (`cx`, `cy`), with
 /// `metres_per_pixel`. Both sides of every triangle are lit, so open meshes render too.
-pub fn render(mesh: &TriMesh, view: &View, centre: Vec3, (cx, cy): (f64, f64), metres_per_pixel: f64, width: usize, height: usize) -> Image {
+pub fn render(
+    mesh: &TriMesh,
+    view: &View,
+    centre: Vec3,
+    (cx, cy): (f64, f64),
+    metres_per_pixel: f64,
+    width: usize,
+    height: usize,
+) -> Image {
     let light = vec3::normalize(vec3::add(
         vec3::add(vec3::scale(view.right, -0.35), vec3::scale(view.up, 0.55)),
         vec3::scale(view.toward_viewer, 0.75),
@@ -44,11 +52,7 @@ pub fn render(mesh: &TriMesh, view: &View, centre: Vec3, (cx, cy): (f64, f64), m
     let mut shade = vec![None; width * height];
     let project = |p: Vec3| {
         let d = vec3::sub(p, centre);
-        [
-            cx + vec3::dot(d, view.right) / metres_per_pixel,
-            cy - vec3::dot(d, view.up) / metres_per_pixel,
-            vec3::dot(d, view.toward_viewer),
-        ]
+        [cx + vec3::dot(d, view.right) / metres_per_pixel, cy - vec3::dot(d, view.up) / metres_per_pixel, vec3::dot(d, view.toward_viewer)]
     };
     for &t in &mesh.triangles {
         let [a, b, c] = mesh.corners(t);

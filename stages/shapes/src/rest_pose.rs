@@ -183,13 +183,7 @@ impl Support {
         let tol = CONTACT_TOL_REL * height;
         let outline = near(tol);
         let plan = convex_hull(vertices.iter().map(|v| [v[0], v[2]]).collect(), 0.0);
-        Ok(Support {
-            ground,
-            outline,
-            accepted: standing::footing(vertices).is_ok(),
-            plan_area: polygon_area(&plan),
-            tol,
-        })
+        Ok(Support { ground, outline, accepted: standing::footing(vertices).is_ok(), plan_area: polygon_area(&plan), tol })
     }
 
     /// How far the vertical through the centre of mass (the origin) is inside an outline, and the

@@ -17,8 +17,7 @@ pub const MIN_TIPPING_ANGLE: f64 = 13.0 * std::f64::consts::PI / 180.0;
 pub fn tipping_angle(mesh: &TriMesh, centre_of_mass: Vec3) -> f64 {
     let b = mesh.aabb();
     let tol = 1e-6 * b.diagonal();
-    let base: Vec<[f64; 2]> =
-        mesh.vertices.iter().filter(|v| v[1] <= b.min[1] + tol).map(|v| [v[0], v[2]]).collect();
+    let base: Vec<[f64; 2]> = mesh.vertices.iter().filter(|v| v[1] <= b.min[1] + tol).map(|v| [v[0], v[2]]).collect();
     let hull = stage_api::geometry::convex_hull(base, 0.0);
     if hull.len() < 3 {
         return 0.0;

@@ -4,15 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use stage_api::{InputSlot, TypedStage, StageContext, StageError};
+use stage_api::{InputSlot, StageContext, StageError, TypedStage};
 
 use crate::error::{MeshProblem, ShapeError};
 use crate::generators::generate;
 use crate::import::{folder_name, id_stems, mesh_files, read_mesh};
-use crate::object::{build_object, Method, ShapeObject};
-use crate::rest_pose::{distinct_rest_poses, random_rotation, IDENTITY};
 use crate::mesh::TriMesh;
+use crate::object::{build_object, Method, ShapeObject};
 use crate::params::{Family, ObjectSize, OnBadMesh, ShapesParams};
+use crate::rest_pose::{distinct_rest_poses, random_rotation, IDENTITY};
 use crate::split::split_objects;
 use crate::summary::family_summary;
 
@@ -20,11 +20,11 @@ use crate::summary::family_summary;
 pub struct ShapesStage;
 
 impl TypedStage for ShapesStage {
-const KIND: &'static str = "shapes";
-const ABOUT: &'static str = "Generates a shape family (cuboid, cylinders, mugs, trashcans) or imports a folder of meshes: \
+    const KIND: &'static str = "shapes";
+    const ABOUT: &'static str = "Generates a shape family (cuboid, cylinders, mugs, trashcans) or imports a folder of meshes: \
          meshes, mass properties, surface point clouds and an object split";
-const INPUTS: &'static [InputSlot] = &[];
-type Params = ShapesParams;
+    const INPUTS: &'static [InputSlot] = &[];
+    type Params = ShapesParams;
 
     fn threads_for(&self, params: &Self::Params, available: usize) -> usize {
         if params.family == Family::Cuboid {
@@ -84,16 +84,8 @@ fn generate_family(ctx: &StageContext, params: &ShapesParams, label: &str) -> Re
                 None => g.source,
             };
             let mut rng = stage_api::rng::stream(ctx.seed, "points", i as u64);
-            let object = build_object(
-                id.clone(),
-                label.to_string(),
-                source,
-                g.mesh,
-                params.voxel_size,
-                params.points_per_object,
-                &mut rng,
-            )
-            .map_err(|problem| ShapeError::BadMesh { path: PathBuf::from(&id), problem })?;
+            let object = build_object(id.clone(), label.to_string(), source, g.mesh, params.voxel_size, params.points_per_object, &mut rng)
+                .map_err(|problem| ShapeError::BadMesh { path: PathBuf::from(&id), problem })?;
             ctx.progress.inc(1);
             Ok(object)
         })
@@ -140,8 +132,8 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, F
         .enumerate()
         .map(|(i, (path, stem))| {
             let source = path.strip_prefix(&dir).unwrap_or(path).to_string_lossy().replace('\\', "/");
-            let object = read_mesh(path)?
-                .and_then(|mesh| import_mesh(mesh, format!("{label}/{stem}"), &label, source, params, ctx.seed, i));
+            let object =
+                read_mesh(path)?.and_then(|mesh| import_mesh(mesh, format!("{label}/{stem}"), &label, source, params, ctx.seed, i));
             ctx.progress.inc(1);
             Ok(object)
         })

@@ -9,8 +9,25 @@ use stage_api::{Stage, StageContext, StageError, Table};
 use stage_shapes::{cuboid, cylinder, ShapesStage, TriMesh};
 
 const OBJECT_COLUMNS: [&str; 19] = [
-    "object_id", "family", "split", "volume", "sxx", "syy", "szz", "sxy", "sxz", "syz", "min_x", "min_y", "min_z",
-    "max_x", "max_y", "max_z", "method", "triangles", "source",
+    "object_id",
+    "family",
+    "split",
+    "volume",
+    "sxx",
+    "syy",
+    "szz",
+    "sxy",
+    "sxz",
+    "syz",
+    "min_x",
+    "min_y",
+    "min_z",
+    "max_x",
+    "max_y",
+    "max_z",
+    "method",
+    "triangles",
+    "source",
 ];
 
 /// Runs the stage with `params` into `out`, returning its log lines.
@@ -38,7 +55,9 @@ fn count(values: &[String], want: &str) -> usize {
 #[test]
 fn families_have_the_reported_counts_and_are_byte_for_byte_reproducible() {
     let tmp = tempfile::tempdir().unwrap();
-    for (family, n, splits) in [("cuboid", 1, [0, 0, 0, 1]), ("cylinders", 200, [144, 16, 40, 0]), ("mugs", 37, [27, 3, 7, 0]), ("trashcans", 47, [34, 4, 9, 0])] {
+    for (family, n, splits) in
+        [("cuboid", 1, [0, 0, 0, 1]), ("cylinders", 200, [144, 16, 40, 0]), ("mugs", 37, [27, 3, 7, 0]), ("trashcans", 47, [34, 4, 9, 0])]
+    {
         let (a, b) = (tmp.path().join(format!("{family}-a")), tmp.path().join(format!("{family}-b")));
         let log = run(serde_json::json!({ "family": family }), &a).unwrap();
         run(serde_json::json!({ "family": family }), &b).unwrap();
@@ -208,7 +227,12 @@ fn a_folder_of_obj_stl_and_ply_imports_end_to_end_including_an_open_mesh() {
         let want = by_id(&o, "syy", "bins/closed");
         assert!((syy - want).abs() / want < 0.06, "{id}: syy {syy} vs {want}");
     }
-    assert_eq!(ShapesStage.external_inputs(&ShapesStage.params(serde_json::json!({"family": "mesh_dir", "mesh_dir": "meshes"}).as_object().unwrap()).unwrap()), vec![PathBuf::from("meshes")]);
+    assert_eq!(
+        ShapesStage.external_inputs(
+            &ShapesStage.params(serde_json::json!({"family": "mesh_dir", "mesh_dir": "meshes"}).as_object().unwrap()).unwrap()
+        ),
+        vec![PathBuf::from("meshes")]
+    );
 }
 
 fn bad_folder(tmp: &Path, name: &str, contents: &[u8]) -> PathBuf {
@@ -230,9 +254,10 @@ fn unusable_files_fail_naming_the_file_or_are_skipped_and_counted() {
     ];
     for (name, contents, problem) in cases {
         let dir = bad_folder(tmp.path(), name, contents);
-        let e = run(serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap() }), &tmp.path().join(format!("out-{name}")))
-            .unwrap_err()
-            .to_string();
+        let e =
+            run(serde_json::json!({ "family": "mesh_dir", "mesh_dir": dir.to_str().unwrap() }), &tmp.path().join(format!("out-{name}")))
+                .unwrap_err()
+                .to_string();
         assert!(e.contains(name) && e.contains(problem), "{name}: {e}");
     }
 
@@ -255,8 +280,11 @@ fn unusable_files_fail_naming_the_file_or_are_skipped_and_counted() {
     let only_bad = tmp.path().join("only-bad");
     std::fs::create_dir_all(&only_bad).unwrap();
     std::fs::write(only_bad.join("x.ply"), b"nope").unwrap();
-    let e = run(serde_json::json!({ "family": "mesh_dir", "mesh_dir": only_bad.to_str().unwrap(), "on_bad_mesh": "skip" }), &tmp.path().join("o2"))
-        .unwrap_err()
-        .to_string();
+    let e = run(
+        serde_json::json!({ "family": "mesh_dir", "mesh_dir": only_bad.to_str().unwrap(), "on_bad_mesh": "skip" }),
+        &tmp.path().join("o2"),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("only-bad") && e.contains("none of the 1"), "{e}");
 }

@@ -10,14 +10,8 @@ fn main() {
     let n: u64 = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(1000);
     let sets = vec![
         ("cuboids", vec![meshes::cuboid("cuboids/000", [0.6, 0.6, 0.6])]),
-        (
-            "cylinders",
-            vec![meshes::cylinder("cylinders/000", 0.3, 0.6, 48), meshes::cylinder("cylinders/001", 0.2, 0.8, 48)],
-        ),
-        (
-            "mugs",
-            vec![meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48), meshes::mug("mugs/001", 0.25, 0.5, 0.02, 0.04, 48)],
-        ),
+        ("cylinders", vec![meshes::cylinder("cylinders/000", 0.3, 0.6, 48), meshes::cylinder("cylinders/001", 0.2, 0.8, 48)]),
+        ("mugs", vec![meshes::cup("mugs/000", 0.3, 0.7, 0.03, 0.05, 48), meshes::mug("mugs/001", 0.25, 0.5, 0.02, 0.04, 48)]),
         ("trashcans", vec![meshes::bin_on_foot("trashcans/000", meshes::Bin::TALL, 48)]),
     ];
     for (name, objects) in sets {

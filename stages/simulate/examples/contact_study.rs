@@ -20,11 +20,7 @@ fn main() {
         (meshes::bin_on_foot("bin", meshes::Bin::TALL, 48), [1.0, 1.0, 1.0]),
         (meshes::bin_on_foot("bin", meshes::Bin::TALL, 48), [1.3, 0.9, 0.8]),
     ];
-    for kind in [
-        FrictionKind::Points,
-        FrictionKind::Rapier(FrictionModel::Coulomb),
-        FrictionKind::Rapier(FrictionModel::Simplified),
-    ] {
+    for kind in [FrictionKind::Points, FrictionKind::Rapier(FrictionModel::Coulomb), FrictionKind::Rapier(FrictionModel::Simplified)] {
         {
             println!("== {kind:?}");
             let cfg = PhysicsConfig { kind, ..PhysicsConfig::exact_corners(MU) };

@@ -3,8 +3,8 @@
 
 use rand::SeedableRng;
 use stage_simulate::impulse::draw_push;
-use stage_simulate::scene::{PhysicsConfig, Scene};
 use stage_simulate::params::OnUnstable;
+use stage_simulate::scene::{PhysicsConfig, Scene};
 use stage_simulate::stage::prepare;
 use stage_simulate::ShapeSet;
 
@@ -46,8 +46,14 @@ fn main() {
         }
         println!(
             "{} ({} triangles, foot {:?}, prism {}): push {:.0} us, world {:.0} us, step {:.2} us, pairs {pairs}, sweeps/step {:.2}",
-            p.obj.id, p.obj.triangles.len(), std::mem::discriminant(&obj.foot), obj.prism,
-            t_push * 1e6 / 20.0, t_new * 1e6 / 20.0, t_step * 1e6 / steps as f64, sweeps as f64 / steps as f64
+            p.obj.id,
+            p.obj.triangles.len(),
+            std::mem::discriminant(&obj.foot),
+            obj.prism,
+            t_push * 1e6 / 20.0,
+            t_new * 1e6 / 20.0,
+            t_step * 1e6 / steps as f64,
+            sweeps as f64 / steps as f64
         );
     }
 }

@@ -9,8 +9,7 @@ fn main() {
     let usage = "usage: run_stage SHAPES_DIR OUT_DIR [PARAMS_JSON] [THREADS]";
     let shapes = std::path::PathBuf::from(args.next().expect(usage));
     let out = std::path::PathBuf::from(args.next().expect(usage));
-    let raw: serde_json::Value =
-        serde_json::from_str(&args.next().unwrap_or_else(|| "{}".into())).expect("params JSON");
+    let raw: serde_json::Value = serde_json::from_str(&args.next().unwrap_or_else(|| "{}".into())).expect("params JSON");
     let threads: usize = args.next().map(|s| s.parse().expect("threads")).unwrap_or(2);
     std::fs::create_dir_all(&out).unwrap();
     let stage = SimulateStage;

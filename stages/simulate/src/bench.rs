@@ -54,33 +54,21 @@ impl std::fmt::Display for BenchReport {
 
 /// Benchmarks the `simulate` stage on a shapes artifact with the given (raw) dataset parameters;
 /// `simulations` there sets the size of the run.
-pub fn bench(
-    shapes_dir: &Path,
-    params: &serde_json::Map<String, serde_json::Value>,
-    threads: usize,
-) -> Result<BenchReport, SimError> {
-    let p: SimulateParams = serde_json::from_value(normalize_params::<SimulateParams>(params)?)
-        .map_err(|e| SimError::Shapes(format!("parameters: {e}")))?;
+pub fn bench(shapes_dir: &Path, params: &serde_json::Map<String, serde_json::Value>, threads: usize) -> Result<BenchReport, SimError> {
+    let p: SimulateParams =
+        serde_json::from_value(normalize_params::<SimulateParams>(params)?).map_err(|e| SimError::Shapes(format!("parameters: {e}")))?;
     let objects = prepare(&ShapeSet::read(shapes_dir)?, p.scale[0], p.on_unstable)?.objects;
     bench_objects(&objects, &p, threads, 1)
 }
 
 /// Benchmarks prepared objects: one run on 1 thread, and one on `threads` if that is more.
-pub fn bench_objects(
-    objects: &[Prepared],
-    p: &SimulateParams,
-    threads: usize,
-    seed: u64,
-) -> Result<BenchReport, SimError> {
+pub fn bench_objects(objects: &[Prepared], p: &SimulateParams, threads: usize, seed: u64) -> Result<BenchReport, SimError> {
     let mut counts = [1, threads.max(1)].to_vec();
     counts.dedup();
     let mut runs = Vec::new();
     let mut steps = 0;
     for n in counts {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| SimError::Shapes(format!("thread pool: {e}")))?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| SimError::Shapes(format!("thread pool: {e}")))?;
         let start = Instant::now();
         let counters = Counters::default();
         pool.install(|| -> Result<(), SimError> {

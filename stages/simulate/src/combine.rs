@@ -45,9 +45,9 @@ pub fn combine(dirs: &[PathBuf]) -> Result<Combined, SimError> {
         }
         let path = dir.join(Trajectories::FILE);
         for id in s.sim_id.iter_mut().chain(t.sim_id.iter_mut()) {
-            *id = *renumber.get(id).ok_or_else(|| {
-                SimError::Datasets(format!("{}: sim_id {id} is not in {}", path.display(), Simulations::FILE))
-            })?;
+            *id = *renumber
+                .get(id)
+                .ok_or_else(|| SimError::Datasets(format!("{}: sim_id {id} is not in {}", path.display(), Simulations::FILE)))?;
         }
         offset += s.rows() as i64;
         simulations.extend(&s);
@@ -74,9 +74,8 @@ pub fn combine(dirs: &[PathBuf]) -> Result<Combined, SimError> {
             }
         }
     }
-    let owned = |k: usize, ids: &[String]| -> Vec<usize> {
-        (0..ids.len()).filter(|&r| owner.get(&ids[r]).is_some_and(|o| o.0 == k)).collect()
-    };
+    let owned =
+        |k: usize, ids: &[String]| -> Vec<usize> { (0..ids.len()).filter(|&r| owner.get(&ids[r]).is_some_and(|o| o.0 == k)).collect() };
     let mut c = Combined {
         trajectories,
         simulations,

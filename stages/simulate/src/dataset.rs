@@ -61,13 +61,7 @@ pub fn run_config(p: &SimulateParams) -> RunConfig {
 /// and, if perturbed, the kick. A perturbed simulation is first run unperturbed to learn which
 /// frames move, then rerun from scratch with the kick (runs are deterministic, so the two agree up
 /// to the kick).
-pub fn simulate_one(
-    index: u64,
-    objects: &[Prepared],
-    p: &SimulateParams,
-    cfg: &RunConfig,
-    seed: u64,
-) -> Result<SimRecord, SimError> {
+pub fn simulate_one(index: u64, objects: &[Prepared], p: &SimulateParams, cfg: &RunConfig, seed: u64) -> Result<SimRecord, SimError> {
     // The object is the first draw of the simulation's stream, and attempt 0 continues that
     // stream; redraws get streams of their own.
     let mut first = Some(stream(seed, "simulation", index));
@@ -95,17 +89,7 @@ pub fn simulate_one(
         }
         match attempt_run.outcome {
             Outcome::Done(r) => {
-                return Ok(SimRecord {
-                    index,
-                    object,
-                    scale,
-                    push,
-                    run: r,
-                    kick,
-                    redraws_fell: fell,
-                    redraws_stuck: stuck,
-                    steps,
-                })
+                return Ok(SimRecord { index, object, scale, push, run: r, kick, redraws_fell: fell, redraws_stuck: stuck, steps })
             }
             Outcome::FellOver => fell += 1,
             Outcome::NeverAtRest => stuck += 1,

@@ -91,10 +91,7 @@ impl PointFriction {
         for i in 0..n {
             let j = [cross(r[i], [1.0, 0.0, 0.0]), cross(r[i], [0.0, 0.0, 1.0])];
             let a = [mat_vec(&inv_i, j[0]), mat_vec(&inv_i, j[1])];
-            kmat[i] = [
-                [self.inv_mass + dot(j[0], a[0]), dot(j[0], a[1])],
-                [dot(j[1], a[0]), self.inv_mass + dot(j[1], a[1])],
-            ];
+            kmat[i] = [[self.inv_mass + dot(j[0], a[0]), dot(j[0], a[1])], [dot(j[1], a[0]), self.inv_mass + dot(j[1], a[1])]];
             jac[i] = j;
             ang[i] = a;
         }
@@ -222,8 +219,7 @@ fn similarity(r: &[[f64; 3]; 3], a: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 
 fn inverse(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let c = |i: usize, j: usize| {
-        m[(i + 1) % 3][(j + 1) % 3] * m[(i + 2) % 3][(j + 2) % 3]
-            - m[(i + 1) % 3][(j + 2) % 3] * m[(i + 2) % 3][(j + 1) % 3]
+        m[(i + 1) % 3][(j + 1) % 3] * m[(i + 2) % 3][(j + 2) % 3] - m[(i + 1) % 3][(j + 2) % 3] * m[(i + 2) % 3][(j + 1) % 3]
     };
     let det = m[0][0] * c(0, 0) + m[0][1] * c(0, 1) + m[0][2] * c(0, 2);
     let mut out = [[0.0; 3]; 3];

@@ -166,8 +166,7 @@ mod tests {
 
     #[test]
     fn ray_hits_nearest_face_of_unit_cube() {
-        let v: Vec<P3> =
-            (0..8).map(|i| [(i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64 - 0.5, ((i >> 2) & 1) as f64 - 0.5]).collect();
+        let v: Vec<P3> = (0..8).map(|i| [(i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64 - 0.5, ((i >> 2) & 1) as f64 - 0.5]).collect();
         // Two triangles of the +x face and two of the −x face.
         let t = [[1, 3, 7], [1, 7, 5], [0, 4, 6], [0, 6, 2]];
         let (d, n) = ray_mesh([5.0, 0.1, 0.1], [-1.0, 0.0, 0.0], &v, &t).unwrap();

@@ -41,12 +41,7 @@ impl Push {
 /// the centre of mass gives the point (first hit); the direction d (point → centre of mass, length
 /// kept) plus a·p, with p the horizontal unit perpendicular and a ~ U(−force_dist_max,
 /// force_dist_max), redrawn until it points into the surface; the speed is U(speed).
-pub fn draw_push(
-    obj: &ScaledObject,
-    rng: &mut impl Rng,
-    speed: [f64; 2],
-    force_dist_max: f64,
-) -> Result<Push, SimError> {
+pub fn draw_push(obj: &ScaledObject, rng: &mut impl Rng, speed: [f64; 2], force_dist_max: f64) -> Result<Push, SimError> {
     let reach = obj.vertices.iter().map(|v| (v[0] * v[0] + v[2] * v[2]).sqrt()).fold(0.0, f64::max) * 2.0 + 1.0;
     for _ in 0..RAY_TRIES {
         let phi = uniform(rng, 0.0, std::f64::consts::TAU);

@@ -33,14 +33,7 @@ impl Mesh {
             *v = sub(*v, com);
         }
         let family = id.split('/').next().unwrap_or(id).to_string();
-        ShapeRecord {
-            id: id.into(),
-            family,
-            split: "any".into(),
-            mass,
-            vertices: self.vertices,
-            triangles: self.triangles,
-        }
+        ShapeRecord { id: id.into(), family, split: "any".into(), mass, vertices: self.vertices, triangles: self.triangles }
     }
 }
 
@@ -86,13 +79,7 @@ fn lathe(profile: &[(f64, f64)], closed: bool, segments: usize) -> (Vec<P3>, Vec
 /// An axis-aligned box shell with the given minimum corner and size.
 fn box_shell(min: P3, size: P3) -> (Vec<P3>, Vec<[u32; 3]>) {
     let v: Vec<P3> = (0..8)
-        .map(|i| {
-            [
-                min[0] + size[0] * (i & 1) as f64,
-                min[1] + size[1] * ((i >> 1) & 1) as f64,
-                min[2] + size[2] * ((i >> 2) & 1) as f64,
-            ]
-        })
+        .map(|i| [min[0] + size[0] * (i & 1) as f64, min[1] + size[1] * ((i >> 1) & 1) as f64, min[2] + size[2] * ((i >> 2) & 1) as f64])
         .collect();
     let centre = [min[0] + size[0] / 2.0, min[1] + size[1] / 2.0, min[2] + size[2] / 2.0];
     let quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]];
@@ -125,14 +112,7 @@ pub fn cylinder(id: &str, radius: f64, height: f64, segments: usize) -> ShapeRec
 }
 
 fn cup_profile(radius: f64, height: f64, wall: f64, base: f64, y0: f64) -> Vec<(f64, f64)> {
-    vec![
-        (0.0, y0),
-        (radius, y0),
-        (radius, y0 + height),
-        (radius - wall, y0 + height),
-        (radius - wall, y0 + base),
-        (0.0, y0 + base),
-    ]
+    vec![(0.0, y0), (radius, y0), (radius, y0 + height), (radius - wall, y0 + height), (radius - wall, y0 + base), (0.0, y0 + base)]
 }
 
 /// An open cup: a cylindrical wall of thickness `wall` on a closed base of thickness `base`.
@@ -169,8 +149,7 @@ pub struct Bin {
 
 impl Bin {
     /// The bin the tests and studies use: 0.3 m across, 0.8 m tall.
-    pub const TALL: Bin =
-        Bin { radius: 0.3, height: 0.8, wall: 0.02, base: 0.04, foot_outer: 0.27, foot_inner: 0.22, foot_height: 0.04 };
+    pub const TALL: Bin = Bin { radius: 0.3, height: 0.8, wall: 0.02, base: 0.04, foot_outer: 0.27, foot_inner: 0.22, foot_height: 0.04 };
 }
 
 /// The mesh of a [`Bin`], lathed with `segments` sides.

@@ -32,15 +32,11 @@ impl Prepared {
     /// Fails, naming the object, if it cannot stand upright on the plane. `min_scale` is the
     /// smallest y scale factor it will be simulated at.
     pub fn new(obj: ShapeRecord, min_scale: f64) -> Result<Prepared, SimError> {
-        let footprint = Footprint::detect(&obj.vertices, obj.mass.volume)
-            .map_err(|reason| SimError::CannotStand { object: obj.id.clone(), reason })?;
+        let footprint =
+            Footprint::detect(&obj.vertices, obj.mass.volume).map_err(|reason| SimError::CannotStand { object: obj.id.clone(), reason })?;
         // A box is one native cuboid at full height whatever its scale; anything else may need
         // the hull (a plain cylinder only once scaling makes it elliptic).
-        let rest = if footprint.prism && footprint.kind == FootKind::Rect {
-            None
-        } else {
-            rest_hull(&obj, &footprint, min_scale)
-        };
+        let rest = if footprint.prism && footprint.kind == FootKind::Rect { None } else { rest_hull(&obj, &footprint, min_scale) };
         Ok(Prepared { obj, footprint, rest })
     }
 
@@ -63,10 +59,8 @@ impl Prepared {
 
 fn rest_hull(obj: &ShapeRecord, footprint: &Footprint, min_scale: f64) -> Option<ConvexPolyhedron> {
     let y0 = footprint.min_y + LIFT / min_scale;
-    let pts: Vec<Vector> = points_above(&obj.vertices, &obj.triangles, y0)
-        .into_iter()
-        .map(|p| Vector::new(p[0] as f32, p[1] as f32, p[2] as f32))
-        .collect();
+    let pts: Vec<Vector> =
+        points_above(&obj.vertices, &obj.triangles, y0).into_iter().map(|p| Vector::new(p[0] as f32, p[1] as f32, p[2] as f32)).collect();
     if pts.len() < 4 {
         return None;
     }

@@ -158,10 +158,7 @@ impl Params for SimulateParams {
         }
         check_interval("speed", self.speed, 0.0, 100.0)?;
         if !(self.speed[0] > 0.0) {
-            return Err(ParamError::Invalid {
-                key: "speed".into(),
-                reason: "the lowest speed must be above 0 m/s".into(),
-            });
+            return Err(ParamError::Invalid { key: "speed".into(), reason: "the lowest speed must be above 0 m/s".into() });
         }
         check_range("force_dist_max", self.force_dist_max, 0.0, 100.0)?;
         check_range("record_every", self.record_every, 1, 10_000)?;
@@ -176,10 +173,7 @@ impl Params for SimulateParams {
         check_range("perturb_linear", self.perturb_linear, 0.0, 100.0)?;
         check_range("perturb_angular", self.perturb_angular, 0.0, 100.0)?;
         if self.unperturbed_twins && !self.perturb {
-            return Err(ParamError::Invalid {
-                key: "unperturbed_twins".into(),
-                reason: "only makes sense with `perturb: true`".into(),
-            });
+            return Err(ParamError::Invalid { key: "unperturbed_twins".into(), reason: "only makes sense with `perturb: true`".into() });
         }
         check_range("plot_trajectories", self.plot_trajectories, 0, 1000)?;
         Ok(())

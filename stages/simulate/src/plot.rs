@@ -76,9 +76,11 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, tracks: &
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
         // Heading: the body's x axis after a yaw θ about +y is (cos θ, −sin θ) in (x, z).
         chart
-            .draw_series(t.frames.iter().map(|&(x, z, yaw)| {
-                PathElement::new(vec![(x, z), (x + tick * yaw.cos(), z - tick * yaw.sin())], color.stroke_width(1))
-            }))
+            .draw_series(
+                t.frames.iter().map(|&(x, z, yaw)| {
+                    PathElement::new(vec![(x, z), (x + tick * yaw.cos(), z - tick * yaw.sin())], color.stroke_width(1))
+                }),
+            )
             .map_err(e)?;
         if let Some(&(x, z, _)) = t.frames.last() {
             chart.draw_series(std::iter::once(Circle::new((x, z), 4, color.filled()))).map_err(e)?;

@@ -32,8 +32,8 @@
 
 use rapier3d::math::Matrix;
 use rapier3d::prelude::{
-    ActiveHooks, ColliderBuilder, ContactModificationContext, FrictionModel, PhysicsHooks, PhysicsWorld, Pose,
-    RigidBodyBuilder, RigidBodyHandle, Rotation, SharedShape, Vector,
+    ActiveHooks, ColliderBuilder, ContactModificationContext, FrictionModel, PhysicsHooks, PhysicsWorld, Pose, RigidBodyBuilder,
+    RigidBodyHandle, Rotation, SharedShape, Vector,
 };
 
 use crate::footprint::FootShape;
@@ -296,19 +296,15 @@ fn colliders(obj: &ScaledObject) -> Vec<ColliderBuilder> {
     let yc = (obj.min_y + t / 2.0) as f32;
     let mut out = Vec::new();
     let foot = match &obj.foot {
-        FootShape::Rect(r) => {
-            ColliderBuilder::cuboid(r.half[0] as f32, (t / 2.0) as f32, r.half[1] as f32).position(Pose::from_parts(
-                Vector::new(r.center[0] as f32, yc, r.center[1] as f32),
-                Rotation::from_rotation_y(-r.angle as f32),
-            ))
-        }
+        FootShape::Rect(r) => ColliderBuilder::cuboid(r.half[0] as f32, (t / 2.0) as f32, r.half[1] as f32).position(Pose::from_parts(
+            Vector::new(r.center[0] as f32, yc, r.center[1] as f32),
+            Rotation::from_rotation_y(-r.angle as f32),
+        )),
         FootShape::Round { center, semi, angle } => {
             // rapier has no elliptic cylinder; the mean semi-axis keeps the rim law's lever.
             let radius = 0.5 * (semi[0] + semi[1]);
-            ColliderBuilder::cylinder((t / 2.0) as f32, radius as f32).position(Pose::from_parts(
-                Vector::new(center[0] as f32, yc, center[1] as f32),
-                Rotation::from_rotation_y(-*angle as f32),
-            ))
+            ColliderBuilder::cylinder((t / 2.0) as f32, radius as f32)
+                .position(Pose::from_parts(Vector::new(center[0] as f32, yc, center[1] as f32), Rotation::from_rotation_y(-*angle as f32)))
         }
         FootShape::Polygon(poly) => prism_of(poly, obj.min_y, obj.min_y + t),
     };
@@ -333,10 +329,7 @@ pub fn friction_points(obj: &ScaledObject, inset: f64) -> Vec<P3> {
         FootShape::Round { center, .. } => *center,
         FootShape::Polygon(_) => [exact.iter().map(|p| p[0]).sum::<f64>() / n, exact.iter().map(|p| p[2]).sum::<f64>() / n],
     };
-    exact
-        .into_iter()
-        .map(|p| [centre[0] + inset * (p[0] - centre[0]), p[1], centre[1] + inset * (p[2] - centre[1])])
-        .collect()
+    exact.into_iter().map(|p| [centre[0] + inset * (p[0] - centre[0]), p[1], centre[1] + inset * (p[2] - centre[1])]).collect()
 }
 
 fn exact_points(obj: &ScaledObject) -> Vec<P3> {

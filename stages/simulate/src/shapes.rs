@@ -41,9 +41,8 @@ impl ShapeSet {
             if !seen.insert(o.object_id.clone()) {
                 return Err(SimError::Shapes(format!("object `{}` appears twice in {}", o.object_id, Objects::FILE)));
             }
-            let mesh = meshes
-                .remove(&o.object_id)
-                .ok_or_else(|| SimError::Shapes(format!("object `{}` has no mesh triangles", o.object_id)))?;
+            let mesh =
+                meshes.remove(&o.object_id).ok_or_else(|| SimError::Shapes(format!("object `{}` has no mesh triangles", o.object_id)))?;
             if !(o.volume > 0.0) {
                 return Err(SimError::Shapes(format!("object `{}` has volume {}", o.object_id, o.volume)));
             }

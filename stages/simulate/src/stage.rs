@@ -31,18 +31,15 @@ static SIMULATE_INPUTS: [InputSlot; 1] = [InputSlot {
     about: "the objects to simulate (meshes, mass properties, point clouds)",
 }];
 
-static COMBINE_INPUTS: [InputSlot; 1] = [InputSlot {
-    name: "datasets",
-    many: true,
-    kinds: &["simulate", "combine"],
-    about: "the datasets to concatenate, in order",
-}];
+static COMBINE_INPUTS: [InputSlot; 1] =
+    [InputSlot { name: "datasets", many: true, kinds: &["simulate", "combine"], about: "the datasets to concatenate, in order" }];
 
 impl TypedStage for SimulateStage {
-const KIND: &'static str = "simulate";
-const ABOUT: &'static str = "simulates objects pushed once on a plane until they come to rest (rapier3d, 60 Hz), recording every 10th step";
-const INPUTS: &'static [InputSlot] = &SIMULATE_INPUTS;
-type Params = SimulateParams;
+    const KIND: &'static str = "simulate";
+    const ABOUT: &'static str =
+        "simulates objects pushed once on a plane until they come to rest (rapier3d, 60 Hz), recording every 10th step";
+    const INPUTS: &'static [InputSlot] = &SIMULATE_INPUTS;
+    type Params = SimulateParams;
     fn threads_for(&self, _params: &Self::Params, available: usize) -> usize {
         available.max(1)
     }
@@ -98,10 +95,10 @@ type Params = SimulateParams;
 }
 
 impl TypedStage for CombineStage {
-const KIND: &'static str = "combine";
-const ABOUT: &'static str = "concatenates datasets: simulations renumbered in input order, objects and splits kept";
-const INPUTS: &'static [InputSlot] = &COMBINE_INPUTS;
-type Params = CombineParams;
+    const KIND: &'static str = "combine";
+    const ABOUT: &'static str = "concatenates datasets: simulations renumbered in input order, objects and splits kept";
+    const INPUTS: &'static [InputSlot] = &COMBINE_INPUTS;
+    type Params = CombineParams;
     fn produce(&self, ctx: &StageContext, p: &CombineParams) -> Result<(), StageError> {
         let dirs = ctx.inputs_of("datasets");
         let c = combine(dirs)?;
@@ -133,9 +130,7 @@ pub fn prepare(shapes: &ShapeSet, min_scale: f64, on_unstable: OnUnstable) -> Re
             let (object, reason) = unstable.remove(0);
             Err(SimError::CannotStand { object, reason })
         }
-        _ => Err(SimError::CannotStandMany(
-            unstable.iter().map(|(o, r)| format!("`{o}` ({r})")).collect::<Vec<_>>().join("; "),
-        )),
+        _ => Err(SimError::CannotStandMany(unstable.iter().map(|(o, r)| format!("`{o}` ({r})")).collect::<Vec<_>>().join("; "))),
     }
 }
 
@@ -163,12 +158,7 @@ fn finish(
         ctx.log(line);
     }
     if plot_n > 0 {
-        let title = format!(
-            "{}: first {} of {} trajectories, from above",
-            ctx.name,
-            plot_n.min(sims.rows() as u32),
-            sims.rows()
-        );
+        let title = format!("{}: first {} of {} trajectories, from above", ctx.name, plot_n.min(sims.rows() as u32), sims.rows());
         write_plots(&ctx.out_dir, "trajectories", &title, &tracks(traj, plot_n as usize)?)?;
     }
     Ok(())

@@ -250,13 +250,7 @@ impl Summary {
         };
         let splits: Vec<String> = self.splits.iter().map(|(k, v)| format!("{k} {v}")).collect();
         vec![
-            format!(
-                "{} simulations of {} objects ({}); {} perturbed",
-                self.simulations,
-                self.objects,
-                splits.join(", "),
-                self.perturbed
-            ),
+            format!("{} simulations of {} objects ({}); {} perturbed", self.simulations, self.objects, splits.join(", "), self.perturbed),
             s("frames per simulation", &self.frames, ""),
             s("duration", &self.duration_s, "s"),
             s("initial speed", &self.initial_speed_mps, "m/s"),
@@ -278,9 +272,10 @@ impl Summary {
         .chain(self.discards_by_object.iter().map(|(id, [f, s])| format!("    {id}: fell over {f}, never at rest {s}")))
         .chain(self.distribution_lines())
         .chain(self.friction_lines())
-        .chain((!self.skipped_unstable.is_empty()).then(|| {
-            format!("  skipped as unable to stand upright: {} objects", self.skipped_unstable.len())
-        }))
+        .chain(
+            (!self.skipped_unstable.is_empty())
+                .then(|| format!("  skipped as unable to stand upright: {} objects", self.skipped_unstable.len())),
+        )
         .chain(self.skipped_unstable.iter().map(|(id, why)| format!("    {id}: {why}")))
         .collect()
     }
@@ -367,9 +362,8 @@ pub fn friction_law(traj: &Trajectories, sims: &Simulations, mu: Option<f64>) ->
     let mut acc = [(0u64, 0.0, 0.0); EPS_BINS.len()];
     for rows in sim_ranges(traj) {
         let id = traj.sim_id[rows.start];
-        let &s = index
-            .get(&id)
-            .ok_or_else(|| SimError::Datasets(format!("simulation {id} is in the trajectories but not the simulations")))?;
+        let &s =
+            index.get(&id).ok_or_else(|| SimError::Datasets(format!("simulation {id} is in the trajectories but not the simulations")))?;
         let (m, iyy) = (sims.mass[s], sims.inertia_yy[s]);
         let radius = (3.0 * iyy / m).sqrt();
         for r in rows.start..rows.end - 1 {

@@ -5,8 +5,8 @@ mod common;
 
 use stage_simulate::dataset::{generate, run_config, Counters};
 use stage_simulate::impulse::Push;
-use stage_simulate::run::{run, Kick, Outcome};
 use stage_simulate::params::OnUnstable;
+use stage_simulate::run::{run, Kick, Outcome};
 use stage_simulate::stage::prepare;
 use stage_simulate::summary::Summary;
 use stage_simulate::tables::dataset_tables;
@@ -70,12 +70,9 @@ fn default_contact_spins_the_cube_as_the_original_did() {
 
 #[test]
 fn discards_stay_below_one_percent_for_every_kind_of_object() {
-    for (name, objects) in [
-        ("cube", common::cube()),
-        ("cylinders", common::cylinders()),
-        ("cups", common::cups()),
-        ("bins", common::bins()),
-    ] {
+    for (name, objects) in
+        [("cube", common::cube()), ("cylinders", common::cylinders()), ("cups", common::cups()), ("bins", common::bins())]
+    {
         let s = summary_of(objects, serde_json::json!({"simulations": 150}), 5);
         println!("{name}: {}", s.lines()[0]);
         for line in &s.lines()[1..] {
@@ -90,7 +87,8 @@ fn discards_stay_below_one_percent_for_every_kind_of_object() {
 fn a_kicked_run_follows_the_plain_run_until_the_kick() {
     let p = common::typed(serde_json::json!({}));
     let cfg = run_config(&p);
-    let prepared = prepare(&ShapeSet { objects: vec![meshes::cylinder("cylinders/000", 0.3, 0.6, 48)] }, 0.5, OnUnstable::Fail).unwrap().objects;
+    let prepared =
+        prepare(&ShapeSet { objects: vec![meshes::cylinder("cylinders/000", 0.3, 0.6, 48)] }, 0.5, OnUnstable::Fail).unwrap().objects;
     let obj = prepared[0].scaled([1.1, 0.9, 0.8]);
     let push = Push { point: [-0.33, 0.0, 0.05], dir: [1.0, 0.0, 0.0], speed: 1.5 };
     let Outcome::Done(plain) = run(&obj, &push, None, &cfg).outcome else { panic!("plain run discarded") };

@@ -69,10 +69,7 @@ fn pushed_box_stops_at_the_coulomb_distance_and_time() {
             let st = run_until_rest(&mut sc, 0.01, 0.02);
             let d = st.x.hypot(st.z);
             let (d_ideal, t_ideal) = (v0 * v0 / (2.0 * MU * GRAVITY), v0 / (MU * GRAVITY));
-            println!(
-                "box {s:?} v0 {v0} angle {angle}: d {d:.4} (ideal {d_ideal:.4}), t {:.3} (ideal {t_ideal:.3})",
-                st.t_v
-            );
+            println!("box {s:?} v0 {v0} angle {angle}: d {d:.4} (ideal {d_ideal:.4}), t {:.3} (ideal {t_ideal:.3})", st.t_v);
             assert!((d - d_ideal).abs() <= v0 * DT, "stop distance {d} vs {d_ideal}");
             // The direction is kept (tilting under the friction torque of a box with unequal
             // pitch and roll inertia may turn it by a few milliradians).
@@ -126,12 +123,7 @@ fn spin_in_place_decelerates_at_the_rim_law_without_drifting() {
             let st = run_until_rest(&mut sc, 0.01, 0.02);
             let want = rim_alpha(&obj, m, iyy);
             let drift = st.x.hypot(st.z);
-            println!(
-                "{} {s:?}: α {alpha:.3} rad/s² (rim law {want:.3}, ratio {:.3}), drift {:.2} mm",
-                obj.id,
-                alpha / want,
-                drift * 1e3
-            );
+            println!("{} {s:?}: α {alpha:.3} rad/s² (rim law {want:.3}, ratio {:.3}), drift {:.2} mm", obj.id, alpha / want, drift * 1e3);
             assert!((alpha / want - 1.0).abs() < 0.10, "{} {s:?}: α {alpha} vs {want}", obj.id);
             assert!(drift < 0.01, "{} {s:?}: drifted {drift} m", obj.id);
         }

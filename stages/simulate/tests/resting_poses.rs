@@ -63,13 +63,13 @@ fn prism(radii: &[f64], height: f64, lean: [f64; 2]) -> TriMesh {
 /// A generated mesh and what it is, for the failure message.
 fn meshes() -> impl Strategy<Value = (String, TriMesh)> {
     let axes = prop::array::uniform3(0.2f64..1.0);
-    let convex_sphere = (3usize..8, 4usize..10, axes.clone())
-        .prop_map(|(rings, segments, axes)| (format!("convex ellipsoid {rings}×{segments} {axes:?}"), sphere(rings, segments, axes, |_, _| 1.0)));
-    let blob = (3usize..8, 4usize..10, axes, prop::collection::vec(0.4f64..1.0, 100))
-        .prop_map(|(rings, segments, axes, r)| {
-            let radius = move |i: usize, j: usize| r[(i * 13 + j * 7) % r.len()];
-            (format!("blob {rings}×{segments} {axes:?}"), sphere(rings, segments, axes, radius))
-        });
+    let convex_sphere = (3usize..8, 4usize..10, axes.clone()).prop_map(|(rings, segments, axes)| {
+        (format!("convex ellipsoid {rings}×{segments} {axes:?}"), sphere(rings, segments, axes, |_, _| 1.0))
+    });
+    let blob = (3usize..8, 4usize..10, axes, prop::collection::vec(0.4f64..1.0, 100)).prop_map(|(rings, segments, axes, r)| {
+        let radius = move |i: usize, j: usize| r[(i * 13 + j * 7) % r.len()];
+        (format!("blob {rings}×{segments} {axes:?}"), sphere(rings, segments, axes, radius))
+    });
     let convex_prism = (3usize..12, 0.05f64..1.5, prop::array::uniform2(-0.6f64..0.6))
         .prop_map(|(n, h, lean)| (format!("leaning prism n={n} h={h} lean={lean:?}"), prism(&vec![0.3; n], h, lean)));
     let star_prism = (prop::collection::vec(0.1f64..0.6, 4..14), 0.05f64..1.5, prop::array::uniform2(-0.6f64..0.6))

@@ -40,12 +40,8 @@ fn outputs_are_complete_and_bit_identical_across_runs_and_thread_counts() {
     assert_eq!(traj.rows() as i64, frames);
     // Frame 0 is at the origin, unrotated, right after the impulse; steps are multiples of 10
     // except the final frame.
-    let (f, st, x, yaw) = (
-        traj.get_i64("frame").unwrap(),
-        traj.get_i64("step").unwrap(),
-        traj.get_f64("x").unwrap(),
-        traj.get_f64("yaw").unwrap(),
-    );
+    let (f, st, x, yaw) =
+        (traj.get_i64("frame").unwrap(), traj.get_i64("step").unwrap(), traj.get_f64("x").unwrap(), traj.get_f64("yaw").unwrap());
     let ids = traj.get_i64("sim_id").unwrap();
     for r in 0..traj.rows() {
         let last = r + 1 == traj.rows() || ids[r + 1] != ids[r];
@@ -86,11 +82,8 @@ fn perturbed_dataset_with_twins() {
     let sims = Table::read_parquet(&out.join(schema::SIMULATIONS)).unwrap();
     assert_eq!(sims.rows(), 40);
     let (pf, frames) = (sims.get_i64("perturbed_frame").unwrap(), sims.get_i64("frames").unwrap());
-    let (dvx, dvz, dw) = (
-        sims.get_f64("perturb_dvx").unwrap(),
-        sims.get_f64("perturb_dvz").unwrap(),
-        sims.get_f64("perturb_domega").unwrap(),
-    );
+    let (dvx, dvz, dw) =
+        (sims.get_f64("perturb_dvx").unwrap(), sims.get_f64("perturb_dvz").unwrap(), sims.get_f64("perturb_domega").unwrap());
     for i in 0..40 {
         if i < 20 {
             assert!(pf[i] >= 1 && pf[i] < frames[i] - 1, "sim {i}: kicked at frame {} of {}", pf[i], frames[i]);

@@ -123,9 +123,7 @@ pub fn read_recorded(dir: &Path, keep: impl Fn(&str) -> bool) -> Result<Vec<Reco
             continue;
         }
         let s = sims.row(i);
-        let mut rs = rows
-            .remove(&s.sim_id)
-            .ok_or_else(|| invalid(Trajectories::FILE, format!("simulation {} has no frames", s.sim_id)))?;
+        let mut rs = rows.remove(&s.sim_id).ok_or_else(|| invalid(Trajectories::FILE, format!("simulation {} has no frames", s.sim_id)))?;
         rs.sort_by_key(|&r| t.frame[r]);
         if rs.iter().enumerate().any(|(k, &r)| t.frame[r] != k as i64) {
             let reason = format!("simulation {} does not have frames 0, 1, 2, ... without gaps", s.sim_id);
@@ -143,11 +141,7 @@ pub fn read_recorded(dir: &Path, keep: impl Fn(&str) -> bool) -> Result<Vec<Reco
             );
             return Err(invalid(Trajectories::FILE, reason));
         }
-        out.push(Recorded {
-            states: rs.iter().map(|&r| t.state(r)).collect(),
-            times: rs.iter().map(|&r| t.t[r]).collect(),
-            simulation: s,
-        });
+        out.push(Recorded { states: rs.iter().map(|&r| t.state(r)).collect(), times: rs.iter().map(|&r| t.t[r]).collect(), simulation: s });
     }
     if let Some(sim) = rows.keys().next() {
         return Err(invalid(Trajectories::FILE, format!("simulation {sim} is not in {}", Simulations::FILE)));
@@ -162,7 +156,15 @@ mod tests {
     use crate::table::Table;
 
     fn sim(sim_id: i64, split: &str) -> SimulationRow {
-        SimulationRow { sim_id, object_id: "cyl/000".into(), split: split.into(), scale_x: 1.0, scale_y: 2.0, scale_z: 3.0, ..SimulationRow::default() }
+        SimulationRow {
+            sim_id,
+            object_id: "cyl/000".into(),
+            split: split.into(),
+            scale_x: 1.0,
+            scale_y: 2.0,
+            scale_z: 3.0,
+            ..SimulationRow::default()
+        }
     }
 
     /// Simulations 3 (train, 2 frames) and 1 (test, 3 frames), their frames written out of order.

@@ -162,9 +162,9 @@ pub fn read_meshes(dir: &Path) -> Result<BTreeMap<String, Mesh>, TableError> {
     }
     for r in 0..t.rows() {
         let id = &t.object_id[r];
-        let m = meshes.get_mut(id).ok_or_else(|| {
-            invalid(dir, MeshTriangles::FILE, format!("a triangle names object `{id}`, which has no vertices"))
-        })?;
+        let m = meshes
+            .get_mut(id)
+            .ok_or_else(|| invalid(dir, MeshTriangles::FILE, format!("a triangle names object `{id}`, which has no vertices")))?;
         let n = m.vertices.len() as i64;
         let tri = [t.a[r], t.b[r], t.c[r]];
         if tri.iter().any(|&k| k < 0 || k >= n) {

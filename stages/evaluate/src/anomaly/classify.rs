@@ -47,12 +47,7 @@ impl Confusion {
     pub fn of(real: &[f64], fake: &[f64], threshold: f64) -> Confusion {
         let real_as_real = real.iter().filter(|&&l| l >= threshold).count();
         let fake_as_real = fake.iter().filter(|&&l| l >= threshold).count();
-        Confusion {
-            real_as_real,
-            real_as_fake: real.len() - real_as_real,
-            fake_as_real,
-            fake_as_fake: fake.len() - fake_as_real,
-        }
+        Confusion { real_as_real, real_as_fake: real.len() - real_as_real, fake_as_real, fake_as_fake: fake.len() - fake_as_real }
     }
 
     pub fn balanced_accuracy(&self) -> f64 {

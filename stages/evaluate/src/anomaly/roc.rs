@@ -86,8 +86,6 @@ mod tests {
         assert_eq!((pts[0].fpr, pts[0].tpr), (0.0, 0.0));
         let last = pts[pts.len() - 1];
         assert_eq!((last.fpr, last.tpr), (1.0, 1.0));
-        assert!(pts
-            .windows(2)
-            .all(|w| w[1].fpr >= w[0].fpr && w[1].tpr >= w[0].tpr && w[1].threshold > w[0].threshold));
+        assert!(pts.windows(2).all(|w| w[1].fpr >= w[0].fpr && w[1].tpr >= w[0].tpr && w[1].threshold > w[0].threshold));
     }
 }

@@ -4,12 +4,12 @@
 use serde::Serialize;
 use stage_api::dynamics::Dynamics;
 use stage_api::schema::{TEST, VAL};
-use stage_api::{InputSlot, TypedStage, StageContext, StageError, Table};
+use stage_api::{InputSlot, StageContext, StageError, Table, TypedStage};
 
 use super::classify::{best_threshold, Confusion, ConfusionPct};
 use super::params::AnomalyParams;
 use super::roc::{auc, roc, RocPoint};
-use crate::dataset::{self, TrajectorySet, Trajectory};
+use crate::dataset::{self, Trajectory, TrajectorySet};
 use crate::model_loader;
 use crate::state::{padded, State};
 
@@ -30,11 +30,12 @@ const INPUTS: &[InputSlot] = &[
 ];
 
 impl TypedStage for AnomalyStage {
-const USES_DEVICE: bool = true;
-const KIND: &'static str = "anomaly";
-const ABOUT: &'static str = "Classifies real and perturbed trajectories by model likelihood: threshold on validation, confusion and ROC on test";
-const INPUTS: &'static [InputSlot] = INPUTS;
-type Params = AnomalyParams;
+    const USES_DEVICE: bool = true;
+    const KIND: &'static str = "anomaly";
+    const ABOUT: &'static str =
+        "Classifies real and perturbed trajectories by model likelihood: threshold on validation, confusion and ROC on test";
+    const INPUTS: &'static [InputSlot] = INPUTS;
+    type Params = AnomalyParams;
     fn threads_for(&self, _params: &Self::Params, available: usize) -> usize {
         available.max(1)
     }
@@ -155,10 +156,7 @@ fn counts(s: &[Scored], window: usize) -> Counts {
         real: s.iter().filter(|x| !x.fake).count(),
         fake: s.iter().filter(|x| x.fake).count(),
         // A kick after frame k first shows in frame k + 1.
-        fake_perturbed_in_window: s
-            .iter()
-            .filter(|x| x.fake && ((x.traj.perturbed_frame + 1) as usize) < window)
-            .count(),
+        fake_perturbed_in_window: s.iter().filter(|x| x.fake && ((x.traj.perturbed_frame + 1) as usize) < window).count(),
     }
 }
 
@@ -229,10 +227,7 @@ pub(crate) fn run_with(ctx: &StageContext, model: &dyn Dynamics) -> Result<(), S
     };
     ctx.log(format!(
         "threshold {:.3}: real {:.2}% / fake {:.2}% classified correctly, AUC {:.4}",
-        threshold,
-        report.confusion_pct.real_classified_real_pct,
-        report.confusion_pct.fake_classified_fake_pct,
-        report.auc
+        threshold, report.confusion_pct.real_classified_real_pct, report.confusion_pct.fake_classified_fake_pct, report.auc
     ));
     likelihood_table(&val, &test, threshold).write_parquet(&ctx.out(LIKELIHOODS))?;
     roc_table(&curve).write_parquet(&ctx.out(ROC))?;
@@ -266,8 +261,8 @@ mod tests {
     use super::*;
     use crate::dataset::fixture;
     use crate::double::OffsetModel;
-    use stage_api::dynamics::DynamicsKind;
     use crate::testdata::{kicked, sliding};
+    use stage_api::dynamics::DynamicsKind;
 
     #[test]
     fn perturbed_twins_are_told_apart_and_the_outputs_say_so() {
@@ -287,17 +282,12 @@ mod tests {
         fixture::write(&data_dir, &trajs);
         let truths = trajs.iter().map(|t| t.states.clone()).collect();
         let model = OffsetModel::new(DynamicsKind::Recurrent, truths, [0.0; 3]);
-        let mut ctx = StageContext::for_test(
-            "anomaly/t",
-            serde_json::json!({"window": 26, "max_per_class": 10, "batch": 2}),
-            out.clone(),
-        );
+        let mut ctx = StageContext::for_test("anomaly/t", serde_json::json!({"window": 26, "max_per_class": 10, "batch": 2}), out.clone());
         ctx.inputs.insert("data".into(), vec![data_dir]);
         run_with(&ctx, &model).unwrap();
         assert_eq!(model.largest_batch.get(), 2);
 
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join(ANOMALY)).unwrap()).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join(ANOMALY)).unwrap()).unwrap();
         assert_eq!(json["val"]["real"], 2);
         assert_eq!(json["test"]["fake"], 3);
         assert_eq!(json["test"]["fake_perturbed_in_window"], 2);
@@ -349,11 +339,7 @@ mod tests {
         ];
         fixture::write(&data_dir, &trajs);
         let model = OffsetModel::new(DynamicsKind::Recurrent, trajs.iter().map(|t| t.states.clone()).collect(), [0.0; 3]);
-        let mut ctx = StageContext::for_test(
-            "anomaly/t",
-            serde_json::json!({"window": 26, "max_per_class": 10, "batch": 2}),
-            out,
-        );
+        let mut ctx = StageContext::for_test("anomaly/t", serde_json::json!({"window": 26, "max_per_class": 10, "batch": 2}), out);
         ctx.inputs.insert("data".into(), vec![data_dir]);
         let e = run_with(&ctx, &model).unwrap_err().to_string();
         assert!(e.contains("val split has 1 real and 0 fake"), "{e}");

@@ -6,8 +6,8 @@ use candle_nn::ops::sigmoid;
 
 use super::CellState;
 use crate::init::Init;
-use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 pub struct GruCell {

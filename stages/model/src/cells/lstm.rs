@@ -7,8 +7,8 @@ use super::CellState;
 use crate::init::Init;
 use crate::ops::lstm_cell::lstm_cell;
 use crate::ops::lstm_layer::lstm_layer;
-use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 pub const FORGET_BIAS: f64 = 1.0;

@@ -8,8 +8,8 @@ pub mod rnn;
 
 use candle_core::Tensor;
 
-use crate::params::Variant;
 use crate::param_store::Vb;
+use crate::params::Variant;
 use crate::ModelError;
 
 /// A cell's state between steps.

@@ -4,8 +4,8 @@ use candle_core::Tensor;
 
 use super::CellState;
 use crate::init::Init;
-use crate::param_store::Vb;
 use crate::ops::matmul::matmul;
+use crate::param_store::Vb;
 use crate::ModelError;
 
 pub struct RnnCell {

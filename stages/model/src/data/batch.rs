@@ -7,10 +7,10 @@ use rand::seq::index::sample;
 use rand::Rng;
 
 use super::cloud::prepare_cloud;
-use super::dataset::{TrainingSet, Sim};
+use super::dataset::{Sim, TrainingSet};
 use super::windows::cut;
-use crate::heading::Heading;
 use crate::config::{FINAL_DIMS, STATE_DIMS, VEL_DIMS};
+use crate::heading::Heading;
 use crate::normalise::Normaliser;
 use crate::ModelError;
 

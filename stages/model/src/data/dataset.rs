@@ -66,14 +66,7 @@ impl TrainingSet {
             } else {
                 &mut val
             };
-            dest.push(Sim {
-                id: s.sim_id,
-                cloud,
-                scale: s.scale(),
-                heading: Heading::default(),
-                yaw0: r.states[0][5],
-                frames: r.states,
-            });
+            dest.push(Sim { id: s.sim_id, cloud, scale: s.scale(), heading: Heading::default(), yaw0: r.states[0][5], frames: r.states });
         }
         if train.is_empty() {
             return Err(bad(format!("{}: no simulation of the `train` split", dir.display())));

@@ -31,10 +31,16 @@ impl Activation for f64 {
 
 impl Activation for f32 {
     fn sigmoid_in_place(xs: &mut [f32], shift: f32) {
-        simd::dispatch(#[inline(always)] || xs.iter_mut().for_each(|x| *x = 1.0 / (1.0 + exp_f32(-(*x + shift)))));
+        simd::dispatch(
+            #[inline(always)]
+            || xs.iter_mut().for_each(|x| *x = 1.0 / (1.0 + exp_f32(-(*x + shift)))),
+        );
     }
     fn tanh_in_place(xs: &mut [f32]) {
-        simd::dispatch(#[inline(always)] || xs.iter_mut().for_each(|x| *x = 1.0 - 2.0 / (exp_f32(2.0 * *x) + 1.0)));
+        simd::dispatch(
+            #[inline(always)]
+            || xs.iter_mut().for_each(|x| *x = 1.0 - 2.0 / (exp_f32(2.0 * *x) + 1.0)),
+        );
     }
     #[inline(always)]
     fn sqrt_(self) -> f32 {

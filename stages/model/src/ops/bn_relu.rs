@@ -49,26 +49,27 @@ pub(crate) fn forward<T: WithDType>(x: &[T], g: &[T], b: &[T], n: usize, norm: N
     let mut y = vec![T::zero(); c * n];
     let mut mean = vec![0f64; c];
     let mut var = vec![0f64; c];
-    y.par_chunks_mut(n)
-        .zip(x.par_chunks(n))
-        .zip(mean.par_iter_mut().zip(var.par_iter_mut()))
-        .enumerate()
-        .for_each(|(ch, ((yr, xr), (m, v)))| {
-            simd::dispatch(#[inline(always)] || {
-                let (mu, s2) = match fixed {
-                    Some(f) => (f.mean[ch], f.var[ch]),
-                    None => channel_stats(xr, n),
-                };
-                let (scale, shift) = affine(g[ch].to_f64(), b[ch].to_f64(), mu, s2, eps);
-                let (scale, shift) = (T::from_f64(scale), T::from_f64(shift));
-                for (o, &a) in yr.iter_mut().zip(xr) {
-                    let z = a * scale + shift;
-                    *o = if relu && z < T::zero() { T::zero() } else { z };
-                }
-                *m = mu;
-                *v = s2;
-            })
-        });
+    y.par_chunks_mut(n).zip(x.par_chunks(n)).zip(mean.par_iter_mut().zip(var.par_iter_mut())).enumerate().for_each(
+        |(ch, ((yr, xr), (m, v)))| {
+            simd::dispatch(
+                #[inline(always)]
+                || {
+                    let (mu, s2) = match fixed {
+                        Some(f) => (f.mean[ch], f.var[ch]),
+                        None => channel_stats(xr, n),
+                    };
+                    let (scale, shift) = affine(g[ch].to_f64(), b[ch].to_f64(), mu, s2, eps);
+                    let (scale, shift) = (T::from_f64(scale), T::from_f64(shift));
+                    for (o, &a) in yr.iter_mut().zip(xr) {
+                        let z = a * scale + shift;
+                        *o = if relu && z < T::zero() { T::zero() } else { z };
+                    }
+                    *m = mu;
+                    *v = s2;
+                },
+            )
+        },
+    );
     (y, Stats { mean, var })
 }
 
@@ -79,11 +80,10 @@ pub(crate) fn backward<T: WithDType>(rows: Rows<'_, T>, g: &[T], n: usize, st: &
     let mut dx = vec![T::zero(); c * n];
     let mut dg = vec![T::zero(); c];
     let mut db = vec![T::zero(); c];
-    dx.par_chunks_mut(n)
-        .zip(dg.par_iter_mut().zip(db.par_iter_mut()))
-        .enumerate()
-        .for_each(|(ch, (dxr, (dgo, dbo)))| {
-            simd::dispatch(#[inline(always)] || {
+    dx.par_chunks_mut(n).zip(dg.par_iter_mut().zip(db.par_iter_mut())).enumerate().for_each(|(ch, (dxr, (dgo, dbo)))| {
+        simd::dispatch(
+            #[inline(always)]
+            || {
                 let r = ch * n..(ch + 1) * n;
                 let (xr, yr, dyr) = (&x[r.clone()], &y[r.clone()], &dy[r]);
                 let mu = st.mean[ch];
@@ -100,8 +100,9 @@ pub(crate) fn backward<T: WithDType>(rows: Rows<'_, T>, g: &[T], n: usize, st: &
                 }
                 *dgo = T::from_f64(sums.dz_xhat);
                 *dbo = T::from_f64(sums.dz);
-            })
-        });
+            },
+        )
+    });
     (dx, dg, db)
 }
 

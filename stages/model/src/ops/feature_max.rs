@@ -102,13 +102,22 @@ fn extremes<T: WithDType>(x: &[T], w: &[T], scale: &[f64], d: Dims) -> (Vec<u32>
                 let wt = Mat { data: &w[c0..], rows: cn, cols: d.k, rs: 1, cs: d.c };
                 let xg = Mat { data: &x[g * d.p..], rows: d.k, cols: d.p, rs: d.n, cs: 1 };
                 matmul(tile, d.p, wt, xg, false, false);
-                simd::dispatch(#[inline(always)] || tile.chunks(d.p)
-                    .enumerate()
-                    .map(#[inline(always)] |(j, row)| {
-                        let at = if scale[c0 + j] >= 0.0 { arg_extreme(row, |a, b| a > b) } else { arg_extreme(row, |a, b| a < b) };
-                        (at as u32, row[at].to_f64())
-                    })
-                    .unzip())
+                simd::dispatch(
+                    #[inline(always)]
+                    || {
+                        tile.chunks(d.p)
+                            .enumerate()
+                            .map(
+                                #[inline(always)]
+                                |(j, row)| {
+                                    let at =
+                                        if scale[c0 + j] >= 0.0 { arg_extreme(row, |a, b| a > b) } else { arg_extreme(row, |a, b| a < b) };
+                                    (at as u32, row[at].to_f64())
+                                },
+                            )
+                            .unzip()
+                    },
+                )
             },
         )
         .collect();
@@ -131,7 +140,10 @@ fn moments<T: WithDType>(h: &[T], w: &[T], d: Dims) -> (Vec<T>, Vec<T>, Vec<f64>
     let mut hc = vec![T::zero(); d.k * d.n];
     hc.par_chunks_mut(d.n).zip(h.par_chunks(d.n)).zip(hbar.par_iter()).for_each(|((o, r), &m)| {
         let m = T::from_f64(m);
-        simd::dispatch(#[inline(always)] || o.iter_mut().zip(r).for_each(|(o, &v)| *o = v - m));
+        simd::dispatch(
+            #[inline(always)]
+            || o.iter_mut().zip(r).for_each(|(o, &v)| *o = v - m),
+        );
     });
     let mut gram = vec![T::zero(); d.k * d.k];
     let hcm = Mat::rows(&hc, d.k, d.n, d.n);
@@ -210,10 +222,8 @@ pub(crate) fn backward<T: WithDType>(t: BackwardSlices<'_, T>, s: &Saved, eps: f
         let inv = inv_std(s.stats.var[ch], eps);
         let row = ch * groups..(ch + 1) * groups;
         // Only the picked points carry a gradient, and their values are already centred.
-        let sums = Sums {
-            dz: dd[row.clone()].iter().sum(),
-            dz_xhat: dd[row.clone()].iter().zip(&s.centred[row]).map(|(a, z)| a * z * inv).sum(),
-        };
+        let sums =
+            Sums { dz: dd[row.clone()].iter().sum(), dz_xhat: dd[row.clone()].iter().zip(&s.centred[row]).map(|(a, z)| a * z * inv).sum() };
         let co = coefficients(gb[ch].to_f64(), inv, sums, nf);
         (kc[ch], ac[ch], c0[ch]) = (co.k, co.a, co.c);
         dgb[ch] = T::from_f64(sums.dz_xhat);
@@ -225,15 +235,20 @@ pub(crate) fn backward<T: WithDType>(t: BackwardSlices<'_, T>, s: &Saved, eps: f
     // points, so it runs on the transpose, (N, K).
     let hct = transpose(hc, d.k, d.n);
     let mut gathered = vec![T::zero(); d.c * d.k];
-    gathered.par_chunks_mut(d.k).enumerate().for_each(|(ch, out)| simd::dispatch(#[inline(always)] || {
-        for g in 0..groups {
-            let dv = dd[ch * groups + g];
-            if dv != 0.0 {
-                let at = picked(ch, g);
-                axpy(out, T::from_f64(kc[ch] * dv), &hct[at * d.k..(at + 1) * d.k]);
-            }
-        }
-    }));
+    gathered.par_chunks_mut(d.k).enumerate().for_each(|(ch, out)| {
+        simd::dispatch(
+            #[inline(always)]
+            || {
+                for g in 0..groups {
+                    let dv = dd[ch * groups + g];
+                    if dv != 0.0 {
+                        let at = picked(ch, g);
+                        axpy(out, T::from_f64(kc[ch] * dv), &hct[at * d.k..(at + 1) * d.k]);
+                    }
+                }
+            },
+        )
+    });
     let mut dw = transpose(&gathered, d.c, d.k);
     for (i, v) in dw.iter_mut().enumerate() {
         *v += T::from_f64(ac[i % d.c] * gram_w[i].to_f64());
@@ -247,15 +262,20 @@ pub(crate) fn backward<T: WithDType>(t: BackwardSlices<'_, T>, s: &Saved, eps: f
     // The scatter, cloud by cloud into points' rows (N, K), then added transposed with W c₀.
     let wk = transpose(w, d.k, d.c);
     let mut scattered = vec![T::zero(); d.n * d.k];
-    scattered.par_chunks_mut(d.p * d.k).enumerate().for_each(|(g, out)| simd::dispatch(#[inline(always)] || {
-        for ch in 0..d.c {
-            let dv = dd[ch * groups + g];
-            if dv != 0.0 {
-                let at = s.pick[ch * groups + g] as usize;
-                axpy(&mut out[at * d.k..(at + 1) * d.k], T::from_f64(kc[ch] * dv), &wk[ch * d.k..(ch + 1) * d.k]);
-            }
-        }
-    }));
+    scattered.par_chunks_mut(d.p * d.k).enumerate().for_each(|(g, out)| {
+        simd::dispatch(
+            #[inline(always)]
+            || {
+                for ch in 0..d.c {
+                    let dv = dd[ch * groups + g];
+                    if dv != 0.0 {
+                        let at = s.pick[ch * groups + g] as usize;
+                        axpy(&mut out[at * d.k..(at + 1) * d.k], T::from_f64(kc[ch] * dv), &wk[ch * d.k..(ch + 1) * d.k]);
+                    }
+                }
+            },
+        )
+    });
     let shift: Vec<T> = (0..d.k).map(|r| T::from_f64((0..d.c).map(|ch| w[r * d.c + ch].to_f64() * c0[ch]).sum())).collect();
     add_transposed(&mut dh, &scattered, &shift, d.k, d.n);
     (dh, dw, dgb)

@@ -112,18 +112,21 @@ fn backward<T: Activation>(w: &[T], hs: &[T], dhs: &[T], s: &Saved<T>, t: usize,
             let tcs = &s.tanh_cells[row..row + h];
             let dhr = &dhs[row..row + h];
             let (dhn, dcn) = (&dh_next[r * h..(r + 1) * h], &mut dc_next[r * h..(r + 1) * h]);
-            simd::dispatch(#[inline(always)] || {
-                for q in 0..h {
-                    let tc = tcs[q];
-                    let dh = dhr[q] + dhn[q];
-                    let dc = dcn[q] + dh * o[q] * (one - tc * tc);
-                    di[q] = dc * jj[q] * i[q] * (one - i[q]);
-                    dj[q] = dc * i[q] * (one - jj[q] * jj[q]);
-                    df[q] = dc * prev[q] * f[q] * (one - f[q]);
-                    dout[q] = dh * tc * o[q] * (one - o[q]);
-                    dcn[q] = dc * f[q];
-                }
-            });
+            simd::dispatch(
+                #[inline(always)]
+                || {
+                    for q in 0..h {
+                        let tc = tcs[q];
+                        let dh = dhr[q] + dhn[q];
+                        let dc = dcn[q] + dh * o[q] * (one - tc * tc);
+                        di[q] = dc * jj[q] * i[q] * (one - i[q]);
+                        dj[q] = dc * i[q] * (one - jj[q] * jj[q]);
+                        df[q] = dc * prev[q] * f[q] * (one - f[q]);
+                        dout[q] = dh * tc * o[q] * (one - o[q]);
+                        dcn[q] = dc * f[q];
+                    }
+                },
+            );
         }
         if k > 0 {
             // dh_{k−1} = dg_k Wᵀ.

@@ -44,9 +44,7 @@ pub fn with_plain_ops<R>(f: impl FnOnce() -> R) -> R {
 
 /// The contiguous slice a layout addresses inside a CPU storage.
 pub(crate) fn slice<'a, T: WithDType>(s: &'a CpuStorage, l: &Layout) -> Result<&'a [T]> {
-    let (a, b) = l
-        .contiguous_offsets()
-        .ok_or_else(|| candle_core::Error::Msg("custom op: input is not contiguous".into()))?;
+    let (a, b) = l.contiguous_offsets().ok_or_else(|| candle_core::Error::Msg("custom op: input is not contiguous".into()))?;
     Ok(&s.as_slice::<T>()?[a..b])
 }
 
@@ -78,6 +76,12 @@ pub(crate) fn tensor<T: WithDType>(data: Vec<T>, shape: &[usize], like: &Tensor)
 /// `h` (K, N), of the kernel (K, C) and of [γ; β] (2, C), on `h`'s device.
 pub(crate) type Gradients = (Option<Tensor>, Option<Tensor>, Option<Tensor>);
 
-pub(crate) fn linear_bn_gradients<T: WithDType>(dh: Vec<T>, dw: Vec<T>, dgb: Vec<T>, (k, n, c): (usize, usize, usize), h: &Tensor) -> Result<Gradients> {
+pub(crate) fn linear_bn_gradients<T: WithDType>(
+    dh: Vec<T>,
+    dw: Vec<T>,
+    dgb: Vec<T>,
+    (k, n, c): (usize, usize, usize),
+    h: &Tensor,
+) -> Result<Gradients> {
     Ok((Some(tensor(dh, &[k, n], h)?), Some(tensor(dw, &[k, c], h)?), Some(tensor(dgb, &[2, c], h)?)))
 }

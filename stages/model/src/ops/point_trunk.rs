@@ -168,7 +168,14 @@ impl CustomOp3 for PointTrunk {
         })
     }
 
-    fn bwd(&self, x: &Tensor, w: &Tensor, gb: &Tensor, y: &Tensor, dy: &Tensor) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+    fn bwd(
+        &self,
+        x: &Tensor,
+        w: &Tensor,
+        gb: &Tensor,
+        y: &Tensor,
+        dy: &Tensor,
+    ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
         let s = self.saved.lock().expect("saved lock").clone();
         let n = x.dim(1)?;
         let (dw, dgb) = by_dtype!(self.name(), x.dtype(), T => {
@@ -193,7 +200,13 @@ pub struct TrunkLayer<'a> {
 /// Clouds `x` (3, G·P) through `layers` (the last one pooled over each cloud's `group` points)
 /// → features (C, G). Training mode (`running` = `None`) also returns every layer's batch mean
 /// and variance (detached); inference uses `running`'s per-layer (mean, var).
-pub fn trunk(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, running: Option<&[(Tensor, Tensor)]>) -> Result<(Tensor, Vec<(Tensor, Tensor)>)> {
+pub fn trunk(
+    x: &Tensor,
+    layers: &[TrunkLayer<'_>],
+    eps: f64,
+    group: usize,
+    running: Option<&[(Tensor, Tensor)]>,
+) -> Result<(Tensor, Vec<(Tensor, Tensor)>)> {
     if layers.is_empty() {
         candle_core::bail!("point trunk: no layers");
     }
@@ -221,7 +234,13 @@ pub fn trunk(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, runn
 
 /// The same as the chain of per-layer ops (the reference the trunk is checked against, and the
 /// non-CPU path).
-pub fn plain(x: &Tensor, layers: &[TrunkLayer<'_>], eps: f64, group: usize, running: Option<&[(Tensor, Tensor)]>) -> Result<(Tensor, Vec<(Tensor, Tensor)>)> {
+pub fn plain(
+    x: &Tensor,
+    layers: &[TrunkLayer<'_>],
+    eps: f64,
+    group: usize,
+    running: Option<&[(Tensor, Tensor)]>,
+) -> Result<(Tensor, Vec<(Tensor, Tensor)>)> {
     let last = layers.len() - 1;
     let mut h = x.clone();
     let mut stats = Vec::new();

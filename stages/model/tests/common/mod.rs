@@ -17,7 +17,11 @@ pub fn write_dataset(dir: &Path, n: usize) {
     let mut points = Points::default();
     for (o, half) in [(0usize, [0.3, 0.3, 0.3]), (1, [0.6, 0.2, 0.15])] {
         let cloud: Vec<[f64; 3]> = (0..32)
-            .map(|k| std::array::from_fn(|d| half[d] * if (k >> d) & 1 == 1 { 1.0 } else { -1.0 } * (0.5 + 0.5 * ((k * 7 + d * 3) % 5) as f64 / 4.0)))
+            .map(|k| {
+                std::array::from_fn(|d| {
+                    half[d] * if (k >> d) & 1 == 1 { 1.0 } else { -1.0 } * (0.5 + 0.5 * ((k * 7 + d * 3) % 5) as f64 / 4.0)
+                })
+            })
             .collect();
         points.push_cloud(&format!("obj/{o}"), &cloud);
     }

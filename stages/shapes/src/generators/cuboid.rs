@@ -8,13 +8,7 @@ pub fn cuboid(size: [f64; 3]) -> TriMesh {
     let (hx, hz) = (size[0] / 2.0, size[2] / 2.0);
     // Corner k has x, y, z bits (k & 1, k >> 1 & 1, k >> 2 & 1).
     let vertices = (0..8)
-        .map(|k| {
-            [
-                if k & 1 == 1 { hx } else { -hx },
-                if k & 2 == 2 { size[1] } else { 0.0 },
-                if k & 4 == 4 { hz } else { -hz },
-            ]
-        })
+        .map(|k| [if k & 1 == 1 { hx } else { -hx }, if k & 2 == 2 { size[1] } else { 0.0 }, if k & 4 == 4 { hz } else { -hz }])
         .collect();
     // Faces as corner quads, counter-clockwise seen from outside: +x, −x, +y, −y, +z, −z.
     let quads: [[u32; 4]; 6] = [[1, 3, 7, 5], [0, 4, 6, 2], [2, 6, 7, 3], [0, 1, 5, 4], [4, 5, 7, 6], [0, 2, 3, 1]];

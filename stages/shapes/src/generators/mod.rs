@@ -43,9 +43,7 @@ pub fn generate(params: &ShapesParams, seed: u64, index: usize, object_id: &str)
                 Some((cylinder::cylinder(c.radius, c.height, segments), c.describe()))
             }
             Family::Mugs => params.mug.draw(&mut rng).map(|m| (mug::mug(&m, segments), m.describe())),
-            Family::Trashcans => {
-                params.trashcan.draw(&mut rng).map(|t| (trashcan::trashcan(&t, segments), t.describe()))
-            }
+            Family::Trashcans => params.trashcan.draw(&mut rng).map(|t| (trashcan::trashcan(&t, segments), t.describe())),
             Family::MeshDir => unreachable!("imported meshes are not generated"),
         };
         let Some((mesh, source)) = drawn else { continue };

@@ -121,10 +121,7 @@ impl MugRanges {
         let tube = self.handle_width[0] * self.handle_flatness[0];
         let room = self.height[1] - RIM_MARGIN - HANDLE_CLEARANCE - CLEARANCE_MARGIN - 2.0 * tube;
         if room < 2.0 * MIN_HALF_SPAN.max(1.2 * tube) {
-            return invalid(
-                "height",
-                format!("even the tallest mug has no room for a handle {HANDLE_CLEARANCE} m above the ground"),
-            );
+            return invalid("height", format!("even the tallest mug has no room for a handle {HANDLE_CLEARANCE} m above the ground"));
         }
         let widest_base = 2.0 * self.radius[1] * self.taper[1];
         if self.height[0] / widest_base > MAX_ASPECT {
@@ -171,14 +168,7 @@ impl MugRanges {
         if sink > wall - slope * half_thickness - 5e-4 || bottom_radius <= 2.0 * wall {
             return None;
         }
-        let handle = HandleSpec {
-            half_width,
-            half_thickness,
-            reach,
-            bottom: middle - half_span,
-            top: middle + half_span,
-            sink,
-        };
+        let handle = HandleSpec { half_width, half_thickness, reach, bottom: middle - half_span, top: middle + half_span, sink };
         Some(MugSpec { rim_radius, bottom_radius, height, wall, base, handle: Some(handle) })
     }
 }
@@ -321,10 +311,7 @@ mod tests {
             let body = mug(&MugSpec { handle: None, ..spec }, 48);
             let m = mug(&spec, 48);
             let (nv, nt) = (body.vertices.len(), body.triangles.len());
-            let handle = TriMesh::new(
-                m.vertices[nv..].to_vec(),
-                m.triangles[nt..].iter().map(|t| t.map(|i| i - nv as u32)).collect(),
-            );
+            let handle = TriMesh::new(m.vertices[nv..].to_vec(), m.triangles[nt..].iter().map(|t| t.map(|i| i - nv as u32)).collect());
             let in_body = |p: [f64; 3]| {
                 let r = p[0].hypot(p[2]);
                 let outer = spec.radius_at(p[1]);

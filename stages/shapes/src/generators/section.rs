@@ -111,10 +111,13 @@ mod tests {
 
     fn polygon_area(p: &[[f64; 2]]) -> f64 {
         // Shoelace in (x, z): positive for counter-clockwise from +x towards +z.
-        (0..p.len()).map(|i| {
-            let (a, b) = (p[i], p[(i + 1) % p.len()]);
-            a[0] * b[1] - b[0] * a[1]
-        }).sum::<f64>() / 2.0
+        (0..p.len())
+            .map(|i| {
+                let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                a[0] * b[1] - b[0] * a[1]
+            })
+            .sum::<f64>()
+            / 2.0
     }
 
     #[test]

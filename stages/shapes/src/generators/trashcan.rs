@@ -87,11 +87,21 @@ impl Default for TrashcanRanges {
 pub enum Top {
     Open,
     /// A band around the top, `width` m proud of the wall and `height` m tall.
-    Rim { width: f64, height: f64 },
+    Rim {
+        width: f64,
+        height: f64,
+    },
     /// A lid over a closed cavity.
-    ClosedLid { thickness: f64, overhang: f64 },
+    ClosedLid {
+        thickness: f64,
+        overhang: f64,
+    },
     /// A lid with a central opening, inset `opening_inset` m from the outer wall.
-    LidWithOpening { thickness: f64, overhang: f64, opening_inset: f64 },
+    LidWithOpening {
+        thickness: f64,
+        overhang: f64,
+        opening_inset: f64,
+    },
 }
 
 /// A recessed bottom: the can stands on a ring `width` m wide, the rest `height` m up.
@@ -171,8 +181,8 @@ impl TrashcanRanges {
         let height = within(rng, self.height);
         let wall = within(rng, self.wall);
         let base = within(rng, self.base);
-        let foot = chance(rng, self.foot_probability)
-            .then(|| Foot { height: within(rng, self.foot_height), width: within(rng, self.foot_width) });
+        let foot =
+            chance(rng, self.foot_probability).then(|| Foot { height: within(rng, self.foot_height), width: within(rng, self.foot_width) });
         let lid = if chance(rng, self.lid_probability) {
             let thickness = within(rng, self.lid_thickness);
             let overhang = within(rng, self.lid_overhang);
@@ -216,10 +226,7 @@ impl TrashcanSpec {
             format!("rectangular half_x={:.4} half_z={:.4} corner={:.4}", self.top.hx, self.top.hz, self.top.corner)
         };
         let taper = self.bottom.hx / self.top.hx;
-        let mut s = format!(
-            "trashcan {shape} taper={taper:.3} height={:.4} wall={:.4} base={:.4}",
-            self.height, self.wall, self.base
-        );
+        let mut s = format!("trashcan {shape} taper={taper:.3} height={:.4} wall={:.4} base={:.4}", self.height, self.wall, self.base);
         if let Some(f) = self.foot {
             s += &format!(" foot height={:.4} width={:.4}", f.height, f.width);
         }
@@ -256,11 +263,7 @@ impl TrashcanSpec {
                 p.extend(inside_down);
             }
             Top::Rim { width, height } => {
-                p.extend([
-                    Ring { y: h - height, inset: 0.0 },
-                    Ring { y: h - height, inset: -width },
-                    Ring { y: h, inset: -width },
-                ]);
+                p.extend([Ring { y: h - height, inset: 0.0 }, Ring { y: h - height, inset: -width }, Ring { y: h, inset: -width }]);
                 p.extend(inside_down);
             }
             Top::ClosedLid { thickness, overhang } => {
@@ -335,16 +338,7 @@ mod tests {
     #[test]
     fn a_closed_lid_encloses_a_cavity() {
         let top = Section::circle(0.15);
-        let base = TrashcanSpec {
-            round: true,
-            bottom: top,
-            top,
-            height: 0.4,
-            wall: 0.005,
-            base: 0.01,
-            foot: None,
-            lid: Top::Open,
-        };
+        let base = TrashcanSpec { round: true, bottom: top, top, height: 0.4, wall: 0.005, base: 0.01, foot: None, lid: Top::Open };
         let open = solid_of(&trashcan(&base, 48)).volume;
         let lid = Top::ClosedLid { thickness: 0.02, overhang: 0.01 };
         let closed = trashcan(&TrashcanSpec { lid, ..base }, 48);

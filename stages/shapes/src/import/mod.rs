@@ -85,13 +85,7 @@ pub fn id_stems(dir: &Path, files: &[PathBuf]) -> Vec<String> {
     stems
         .iter()
         .zip(files)
-        .map(|(s, p)| {
-            if stems.iter().filter(|o| *o == s).count() > 1 {
-                rel(p).replace('.', "-")
-            } else {
-                s.clone()
-            }
-        })
+        .map(|(s, p)| if stems.iter().filter(|o| *o == s).count() > 1 { rel(p).replace('.', "-") } else { s.clone() })
         .collect()
 }
 

@@ -8,8 +8,8 @@ pub fn parse(bytes: &[u8]) -> Result<TriMesh, MeshProblem> {
     let mut reader = std::io::BufReader::new(bytes);
     // Materials are irrelevant to the shape; refusing to load them keeps the importer from
     // opening other files.
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
-        .map_err(|e| MeshProblem::Parse(e.to_string()))?;
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed)).map_err(|e| MeshProblem::Parse(e.to_string()))?;
     let mut mesh = TriMesh::default();
     for m in &models {
         let base = mesh.vertices.len() as u64;

@@ -15,9 +15,8 @@ pub fn parse(bytes: &[u8]) -> Result<TriMesh, MeshProblem> {
     let vertices = ply.payload.get("vertex").map(Vec::as_slice).unwrap_or(&[]);
     let mut mesh = TriMesh::default();
     for (i, v) in vertices.iter().enumerate() {
-        let coord = |name: &str| {
-            v.get(name).and_then(scalar).ok_or_else(|| MeshProblem::Parse(format!("vertex {i} has no numeric `{name}`")))
-        };
+        let coord =
+            |name: &str| v.get(name).and_then(scalar).ok_or_else(|| MeshProblem::Parse(format!("vertex {i} has no numeric `{name}`")));
         mesh.vertices.push([coord("x")?, coord("y")?, coord("z")?]);
     }
     let faces = ply.payload.get("face").map(Vec::as_slice).unwrap_or(&[]);
