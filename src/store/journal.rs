@@ -112,11 +112,10 @@ fn ends_with_newline(path: &std::path::Path, len: u64) -> std::io::Result<bool> 
 mod tests {
     use super::*;
 
-    #[test]
-    fn entries_are_numbered_and_a_torn_line_is_skipped() {
-        let dir = tempfile::tempdir().unwrap();
-        let store = Store::new(dir.path());
-        let e = RunEntry {
+    /// A successful `run all` of the default profile that built `stages` (name → fingerprint).
+    fn entry(stages: BTreeMap<String, String>) -> RunEntry {
+        let kinds = stages.keys().map(|name| (name.clone(), name.split('/').next().unwrap_or_default().to_string())).collect();
+        RunEntry {
             run: 0,
             started: "t".into(),
             duration_s: 1.0,
@@ -126,9 +125,16 @@ mod tests {
             outcome: "ok".into(),
             ran: vec![],
             failed: vec![],
-            stages: BTreeMap::from([("a/b".to_string(), "f1".to_string())]),
-            kinds: BTreeMap::from([("a/b".to_string(), "a".to_string())]),
-        };
+            stages,
+            kinds,
+        }
+    }
+
+    #[test]
+    fn entries_are_numbered_and_a_torn_line_is_skipped() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::new(dir.path());
+        let e = entry(BTreeMap::from([("a/b".to_string(), "f1".to_string())]));
         assert_eq!(append(&store, e.clone()).unwrap(), 1);
         std::fs::OpenOptions::new().append(true).open(dir.path().join(FILE)).unwrap().write_all(b"{\"run\": 2, \"sta").unwrap();
         std::fs::OpenOptions::new().append(true).open(dir.path().join(FILE)).unwrap().write_all(b"\n").unwrap();
@@ -150,19 +156,7 @@ mod tests {
     fn a_bad_byte_hides_only_its_own_line() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::new(dir.path());
-        let e = RunEntry {
-            run: 0,
-            started: "t".into(),
-            duration_s: 1.0,
-            profile: "default".into(),
-            overrides: vec![],
-            targets: vec!["all".into()],
-            outcome: "ok".into(),
-            ran: vec![],
-            failed: vec![],
-            stages: BTreeMap::new(),
-            kinds: BTreeMap::new(),
-        };
+        let e = entry(BTreeMap::new());
         for _ in 0..3 {
             append(&store, e.clone()).unwrap();
         }
