@@ -9,12 +9,21 @@ use crate::manifest::Plan;
 use crate::provenance::RunRecord;
 use crate::store::{record::git_commit, record::rfc3339, ArtifactManifest, Store, MANIFEST_FILE};
 
+/// How long the run that wrote the reports took on the wall clock, and how much of it it built.
+pub struct RunWall {
+    pub seconds: f64,
+    pub ran: usize,
+    pub cached: usize,
+    pub jobs: usize,
+}
+
 pub fn publish(
     plan: &Plan,
     store: &Store,
     built: &BTreeMap<usize, ArtifactManifest>,
     reports: &[usize],
     dest: &Path,
+    wall: Option<&RunWall>,
 ) -> std::io::Result<()> {
     std::fs::create_dir_all(dest)?;
     let (generated, commit) = (rfc3339(std::time::SystemTime::now()), git_commit(&plan.dir));
@@ -31,6 +40,20 @@ pub fn publish(
         plan.profile
     )
     .unwrap();
+    if let Some(w) = wall {
+        // The run's own wall time, not a sum of stage times: what a user waits for `run all`.
+        writeln!(
+            index,
+            "This run built {} stage(s) and found {} already built, in {} of wall time, {} job(s) side by side on {} ({} CPU(s)).\n",
+            w.ran,
+            w.cached,
+            crate::scheduler::seconds(w.seconds),
+            w.jobs,
+            crate::store::record::cpu_model(),
+            std::thread::available_parallelism().map_or(1, |n| n.get()),
+        )
+        .unwrap();
+    }
     if commit.ends_with(crate::store::record::DIRTY_SUFFIX) {
         writeln!(
             index,

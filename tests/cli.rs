@@ -703,6 +703,8 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(csv.contains("lstm3,multi_25_pos_cm,mean,") && csv.contains(",4.497"), "{csv}");
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
     assert!(index.contains("Profile `smoke`") && index.contains("figure5.png"), "{index}");
+    // The run's own wall time, beside the sum of stage times, is what a user waits for.
+    assert!(index.contains("and found 0 already built, in ") && index.contains("of wall time"), "{index}");
     let sampled =
         p.run(&["sample", "--model", "train/cylinders-lstm3", "--sim", "0", "--steps", "5", "--samples", "2", "--profile", "smoke"]);
     assert_eq!(code(&sampled), 0, "{}", text(&sampled));

@@ -125,7 +125,13 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     match (&opts.reports, reports.is_empty()) {
         (_, true) => {}
         (Some(dest), false) => {
-            publish_reports::publish(plan, store, &summary.built, &reports, dest)
+            let wall = publish_reports::RunWall {
+                seconds: started.elapsed().as_secs_f64(),
+                ran: summary.ran.len(),
+                cached: summary.cached.len(),
+                jobs: opts.jobs,
+            };
+            publish_reports::publish(plan, store, &summary.built, &reports, dest, Some(&wall))
                 .map_err(CliError::io(format!("cannot write {}", dest.display())))?;
             display.say(&format!("reports written to {}", dest.display()));
         }

@@ -254,7 +254,7 @@ fn publish(plan: &Plan, store: &Store, selection: &[usize], opts: &SlurmRun) -> 
     if reports.is_empty() {
         return Ok(());
     }
-    crate::publish_reports::publish(plan, store, &built, &reports, dest)
+    crate::publish_reports::publish(plan, store, &built, &reports, dest, None)
         .map_err(CliError::io(format!("cannot write {}", dest.display())))?;
     println!("reports written to {}", dest.display());
     Ok(())
