@@ -110,6 +110,9 @@ fn toolchain() -> String {
     let env = |k: &str| std::env::var(k).unwrap_or_default();
     let mut features: Vec<String> =
         std::env::vars().filter_map(|(k, _)| k.strip_prefix("CARGO_FEATURE_").map(|f| f.to_lowercase())).collect();
+    // `probe` adds the tests' stage kind and changes no other kind's machine code, so a test
+    // build computes the fingerprints a user's build does.
+    features.retain(|f| f != "probe");
     features.sort();
     format!(
         "{version}; target {} ({}); profile {}; features [{}]",

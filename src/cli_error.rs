@@ -8,6 +8,7 @@ use crate::manifest::expectations::CellRefError;
 use crate::manifest::plan::TargetError;
 use crate::manifest::ManifestError;
 use crate::provenance::RecordError;
+use crate::registry::tools::ToolError;
 use crate::slurm::commands::SlurmError;
 use crate::store::lock::LockError;
 
@@ -59,21 +60,21 @@ pub enum CliError {
     ModelUnreadable {
         dir: PathBuf,
         #[source]
-        source: stage_model::ModelError,
+        source: ToolError,
     },
     /// The dataset in an artifact folder cannot be read: exit 1.
     #[error("{}", dir.display())]
     DatasetUnreadable {
         dir: PathBuf,
         #[source]
-        source: stage_evaluate::dataset::DataError,
+        source: ToolError,
     },
     /// A loaded model failed to roll out or score: exit 1.
     #[error(transparent)]
-    Model(#[from] stage_model::ModelError),
-    /// A simulation benchmark failed: exit 1.
+    Model(ToolError),
+    /// A benchmark failed while it ran: exit 1.
     #[error(transparent)]
-    Bench(#[from] stage_simulate::SimError),
+    Bench(ToolError),
 }
 
 impl CliError {

@@ -8,6 +8,7 @@ mod console;
 mod error_chain;
 mod fingerprint;
 mod manifest;
+#[cfg(any(test, feature = "probe"))]
 mod probe;
 mod progress;
 mod provenance;
@@ -35,7 +36,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     // Allocator and thread-pool settings for the model stages; first, before any thread exists.
-    stage_model::tune_process();
+    registry::tools::tune_process();
     let cli = cli::Cli::parse();
     match commands::dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -61,7 +61,7 @@ pub fn publish(
         )
         .unwrap();
     }
-    for &i in plan.order.iter().filter(|i| plan.stages[**i].kind.kind() == "report") {
+    for &i in plan.order.iter().filter(|i| crate::registry::offers(plan.stages[**i].kind.kind()).publishes_reports) {
         let name = plan.stages[i].name.as_str();
         if reports.contains(&i) {
             let m = &built[&i];

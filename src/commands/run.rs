@@ -120,8 +120,11 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
     if let Err(e) = journal::append(store, entry) {
         eprintln!("warning: cannot append to {}: {e}", store.root.join(journal::FILE).display());
     }
-    let reports: Vec<usize> =
-        selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && summary.built.contains_key(i)).collect();
+    let reports: Vec<usize> = selection
+        .iter()
+        .copied()
+        .filter(|i| crate::registry::offers(plan.stages[*i].kind.kind()).publishes_reports && summary.built.contains_key(i))
+        .collect();
     match (&opts.reports, reports.is_empty()) {
         (_, true) => {}
         (Some(dest), false) => {

@@ -16,8 +16,6 @@ use stage_api::Stage;
 pub const SEEDS: &str = "seeds";
 /// The report parameter that groups its `evaluations` into rows.
 pub const REPLICATES: &str = "replicates";
-/// Kinds that take `seeds` (the ones with a random initialisation worth replicating).
-const SEEDED_KINDS: &[&str] = &["train"];
 
 /// One stage before its inputs are resolved: name, kind, input names, merged raw parameters.
 #[derive(Clone)]
@@ -42,7 +40,7 @@ pub fn replicate_name(base: &str, r: usize) -> String {
 /// A `seeds` parameter the stage cannot take.
 #[derive(Debug, thiserror::Error)]
 pub enum SeedsError {
-    #[error("stage `{stage}`: `{SEEDS}` is only for {} stages", SEEDED_KINDS.join(", "))]
+    #[error("stage `{stage}`: `{SEEDS}` is only for {} stages", crate::registry::kinds_offering(|c| c.replicable).join(", "))]
     NotSeeded { stage: String },
     #[error("stage `{stage}`: `{SEEDS}` must be a whole number from 1 to 100, got {got}")]
     OutOfRange { stage: String, got: Value },
@@ -68,7 +66,7 @@ fn take_seeds(u: &mut Unit) -> Result<Option<usize>, SeedsError> {
 /// The replicate count `seeds: v` asks of a stage of `kind` named `stage` (or of a layer of
 /// parameters, such as `defaults.train`).
 pub fn seeds_count(kind: &str, stage: &str, v: Value) -> Result<usize, SeedsError> {
-    if !SEEDED_KINDS.contains(&kind) {
+    if !crate::registry::offers(kind).replicable {
         return Err(SeedsError::NotSeeded { stage: stage.to_string() });
     }
     match v.as_u64() {
@@ -127,10 +125,11 @@ pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, ReplicateErr
                 let Some(names) = v.inputs.get_mut(spec.name) else { continue };
                 if spec.many {
                     let counts: Vec<usize> = names.iter().map(|s| n_of(s)).collect();
-                    if counts.iter().any(|&c| c > 1) && !(u.kind.kind() == "report" && spec.name == "evaluations") {
+                    let groups = crate::registry::offers(u.kind.kind()).groups_replicates == Some(spec.name);
+                    if counts.iter().any(|&c| c > 1) && !groups {
                         return Err((u.origin, ReplicateError::Grouped { stage: u.name.clone(), slot: spec.name.to_string() }));
                     }
-                    if u.kind.kind() == "report" && spec.name == "evaluations" {
+                    if groups {
                         v.params.insert(REPLICATES.into(), Value::from(counts.clone()));
                     }
                     *names = names.iter().flat_map(|s| (0..n_of(s)).map(move |k| replicate_name(s, k))).collect();

@@ -249,8 +249,11 @@ fn publish(plan: &Plan, store: &Store, selection: &[usize], opts: &SlurmRun) -> 
             _ => None,
         })
         .collect();
-    let reports: Vec<usize> =
-        selection.iter().copied().filter(|i| plan.stages[*i].kind.kind() == "report" && built.contains_key(i)).collect();
+    let reports: Vec<usize> = selection
+        .iter()
+        .copied()
+        .filter(|i| crate::registry::offers(plan.stages[*i].kind.kind()).publishes_reports && built.contains_key(i))
+        .collect();
     if reports.is_empty() {
         return Ok(());
     }

@@ -5,53 +5,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-mod json_schema;
-
-/// A throwaway project folder with a manifest; commands run inside it.
-struct Project {
-    dir: tempfile::TempDir,
-}
-
-impl Project {
-    fn new(manifest: &str) -> Project {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("experiments.yaml"), manifest).unwrap();
-        Project { dir }
-    }
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-    fn write(&self, manifest: &str) {
-        std::fs::write(self.path().join("experiments.yaml"), manifest).unwrap();
-    }
-    fn cmd(&self, args: &[&str]) -> Command {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_pipeline"));
-        c.args(args).current_dir(self.path()).env_remove("PIPELINE_ARTIFACTS");
-        c
-    }
-    fn run(&self, args: &[&str]) -> Output {
-        self.cmd(args).output().unwrap()
-    }
-    fn artifact(&self, stage: &str) -> PathBuf {
-        self.artifact_in(stage, "default")
-    }
-    fn artifact_in(&self, stage: &str, profile: &str) -> PathBuf {
-        let out = self.run(&["path", stage, "--profile", profile]);
-        assert!(out.status.success(), "path {stage}: {}", text(&out));
-        PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
-    }
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().unwrap_or(-1)
-}
+use crate::harness::{code, text, Project};
+use crate::json_schema;
 
 /// Four `probe` stages: a chain a → b → c and one on the side.
-const CHAIN: &str = include_str!("fixtures/chain.yaml");
+const CHAIN: &str = include_str!("../fixtures/chain.yaml");
 
 #[test]
 fn second_run_executes_nothing() {

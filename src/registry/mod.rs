@@ -1,7 +1,9 @@
-//! The stage kinds this binary knows, each registered once with the crates its code comes from;
-//! the table feeds lookup, the code digests and the dependency digests alike.
+//! The stage kinds this binary knows, each registered once with the crates its code comes from
+//! and what it offers the runner; the only place in the runner that names a stage crate or a kind.
 
 use stage_api::Stage;
+
+pub mod tools;
 
 /// A crate whose source and locked dependencies `build.rs` digests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,28 +34,65 @@ const EVALUATE: Crate = digests!(EVALUATE);
 const REPORT: Crate = digests!(REPORT);
 const BASELINE: Crate = digests!(BASELINE);
 const PLOT: Crate = digests!(PLOT);
+#[cfg(any(test, feature = "probe"))]
 const PROBE: Crate = digests!(PROBE);
 
-/// One stage kind: its implementation and the crates its outputs depend on (`stage-api` is
-/// always added).
+/// What a kind offers the runner and the commands besides running; they ask for a capability,
+/// never for a kind by name, so a new kind that has one is served without touching them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Capabilities {
+    /// Takes `seeds`: replicated as NAME, NAME@1, … each with its own seed (a random start worth
+    /// replicating).
+    pub replicable: bool,
+    /// The list slot, if any, whose replicated stages it groups into one row each (a table's
+    /// `evaluations`); every other slot takes one replicate per replicate of the stage.
+    pub groups_replicates: Option<&'static str>,
+    /// Its tables and figures are what `run all` publishes into `reports/`.
+    pub publishes_reports: bool,
+    /// Its artifact is a trained model that `sample` and `score` load (`tools::load_model`).
+    pub serves_model: bool,
+    /// The input slot of the shapes it simulates, for `bench simulate` (`tools::bench_simulate`).
+    pub simulates_from: Option<&'static str>,
+}
+
+const PLAIN: Capabilities =
+    Capabilities { replicable: false, groups_replicates: None, publishes_reports: false, serves_model: false, simulates_from: None };
+
+/// One stage kind: its implementation, the crates its outputs depend on (`stage-api` is always
+/// added) and its capabilities.
 #[derive(Clone, Copy)]
 pub struct Registration {
     pub stage: &'static dyn Stage,
     pub crates: &'static [Crate],
+    pub offers: Capabilities,
 }
 
 /// Every stage kind. Adding one is a line here (and its crate under `stages/`, which `build.rs`
 /// digests on its own).
 pub const REGISTRY: &[Registration] = &[
-    Registration { stage: &stage_shapes::ShapesStage, crates: &[SHAPES, PLOT] },
-    Registration { stage: &stage_simulate::SimulateStage, crates: &[SIMULATE, PLOT] },
-    Registration { stage: &stage_simulate::CombineStage, crates: &[SIMULATE, PLOT] },
-    Registration { stage: &stage_model::TrainStage, crates: &[MODEL, PLOT] },
-    Registration { stage: &stage_evaluate::EvaluateStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE] },
-    Registration { stage: &stage_evaluate::AnomalyStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE] },
-    Registration { stage: &stage_report::ReportStage, crates: &[REPORT, PLOT] },
-    Registration { stage: &stage_baseline::BaselineStage, crates: &[BASELINE] },
-    Registration { stage: &crate::probe::ProbeStage, crates: &[PROBE] },
+    Registration { stage: &stage_shapes::ShapesStage, crates: &[SHAPES, PLOT], offers: PLAIN },
+    Registration {
+        stage: &stage_simulate::SimulateStage,
+        crates: &[SIMULATE, PLOT],
+        offers: Capabilities { simulates_from: Some("shapes"), ..PLAIN },
+    },
+    Registration { stage: &stage_simulate::CombineStage, crates: &[SIMULATE, PLOT], offers: PLAIN },
+    Registration {
+        stage: &stage_model::TrainStage,
+        crates: &[MODEL, PLOT],
+        offers: Capabilities { replicable: true, serves_model: true, ..PLAIN },
+    },
+    Registration { stage: &stage_evaluate::EvaluateStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE], offers: PLAIN },
+    Registration { stage: &stage_evaluate::AnomalyStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE], offers: PLAIN },
+    Registration {
+        stage: &stage_report::ReportStage,
+        crates: &[REPORT, PLOT],
+        offers: Capabilities { groups_replicates: Some("evaluations"), publishes_reports: true, ..PLAIN },
+    },
+    Registration { stage: &stage_baseline::BaselineStage, crates: &[BASELINE], offers: PLAIN },
+    // The runner's own test kind: in the tests' builds only (`--features probe`).
+    #[cfg(any(test, feature = "probe"))]
+    Registration { stage: &crate::probe::ProbeStage, crates: &[PROBE], offers: PLAIN },
 ];
 
 impl Registration {
@@ -105,6 +144,16 @@ pub fn kind_names() -> Vec<&'static str> {
     REGISTRY.iter().map(|r| r.stage.kind()).collect()
 }
 
+/// What a registered kind offers (nothing, for a name no kind has).
+pub fn offers(kind: &str) -> Capabilities {
+    find(REGISTRY, kind).map_or(PLAIN, |r| r.offers)
+}
+
+/// The names of the kinds that offer what `has` asks, for error messages.
+pub fn kinds_offering(has: impl Fn(&Capabilities) -> bool) -> Vec<&'static str> {
+    REGISTRY.iter().filter(|r| has(&r.offers)).map(|r| r.stage.kind()).collect()
+}
+
 /// The list inputs (`many` slots) of a stage of kind `kind` with normalised parameters `params`
 /// that must name at least one stage. A kind's declared slots say only whether a slot takes one
 /// stage or a list; an empty list is fine for some (a probe without upstreams, a table that draws
@@ -154,6 +203,22 @@ mod tests {
         assert_ne!(registration("train").deps_digest(), registration("shapes").deps_digest());
     }
 
+    #[test]
+    fn capabilities_name_slots_their_kind_has() {
+        for r in REGISTRY {
+            let slots = r.stage.inputs();
+            if let Some(g) = r.offers.groups_replicates {
+                assert!(slots.iter().any(|s| s.name == g && s.many), "{}: `{g}` is not a list slot", r.stage.kind());
+            }
+            if let Some(from) = r.offers.simulates_from {
+                assert!(slots.iter().any(|s| s.name == from && !s.many), "{}: `{from}` is not a slot of one stage", r.stage.kind());
+            }
+        }
+        assert_eq!(kinds_offering(|c| c.replicable), ["train"]);
+        assert_eq!(kinds_offering(|c| c.publishes_reports), ["report"]);
+        assert_eq!(offers("no such kind"), PLAIN);
+    }
+
     struct Toy;
     impl Stage for Toy {
         fn kind(&self) -> &'static str {
@@ -187,10 +252,11 @@ mod tests {
     #[test]
     fn a_new_kind_is_one_registration_line() {
         let mut table = REGISTRY.to_vec();
-        table.push(Registration { stage: &Toy, crates: &[PROBE] });
+        table.push(Registration { stage: &Toy, crates: &[], offers: Capabilities { replicable: true, ..PLAIN } });
         let toy = find(&table, "toy").expect("registered");
         assert_eq!(toy.stage.about(), Toy.about());
-        assert_ne!(toy.code_digest(), registration("probe").code_digest(), "its own digest, not the probe's");
+        assert!(toy.offers.replicable);
+        assert!(table.iter().filter(|r| r.stage.kind() != "toy").all(|r| r.code_digest() != toy.code_digest()), "its own digest");
         assert!(find(REGISTRY, "toy").is_none());
     }
 }

@@ -1,13 +1,13 @@
-//! The text every command prints, as snapshots (`tests/snapshots/`), on a tiny manifest of
+//! The text every command prints, as snapshots (`tests/cli/snapshots/`), on a tiny manifest of
 //! `probe` stages run one at a time (`-j 1`, so the order of lines is fixed). What differs from
 //! run to run is scrubbed first: the project's folder, fingerprints and digests, durations,
 //! dates and sizes.
 
-use std::process::Command;
+use crate::harness::{text, Project};
 
 /// The CLI tests' chain of `probe` stages, with one expectation that holds and one that does not.
 const MANIFEST: &str = concat!(
-    include_str!("fixtures/chain.yaml"),
+    include_str!("../fixtures/chain.yaml"),
     "expectations:\n",
     "  default:\n",
     "    - {cell: probe/c probe value, value: 3, abs: 0.5, note: \"the chain's last value\"}\n",
@@ -65,44 +65,26 @@ fn measures(s: &str) -> String {
     out
 }
 
-struct Project {
-    dir: tempfile::TempDir,
+/// A command's text, scrubbed, with its exit code.
+fn run(p: &Project, args: &[&str]) -> String {
+    let out = p.cmd(args).env("NO_COLOR", "1").output().unwrap();
+    let text = format!("{}[exit {}]\n", text(&out), out.status.code().unwrap_or(-1));
+    scrub(p, &text)
 }
 
-impl Project {
-    fn run(&self, args: &[&str]) -> String {
-        let out = Command::new(env!("CARGO_BIN_EXE_pipeline"))
-            .args(args)
-            .current_dir(self.dir.path())
-            .env_remove("PIPELINE_ARTIFACTS")
-            .env("NO_COLOR", "1")
-            .output()
-            .unwrap();
-        let text = format!(
-            "{}{}[exit {}]\n",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr),
-            out.status.code().unwrap_or(-1)
-        );
-        self.scrub(&text)
-    }
-
-    fn scrub(&self, text: &str) -> String {
-        let dir = self.dir.path().canonicalize().unwrap();
-        let text = text.replace(&dir.display().to_string(), "[PROJECT]").replace(&self.dir.path().display().to_string(), "[PROJECT]");
-        measures(&hex_runs(&text, 12))
-    }
+fn scrub(p: &Project, text: &str) -> String {
+    let dir = p.path().canonicalize().unwrap();
+    let text = text.replace(&dir.display().to_string(), "[PROJECT]").replace(&p.path().display().to_string(), "[PROJECT]");
+    measures(&hex_runs(&text, 12))
 }
 
 fn project() -> Project {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("experiments.yaml"), MANIFEST).unwrap();
-    Project { dir }
+    Project::new(MANIFEST)
 }
 
 fn in_order(p: &Project, steps: &[(&str, &[&str])]) {
     for (name, args) in steps {
-        insta::assert_snapshot!(*name, p.run(args));
+        insta::assert_snapshot!(*name, run(p, args));
     }
 }
 

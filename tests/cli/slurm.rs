@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::harness::text;
+
 fn cluster() -> Result<(), String> {
     let out = Command::new("sinfo")
         .args(["-h", "-N", "-o", "%T"])
@@ -34,11 +36,7 @@ macro_rules! need_cluster {
 }
 
 fn pipeline(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pipeline")).args(args).current_dir(dir).env_remove("PIPELINE_ARTIFACTS").output().unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    crate::harness::pipeline(dir, args).output().unwrap()
 }
 
 /// Stage → (fingerprint, content digest) of every stage a store's index records for `profile`.
