@@ -7,6 +7,7 @@ mod commands;
 mod console;
 mod error_chain;
 mod fingerprint;
+mod headline;
 mod manifest;
 #[cfg(any(test, feature = "probe"))]
 mod probe;

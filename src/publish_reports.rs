@@ -61,7 +61,25 @@ pub fn publish(
         )
         .unwrap();
     }
-    for &i in plan.order.iter().filter(|i| crate::registry::offers(plan.stages[**i].kind.kind()).publishes_reports) {
+    let publishing: Vec<usize> =
+        plan.order.iter().copied().filter(|i| crate::registry::offers(plan.stages[*i].kind.kind()).publishes_reports).collect();
+    // The headline first: each built report's JSON tables, in the index's order.
+    let mut tables = Vec::new();
+    for &i in publishing.iter().filter(|i| reports.contains(i)) {
+        let m = &built[&i];
+        let src = store.artifact_dir(plan.stages[i].kind.kind(), &m.fingerprint);
+        for f in m.files.keys().filter(|f| f.ends_with(".json") && *f != MANIFEST_FILE) {
+            let text = crate::regular_file::read_to_string(&src.join(f), crate::regular_file::RECORD_LIMIT)?;
+            // A JSON file that is not a table (a figure's data, say) is not in the headline.
+            if let Ok(t) = serde_json::from_str::<crate::headline::TableJson>(&text) {
+                tables.push(t);
+            }
+        }
+    }
+    if let Some(headline) = crate::headline::section(&tables) {
+        index.push_str(&headline);
+    }
+    for &i in &publishing {
         let name = plan.stages[i].name.as_str();
         if reports.contains(&i) {
             let m = &built[&i];

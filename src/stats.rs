@@ -97,20 +97,26 @@ pub fn t_upper_tail(t: f64, df: f64) -> f64 {
     }
 }
 
-/// Welch's test of "mean(a) is not less than mean(b)": the one-sided p-value of mean(a) < mean(b),
-/// or `None` when either side has fewer than two replicates or neither varies.
+/// Welch's test of "mean(a) is not less than mean(b)": the one-sided p-value of mean(a) < mean(b).
+/// A side with a single value is taken as exact (a deterministic model such as the physics
+/// baseline, which has no seed to replicate), and the other side's mean is tested against it by
+/// the one-sample t-test, Welch's limit for a side without spread. `None` when both sides have a
+/// single value, or when neither varies.
 pub fn welch_less(a: &[f64], b: &[f64]) -> Option<f64> {
-    if a.len() < 2 || b.len() < 2 {
+    if a.is_empty() || b.is_empty() || (a.len() < 2 && b.len() < 2) {
         return None;
     }
     let ((ma, sa), (mb, sb)) = (mean_sd(a), mean_sd(b));
-    let (va, vb) = (sa? * sa? / a.len() as f64, sb? * sb? / b.len() as f64);
+    let var = |sd: Option<f64>, n: usize| sd.map_or(0.0, |s| s * s / n as f64);
+    let (va, vb) = (var(sa, a.len()), var(sb, b.len()));
     let se2 = va + vb;
     if se2 <= 0.0 {
         return None;
     }
     let t = (mb - ma) / se2.sqrt();
-    let df = se2 * se2 / (va * va / (a.len() as f64 - 1.0) + vb * vb / (b.len() as f64 - 1.0));
+    // A single value contributes no variance and no degrees of freedom.
+    let dof = |v: f64, n: usize| if n > 1 { v * v / (n as f64 - 1.0) } else { 0.0 };
+    let df = se2 * se2 / (dof(va, a.len()) + dof(vb, b.len()));
     Some(t_upper_tail(t, df))
 }
 
@@ -160,8 +166,15 @@ mod tests {
         assert!(p > 0.0002 && p < 0.003, "{p}");
         let q = welch_less(&b, &a).unwrap();
         assert!((p + q - 1.0).abs() < 1e-12, "the two directions add to one");
-        assert!(welch_less(&a[..1], &b).is_none());
+        assert!(welch_less(&a[..1], &b[..1]).is_none());
         assert!(welch_less(&[1.0, 1.0], &[1.0, 1.0]).is_none());
+        // One exact value against three: the one-sample t-test. By hand, b's mean 2.0667 and
+        // sd 0.2082 against 1.9: t = 0.1667 / 0.1202 = 1.387 with 2 degrees of freedom, so
+        // P(T > t) = 0.15 (t = 1.386 is the 85 % point of t with 2 degrees of freedom).
+        let p = welch_less(&[1.9], &b).unwrap();
+        assert!((p - 0.15).abs() < 0.002, "{p}");
+        let q = welch_less(&b, &[1.9]).unwrap();
+        assert!((p + q - 1.0).abs() < 1e-12);
     }
 
     #[test]
