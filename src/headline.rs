@@ -4,26 +4,8 @@
 
 use std::fmt::Write;
 
-use serde::Deserialize;
-
-/// A report table as its stage writes it in `<name>.json` (only what the headline reads).
-#[derive(Debug, Deserialize)]
-pub struct TableJson {
-    pub name: String,
-    pub title: String,
-    pub cells: Vec<CellJson>,
-}
-
-#[derive(Debug, Deserialize)]
-pub struct CellJson {
-    pub row: String,
-    pub column: String,
-    pub ours: Option<f64>,
-    pub paper: Option<f64>,
-    pub sd: Option<f64>,
-    #[serde(default)]
-    pub replicates: Vec<f64>,
-}
+/// The tables are the report stages' own `ReportTable`s, read back from their JSON.
+use stage_api::{ReportCell as CellJson, ReportTable as TableJson};
 
 /// The headline columns of each table the report publishes, and the rows they are read from (a
 /// table of three classes per model gives its summary in the rows named `all` or `…_all`).

@@ -71,7 +71,7 @@ pub fn publish(
         for f in m.files.keys().filter(|f| f.ends_with(".json") && *f != MANIFEST_FILE) {
             let text = crate::regular_file::read_to_string(&src.join(f), crate::regular_file::RECORD_LIMIT)?;
             // A JSON file that is not a table (a figure's data, say) is not in the headline.
-            if let Ok(t) = serde_json::from_str::<crate::headline::TableJson>(&text) {
+            if let Ok(t) = serde_json::from_str::<stage_api::ReportTable>(&text) {
                 tables.push(t);
             }
         }
