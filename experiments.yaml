@@ -71,9 +71,11 @@ defaults:
     speed: [1.0, 2.0]         # m/s, initial speed the impulse gives
     force_dist_max: 0.2       # m, largest sideways turn of the impulse off the centre line
     record_every: 10          # physics steps (1/60 s) between recorded frames
-    rest_speed: 0.01          # m/s, at rest below this speed …
-    rest_omega: 0.02          # rad/s, … and this yaw rate …
-    rest_steps: 45            # … for this many physics steps
+    rest_speed: 1.0           # m/s, at rest (the end) below this speed …
+    rest_omega: 1.0           # rad/s, … and this angular speed …
+    rest_steps: 120           # … for this many physics steps (2 s: the original's sleeping rule)
+    moving_speed: 0.01        # m/s, a frame moves (and may be kicked) at this speed …
+    moving_omega: 0.02        # rad/s, … or this angular speed
     max_duration: 7.0         # s, not at rest by then: discarded and redrawn
     max_tilt_deg: 20.0        # degrees of tilt beyond which the object fell over: redrawn
     max_redraws: 100          # redraws of one simulation before the stage fails
@@ -120,6 +122,7 @@ defaults:
     integrate_pose: false     # beyond the report: pose from the predicted velocities at inference (true | position: yaw still summed)
     rest_rule: null           # beyond the report: {speed: m/s, omega: rad/s}: a rollout stops at the first predicted state below both
     input_noise: 0.0          # beyond the report (with standardise): training inputs perturbed by this many per-frame changes, targets from the perturbed input
+    physics_prior: false      # beyond both (docs/hybrid.md): the `physics` input's fitted baseline steps each state, the network predicts the residual
 
   evaluate:
     horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured
@@ -227,6 +230,13 @@ stages:
         - {name: lstm3+noise, heading: true, standardise: true, warmup: 1, integrate: position, rest: {speed: 0.05, omega: 0.3}, noise: 0.5, lr_start: 3.0e-3, lr_end: 1.0e-4, schedule: exponential}
     inputs: {data: simulate/cylinders}
     params: {heading_frame: "{variant.heading}", standardise: "{variant.standardise}", warmup: "{variant.warmup}", integrate_pose: "{variant.integrate}", rest_rule: "{variant.rest}", input_noise: "{variant.noise}", lr_start: "{variant.lr_start}", lr_end: "{variant.lr_end}", lr_schedule: "{variant.schedule}", seeds: 3}
+  # The budget study (reports/studies/budget.md): the faithful Cylinders LSTM-3 at larger budgets,
+  # every other parameter as in `default` (2 500 steps is Table 1's own model).
+  - name: "train/cylinders-lstm3-steps-{steps}"
+    only: [smoke, studies]
+    matrix: {steps: [5000, 10000, 20000]}
+    inputs: {data: simulate/cylinders}
+    params: {steps: "{steps}", seeds: 3}
   # The rest rule's thresholds: friction (μ = 0.07) takes 11 cm/s and, for a unit-diagonal
   # object, about 0.5 rad/s off the motion in one frame, so below half of each it stops anyway.
   - name: "train/{dataset}-lstm3+"
@@ -236,6 +246,16 @@ stages:
   - name: train/combined-lstm3+
     inputs: {data: combine/combined}
     params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  # Beyond both (docs/hybrid.md): the dataset's fitted physics advances each state by one frame and
+  # the network, trained by lstm3+'s recipe, predicts the residual on it (the pose summed: the
+  # physics' change already integrates it).
+  - name: "train/{dataset}-hybrid"
+    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
+    inputs: {data: "simulate/{dataset}", physics: ["baseline/{dataset}"]}
+    params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  - name: train/combined-hybrid
+    inputs: {data: combine/combined, physics: [baseline/combined]}
+    params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # Table 3's baselines trained by lstm3+'s recipe where it applies (the MLP: all but the warm
   # start, which needs a recurrent state; the no-RNN: the heading frame and the learning rate, since
   # it predicts no steps), so the report's ordering is also tested between models trained alike.
@@ -272,6 +292,10 @@ stages:
     matrix: {variant: [lstm3-heading, lstm3-standardise, lstm3-warmup, lstm3+report-lr, lstm3+noise, lstm3-staircase]}
     inputs: {model: "train/cylinders-{variant}", data: simulate/cylinders}
     only: [smoke, studies]
+  - name: "evaluate/cylinders-lstm3-steps-{steps}"
+    only: [smoke, studies]
+    matrix: {steps: [5000, 10000, 20000]}
+    inputs: {model: "train/cylinders-lstm3-steps-{steps}", data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3+
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
@@ -302,6 +326,11 @@ stages:
   - name: "evaluate/combined-{model}+"
     matrix: {model: [mlp, no_rnn]}
     inputs: {model: "train/combined-{model}+", data: combine/combined}
+  - name: "evaluate/{dataset}-hybrid"
+    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
+    inputs: {model: "train/{dataset}-hybrid", data: "simulate/{dataset}"}
+  - name: evaluate/combined-hybrid
+    inputs: {model: train/combined-hybrid, data: combine/combined}
   - name: "evaluate/{dataset}-physics"
     matrix: {dataset: [cuboids, cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
@@ -313,20 +342,22 @@ stages:
     inputs: {model: train/trashcans-lstm3+, data: simulate/trashcans-perturbed}
   - name: anomaly/trashcans-physics
     inputs: {model: baseline/trashcans, data: simulate/trashcans-perturbed}
+  - name: anomaly/trashcans-hybrid
+    inputs: {model: train/trashcans-hybrid, data: simulate/trashcans-perturbed}
 
   # The report's tables and figures.
   - name: report/table1
-    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
-    params: {table: table1, rows: [rnn, gru, lstm1, lstm3, lstm3+, physics]}
+    inputs: {evaluations: [evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-lstm3+, evaluate/cylinders-physics, evaluate/cylinders-hybrid]}
+    params: {table: table1, rows: [rnn, gru, lstm1, lstm3, lstm3+, physics, hybrid]}
   - name: report/table2
-    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3, evaluate/mugs-lstm3+, evaluate/trashcans-lstm3+, evaluate/combined-lstm3+, evaluate/mugs-physics, evaluate/trashcans-physics, evaluate/combined-physics]}
-    params: {table: table2, rows: [mugs, trashcans, combined, mugs+, trashcans+, combined+, mugs-physics, trashcans-physics, combined-physics]}
+    inputs: {evaluations: [evaluate/mugs-lstm3, evaluate/trashcans-lstm3, evaluate/combined-lstm3, evaluate/mugs-lstm3+, evaluate/trashcans-lstm3+, evaluate/combined-lstm3+, evaluate/mugs-physics, evaluate/trashcans-physics, evaluate/combined-physics, evaluate/mugs-hybrid, evaluate/trashcans-hybrid, evaluate/combined-hybrid]}
+    params: {table: table2, rows: [mugs, trashcans, combined, mugs+, trashcans+, combined+, mugs-physics, trashcans-physics, combined-physics, mugs-hybrid, trashcans-hybrid, combined-hybrid]}
   - name: report/table3
-    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-no_rnn+, evaluate/combined-mlp+, evaluate/combined-lstm3+, evaluate/combined-physics]}
-    params: {table: table3, rows: [no_rnn, mlp, lstm3, no_rnn+, mlp+, lstm3+, physics]}
+    inputs: {evaluations: [evaluate/combined-no_rnn, evaluate/combined-mlp, evaluate/combined-lstm3, evaluate/combined-no_rnn+, evaluate/combined-mlp+, evaluate/combined-lstm3+, evaluate/combined-physics, evaluate/combined-hybrid]}
+    params: {table: table3, rows: [no_rnn, mlp, lstm3, no_rnn+, mlp+, lstm3+, physics, hybrid]}
   - name: report/table4
-    inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-lstm3+, anomaly/trashcans-physics]}
-    params: {table: table4, rows: [trashcans, lstm3+, physics]}
+    inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-lstm3+, anomaly/trashcans-physics, anomaly/trashcans-hybrid]}
+    params: {table: table4, rows: [trashcans, lstm3+, physics, hybrid]}
   - name: report/figure3          # a cube and a cylinder, as the paper's, one column per model
     inputs:
       evaluations: [evaluate/cuboids-rnn, evaluate/cuboids-gru, evaluate/cuboids-lstm1, evaluate/cuboids-lstm3, evaluate/cuboids-lstm3+, evaluate/cuboids-physics,
@@ -339,8 +370,8 @@ stages:
       data: [simulate/mugs, simulate/trashcans]
     params: {table: figure4, rows: [mugs, mugs+, mugs-physics, trashcans, trashcans+, trashcans-physics], examples: 1}
   - name: report/figure5
-    inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics]}
-    params: {table: figure5, rows: [lstm3, lstm3+, physics]}
+    inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics, evaluate/trashcans-long-hybrid]}
+    params: {table: figure5, rows: [lstm3, lstm3+, physics, hybrid]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase]}
@@ -349,6 +380,10 @@ stages:
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
     params: {table: first_step, rows: [faithful, +warmup, +heading_frame, lstm3+, physics]}
+  - name: report/budget          # beyond the report: the faithful model's error against its training steps
+    only: [smoke, studies]
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-steps-5000, evaluate/cylinders-lstm3-steps-10000, evaluate/cylinders-lstm3-steps-20000]}
+    params: {table: budget, rows: ["2500", "5000", "10000", "20000"]}
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -370,10 +405,14 @@ profiles:
     train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
     evaluate: {max_trajectories: 200, qualitative: 4}
     anomaly: {max_per_class: 200}
-  # A laptop: about 2 h 25 min on two cores from an empty store (the values above; the sum of the runs that built it: 100 min 40 s, 11 min 11 s and 33 min 00 s), before Table 3 gained its six `+` trainings (about 10 more minutes).
-  default: {}
-  # The default's parameters, plus the studies of docs/beyond-the-report.md that the report's
-  # tables and figures do not need (stages marked `only: [smoke, studies]`):
+  # A laptop, within an hour on two cores from an empty store: every model of the tables and
+  # figures trained once (one seed); the replicates, and every claim tested over them, are the
+  # `studies` profile's.
+  default:
+    train: {seeds: 1}
+  # The default's models with their replicates (3 seeds wherever a table shows mean ± sd, as the
+  # stages declare), every ordering tested by Welch's test over them, and the studies of
+  # docs/beyond-the-report.md the tables do not need (stages marked `only: [smoke, studies]`):
   # `pipeline run all --profile studies --reports reports/studies`.
   studies: {}
   # The report's scale: full widths and 1024 points, every window its own encoder pass.
@@ -392,65 +431,86 @@ expectations:
     # 0.09 when measured), so they are printed without failing the check.
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "the report: LSTM-3 beats GRU"}
     - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "the report: LSTM-3 beats the basic RNN"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps (p = 0.003 when measured)"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "the report: memory helps"}
   default:
-    # Regression guards around the measured means over 3 seeds (2026-12-15, unit-diagonal shapes,
-    # rest frames, the report's schedule for the faithful models), each tolerance about three times the seeds' standard
-    # deviation (Table 4 is over 3 seeds since 2026-12-15 too: 0.704 ± 0.012).
-    - {cell: report/table1 lstm3 single_15_pos_cm, value: 2.06, abs: 0.5}
-    - {cell: report/table1 lstm3 multi_25_pos_cm, value: 44.5, abs: 12}
-    - {cell: report/table2 combined multi_25_pos_cm, value: 40.2, abs: 28}
-    - {cell: report/table4 all auc, value: 0.72, abs: 0.1}
-    - {cell: report/table1 lstm3+ multi_25_pos_cm, value: 4.35, abs: 0.5, note: "beyond the report: every measured improvement"}
-    - {cell: report/table2 combined+ multi_25_pos_cm, value: 3.63, abs: 0.5, note: "beyond the report, 3 seeds (sd 0.16)"}
-    - {cell: report/table2 mugs multi_25_pos_cm, value: 38.7, abs: 3}
-    - {cell: report/table2 trashcans multi_25_pos_cm, value: 43.1, abs: 8}
-    # The accuracy bars: lstm3+ at most the paper's 4.50 cm on Cylinders and 1.5 times the paper's
-    # Multi-25 elsewhere (5.29, 6.61, 4.78 cm), and at rest by step 40.
+    # One seed per model: the accuracy bars are printed, not required (the same bars over three
+    # seeds are `studies`' claims); the record itself guards against regressions bit for bit
+    # (`check --strict`).
+    - {cell: report/table1 lstm3+ multi_25_pos_cm, max: 4.50, note: "lstm3+ at most the paper on Cylinders", required: false}
+    - {cell: report/table2 mugs+ multi_25_pos_cm, max: 7.94, note: "lstm3+ within 1.5x the paper on mugs", required: false}
+    - {cell: report/table2 trashcans+ multi_25_pos_cm, max: 9.92, note: "lstm3+ within 1.5x the paper on trashcans", required: false}
+    - {cell: report/table2 combined+ multi_25_pos_cm, max: 7.17, note: "lstm3+ within 1.5x the paper on combined", required: false}
+    - {cell: report/figure5 lstm3 step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (the faithful model)"}
+    - {cell: report/figure5 lstm3+ step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (lstm3+)"}
+    - {cell: report/table1 lstm3+ stop_omega_rad_s, max: 0.05, note: "the issue's bar: below 0.05 rad/s at step 40", required: false}
+    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, note: "the issue's bar: below 1 cm/s at step 40", required: false}
+  studies:
+    # The accuracy bars over three seeds.
     - {cell: report/table1 lstm3+ multi_25_pos_cm, max: 4.50, note: "lstm3+ at most the paper on Cylinders"}
     - {cell: report/table2 mugs+ multi_25_pos_cm, max: 7.94, note: "lstm3+ within 1.5x the paper on mugs"}
     - {cell: report/table2 trashcans+ multi_25_pos_cm, max: 9.92, note: "lstm3+ within 1.5x the paper on trashcans"}
     - {cell: report/table2 combined+ multi_25_pos_cm, max: 7.17, note: "lstm3+ within 1.5x the paper on combined"}
-    # Figure 5 levels out: the error at step 40 at most 1.15 times that at step 30 (not yet met
-    # over 3 seeds: 1.16 ± 0.08 faithful, 1.22 ± 0.01 lstm3+).
     - {cell: report/figure5 lstm3 step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (the faithful model)"}
     - {cell: report/figure5 lstm3+ step_40_over_30_pos, max: 1.15, required: false, note: "Figure 5 levels out (lstm3+)"}
     - {cell: report/table1 lstm3+ stop_omega_rad_s, max: 0.05, note: "the issue's bar: below 0.05 rad/s at step 40"}
+    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, note: "the issue's bar: below 1 cm/s at step 40"}
     # Every ordering of Tables 1 and 3 the report claims, by Welch's test over the 3 seeds. The ones
     # this scale does not resolve are printed without failing (p as measured).
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], required: false, note: "LSTM-3 beats LSTM-1 (p = 0.24)"}
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-3 beats GRU (p = 0.070)"}
-    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "LSTM-3 beats the basic RNN (p = 0.060)"}
-    - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-1 beats GRU (p = 0.097)"}
-    - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "GRU beats the basic RNN (p = 0.088)"}
-    # The same claims one step ahead (teacher forced, Single-25), printed beside the rollouts'.
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 lstm1 multi_25_pos_cm], required: false, note: "LSTM-3 beats LSTM-1"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-3 beats GRU"}
+    - {order: [report/table1 lstm3 multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "LSTM-3 beats the basic RNN"}
+    - {order: [report/table1 lstm1 multi_25_pos_cm, report/table1 gru multi_25_pos_cm], required: false, note: "LSTM-1 beats GRU"}
+    - {order: [report/table1 gru multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false, note: "GRU beats the basic RNN"}
     - {order: [report/table1 lstm3 single_25_pos_cm, report/table1 lstm1 single_25_pos_cm], required: false, note: "one step ahead, LSTM-3 beats LSTM-1"}
     - {order: [report/table1 lstm3 single_25_pos_cm, report/table1 gru single_25_pos_cm], required: false, note: "one step ahead, LSTM-3 beats GRU"}
     - {order: [report/table1 lstm3 single_25_pos_cm, report/table1 rnn single_25_pos_cm], required: false, note: "one step ahead, LSTM-3 beats the basic RNN"}
     - {order: [report/table1 lstm1 single_25_pos_cm, report/table1 gru single_25_pos_cm], required: false, note: "one step ahead, LSTM-1 beats GRU"}
     - {order: [report/table1 gru single_25_pos_cm, report/table1 rnn single_25_pos_cm], required: false, note: "one step ahead, GRU beats the basic RNN"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps (p = 0.005)"}
-    - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose (contradicted: 77 against 37 cm)"}
-    - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose (p = 0.70)"}
-    # The same three trained alike, by lstm3+'s recipe where it applies (Table 3's `+` rows).
-    - {order: [report/table3 lstm3+ final_pos_cm, report/table3 mlp+ final_pos_cm], note: "trained alike, memory helps (p = 0.012)"}
-    - {order: [report/table3 mlp+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], required: false, note: "trained alike, the MLP beats regressing the rest pose (means in the report's order, p = 0.26)"}
-    - {order: [report/table3 lstm3+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], note: "trained alike, stepping beats regressing the rest pose (p = 0.002)"}
-    # Beyond the report: the variant against the faithful model (each change alone: `studies`).
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 mlp final_pos_cm], note: "memory helps"}
+    - {order: [report/table3 mlp final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "the MLP beats regressing the rest pose"}
+    - {order: [report/table3 lstm3 final_pos_cm, report/table3 no_rnn final_pos_cm], required: false, note: "stepping beats regressing the rest pose"}
+    - {order: [report/table3 lstm3+ final_pos_cm, report/table3 mlp+ final_pos_cm], note: "trained alike, memory helps"}
+    - {order: [report/table3 mlp+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], required: false, note: "trained alike, the MLP beats regressing the rest pose (means in the report's order)"}
+    - {order: [report/table3 lstm3+ final_pos_cm, report/table3 no_rnn+ final_pos_cm], note: "trained alike, stepping beats regressing the rest pose"}
     - {order: [report/table1 lstm3+ multi_25_pos_cm, report/table1 lstm3 multi_25_pos_cm], note: "lstm3+ beats the faithful LSTM-3"}
-    - {cell: report/table1 lstm3+ stop_speed_cm_s, max: 1, note: "the issue's bar: below 1 cm/s at step 40"}
-  studies:
+    # Beyond both: the hybrid against each of its parts (docs/hybrid.md).
+    - {order: [report/table1 hybrid multi_25_pos_cm, report/table1 physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics (table1 cylinders)"}
+    - {order: [report/table1 hybrid multi_25_pos_cm, report/table1 lstm3+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ (table1 cylinders)"}
+    - {order: [report/table1 hybrid multi_25_rot_deg, report/table1 physics multi_25_rot_deg], required: false, note: "the hybrid beats the physics (table1 cylinders)"}
+    - {order: [report/table1 hybrid multi_25_rot_deg, report/table1 lstm3+ multi_25_rot_deg], required: false, note: "the hybrid beats lstm3+ (table1 cylinders)"}
+    - {order: [report/table2 mugs-hybrid multi_25_pos_cm, report/table2 mugs-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics (table2 mugs)"}
+    - {order: [report/table2 mugs-hybrid multi_25_pos_cm, report/table2 mugs+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ (table2 mugs)"}
+    - {order: [report/table2 mugs-hybrid multi_25_rot_deg, report/table2 mugs-physics multi_25_rot_deg], required: false, note: "the hybrid beats the physics (table2 mugs)"}
+    - {order: [report/table2 mugs-hybrid multi_25_rot_deg, report/table2 mugs+ multi_25_rot_deg], required: false, note: "the hybrid beats lstm3+ (table2 mugs)"}
+    - {order: [report/table2 trashcans-hybrid multi_25_pos_cm, report/table2 trashcans-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics (table2 trashcans)"}
+    - {order: [report/table2 trashcans-hybrid multi_25_pos_cm, report/table2 trashcans+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ (table2 trashcans)"}
+    - {order: [report/table2 trashcans-hybrid multi_25_rot_deg, report/table2 trashcans-physics multi_25_rot_deg], required: false, note: "the hybrid beats the physics (table2 trashcans)"}
+    - {order: [report/table2 trashcans-hybrid multi_25_rot_deg, report/table2 trashcans+ multi_25_rot_deg], required: false, note: "the hybrid beats lstm3+ (table2 trashcans)"}
+    - {order: [report/table2 combined-hybrid multi_25_pos_cm, report/table2 combined-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics (table2 combined)"}
+    - {order: [report/table2 combined-hybrid multi_25_pos_cm, report/table2 combined+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ (table2 combined)"}
+    - {order: [report/table2 combined-hybrid multi_25_rot_deg, report/table2 combined-physics multi_25_rot_deg], required: false, note: "the hybrid beats the physics (table2 combined)"}
+    - {order: [report/table2 combined-hybrid multi_25_rot_deg, report/table2 combined+ multi_25_rot_deg], required: false, note: "the hybrid beats lstm3+ (table2 combined)"}
+    - {order: [report/table3 hybrid final_pos_cm, report/table3 physics final_pos_cm], required: false, note: "the hybrid beats the physics (Table 3)"}
+    - {order: [report/table3 hybrid final_pos_cm, report/table3 lstm3+ final_pos_cm], required: false, note: "the hybrid beats lstm3+ (Table 3)"}
+    - {order: [report/table3 hybrid final_rot_deg, report/table3 physics final_rot_deg], required: false, note: "the hybrid beats the physics (Table 3)"}
+    - {order: [report/table3 hybrid final_rot_deg, report/table3 lstm3+ final_rot_deg], required: false, note: "the hybrid beats lstm3+ (Table 3)"}
+    - {order: [report/figure5 hybrid step_40_pos_cm, report/figure5 physics step_40_pos_cm], required: false, note: "the hybrid beats the physics (Figure 5)"}
+    - {order: [report/figure5 hybrid step_40_pos_cm, report/figure5 lstm3+ step_40_pos_cm], required: false, note: "the hybrid beats lstm3+ (Figure 5)"}
+    - {order: [report/figure5 hybrid step_40_rot_deg, report/figure5 physics step_40_rot_deg], required: false, note: "the hybrid beats the physics (Figure 5)"}
+    - {order: [report/figure5 hybrid step_40_rot_deg, report/figure5 lstm3+ step_40_rot_deg], required: false, note: "the hybrid beats lstm3+ (Figure 5)"}
+    - {order: [report/table4 physics_all auc, report/table4 hybrid_all auc], required: false, note: "the hybrid separates real from perturbed better than the physics"}
+    - {cell: report/table4 hybrid_all balanced_accuracy_pct, min: 88.6, required: false, note: "the hybrid classifies at least as well as the paper's LSTM-3"}
     # The ablation (reports/studies/ablation.md): each change against the faithful model, and the
     # variant against each change left out.
-    - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps (p = 0.026)"}
-    - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps (p = 0.002)"}
-    - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help (p = 0.20)"}
-    - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps (p = 0.12)"}
-    - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better (p = 0.10)"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position (p = 0.024)"}
-    - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts (p = 0.017)"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_report_lr multi_25_pos_cm], note: "the tuned learning rate helps (p = 0.004)"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_noise multi_25_pos_cm], required: false, note: "input noise costs position (p = 0.007)"}
-    - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner (p = 0.013)"}
-    - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts (p = 0.083)"}
+    - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps"}
+    - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps"}
+    - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help"}
+    - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps"}
+    - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position"}
+    - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_report_lr multi_25_pos_cm], note: "the tuned learning rate helps"}
+    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_noise multi_25_pos_cm], required: false, note: "input noise costs position"}
+    - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner"}
+    - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts"}
     - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}

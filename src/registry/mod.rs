@@ -79,7 +79,7 @@ pub const REGISTRY: &[Registration] = &[
     Registration { stage: &stage_simulate::CombineStage, crates: &[SIMULATE, PLOT], offers: PLAIN },
     Registration {
         stage: &stage_model::TrainStage,
-        crates: &[MODEL, PLOT],
+        crates: &[MODEL, PLOT, BASELINE],
         offers: Capabilities { replicable: true, serves_model: true, ..PLAIN },
     },
     Registration { stage: &stage_evaluate::EvaluateStage, crates: &[MODEL, PLOT, BASELINE, EVALUATE], offers: PLAIN },

@@ -717,12 +717,12 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 96 stage(s) are fresh"), "{}", text(&second));
+    assert!(text(&second).contains("nothing to run: all 114 stage(s) are fresh"), "{}", text(&second));
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("96 of 96 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains("114 of 114 stage(s) identical to the record"), "{}", text(&checked));
     // A run of one report keeps the others' record and index sections, marked as kept.
     let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
     assert_eq!(code(&one), 0, "{}", text(&one));
@@ -739,7 +739,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     );
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
-    assert!(text(&again).contains("96 of 96 stage(s) identical to the record"), "{}", text(&again));
+    assert!(text(&again).contains("114 of 114 stage(s) identical to the record"), "{}", text(&again));
     // Identical bytes are not enough for --strict: the record must be one run of one committed
     // tree, so one that keeps stages from another run, or names a dirty commit, is refused.
     assert_eq!(code(&again), 1, "{}", text(&again));
@@ -774,13 +774,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("95 of 96 stage(s) identical"), "{t}");
+    assert!(t.contains("113 of 114 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
     // The same in JSON, with the record compared stage by stage.
     let out = p.run(&["check", "--profile", "smoke", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     json_schema::assert_matches("pipeline-check-1", &j);
-    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(95), Some(96)), "{j}");
+    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(113), Some(114)), "{j}");
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
@@ -806,11 +806,12 @@ fn replicates_are_their_own_artifacts_and_tables_aggregate_them() {
     let md = std::fs::read_to_string(p.path().join("reports/table1.md")).unwrap();
     assert!(md.contains("| gru (n = 2) |") && md.contains(" ± "), "{md}");
 
-    // Three seeds: only the third replicate of each model (and what reads it) would run.
+    // Three seeds: only the third replicate of each of Table 1's six learned models (and its
+    // evaluation) would run, then the table.
     p.write(&manifest.replace("    train: {seeds: 1, points: 32,", "    train: {seeds: 3, points: 32,"));
     let dry = text(&p.run(&["run", "report/table1", "--profile", "smoke", "--dry-run"]));
     let would: Vec<&str> = dry.lines().filter(|l| l.starts_with("would run")).collect();
-    assert_eq!(would.len(), 5 + 5 + 1, "{dry}");
+    assert_eq!(would.len(), 6 + 6 + 1, "{dry}");
     assert!(would.iter().filter(|l| l.contains("train/")).all(|l| l.contains("@2")), "{dry}");
 }
 

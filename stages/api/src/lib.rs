@@ -15,6 +15,7 @@ pub mod schema;
 pub mod stage;
 pub mod standing;
 pub mod state;
+pub mod student;
 pub mod table;
 
 pub use context::StageContext;

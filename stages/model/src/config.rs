@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::params::{TrainParams, Variant};
+use crate::prior::{PhysicsPrior, PRIOR_DIMS};
 use stage_api::rollout_rules::{PoseIntegration, RestRule};
 
 /// Inputs per step besides the shape feature: normalised [vx, vz, omega].
@@ -40,6 +41,10 @@ pub struct ModelConfig {
     /// Step models: the rule that brings a rollout to rest (`TrainParams::rest_rule`).
     #[serde(default)]
     pub rest_rule: Option<RestRule>,
+    /// Hybrid models: the physics whose one-frame step the network corrects
+    /// (`TrainParams::physics_prior`); none for a purely learned model.
+    #[serde(default)]
+    pub physics_prior: Option<PhysicsPrior>,
 }
 
 impl ModelConfig {
@@ -57,14 +62,19 @@ impl ModelConfig {
             heading_frame: p.heading_frame,
             integrate_pose: p.integrate_pose,
             rest_rule: p.rest_rule,
+            physics_prior: None,
         }
     }
     /// Size of the shape feature.
     pub fn shape_dims(&self) -> usize {
         *self.head.last().expect("validated: head is not empty")
     }
-    /// Per-step input size: velocities plus the shape feature.
+    /// Per-step inputs besides the shape feature: the velocities, then a hybrid's physics change.
+    pub fn motion_inputs(&self) -> usize {
+        VEL_DIMS + if self.physics_prior.is_some() { PRIOR_DIMS } else { 0 }
+    }
+    /// Per-step input size: the motion inputs plus the shape feature.
     pub fn step_input(&self) -> usize {
-        VEL_DIMS + self.shape_dims()
+        self.motion_inputs() + self.shape_dims()
     }
 }

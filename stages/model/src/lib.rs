@@ -40,6 +40,7 @@ pub mod params;
 #[cfg(test)]
 mod plain_graph;
 pub mod plot;
+pub mod prior;
 pub mod process;
 pub mod schedule;
 pub mod stage;

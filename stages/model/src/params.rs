@@ -142,6 +142,11 @@ pub struct TrainParams {
     /// back to the data's, and one near rest back to rest: in a rollout it is fed its own
     /// slightly wrong predictions. Default 0 (the report: exact inputs). Validation is noise-free.
     pub input_noise: f64,
+    /// Beyond the report, step models only: a hybrid of physics and learning. The fitted physics
+    /// baseline of the stage's `physics` input advances each state by one frame; the network is
+    /// fed that change beside the velocities and predicts a Gaussian over the residual between the
+    /// true change and the physics' (`prior.rs`); rollouts add the two. Default false.
+    pub physics_prior: bool,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
@@ -179,6 +184,7 @@ impl Default for TrainParams {
             integrate_pose: PoseIntegration::Summed,
             rest_rule: None,
             input_noise: 0.0,
+            physics_prior: false,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
@@ -238,6 +244,12 @@ impl Params for TrainParams {
             return Err(ParamError::Invalid {
                 key: "input_noise".into(),
                 reason: "needs a step model with `standardise: true` (the noise is measured in its per-frame units)".into(),
+            });
+        }
+        if self.physics_prior && self.model == Variant::NoRnn {
+            return Err(ParamError::Invalid {
+                key: "physics_prior".into(),
+                reason: "needs a step model (the no-RNN baseline predicts no steps for the physics to start)".into(),
             });
         }
         if self.rest_rule.is_some_and(|r| !r.is_valid()) {

@@ -7,12 +7,20 @@ use crate::train::train;
 
 pub struct TrainStage;
 
-static INPUTS: [InputSlot; 1] = [InputSlot {
-    name: "data",
-    many: false,
-    kinds: &["simulate", "combine"],
-    about: "the dataset: its train split is trained on, its val split validated on",
-}];
+static INPUTS: [InputSlot; 2] = [
+    InputSlot {
+        name: "data",
+        many: false,
+        kinds: &["simulate", "combine"],
+        about: "the dataset: its train split is trained on, its val split validated on",
+    },
+    InputSlot {
+        name: "physics",
+        many: true,
+        kinds: &["baseline"],
+        about: "with `physics_prior: true`, the one fitted physics baseline the hybrid corrects (none otherwise)",
+    },
+];
 
 impl TypedStage for TrainStage {
     const USES_DEVICE: bool = true;

@@ -25,6 +25,7 @@ use crate::normalise::Normaliser;
 use crate::optim::Adam;
 use crate::params::{TrainParams, Variant};
 use crate::plot::plot_losses;
+use crate::prior::PhysicsPrior;
 use crate::schedule::{bn_decay, learning_rate};
 
 /// How a call to `train` ended.
@@ -87,8 +88,12 @@ impl<'a> Validation<'a> {
 
 /// The stage's dataset, in heading frames if asked, and the normaliser fitted on its training
 /// split.
-fn load_data(ctx: &StageContext, p: &TrainParams) -> Result<(TrainingSet, Normaliser), StageError> {
+fn load_data(ctx: &StageContext, p: &TrainParams) -> Result<(TrainingSet, Normaliser, Option<PhysicsPrior>), StageError> {
     let mut data = TrainingSet::load(ctx.input("data")?)?;
+    let prior = physics_prior(ctx, p)?;
+    if let Some(prior) = &prior {
+        data.with_prior(prior, p.points);
+    }
     if p.heading_frame {
         data.to_heading_frames();
     }
@@ -103,7 +108,19 @@ fn load_data(ctx: &StageContext, p: &TrainParams) -> Result<(TrainingSet, Normal
             reason: "integrate_pose needs the interval between frames, and the trajectories give no `t` column".into(),
         });
     }
-    Ok((data, norm))
+    Ok((data, norm, prior))
+}
+
+/// The physics of the `physics` input: one baseline with `physics_prior`, none without.
+fn physics_prior(ctx: &StageContext, p: &TrainParams) -> Result<Option<PhysicsPrior>, StageError> {
+    let given = ctx.inputs_of("physics");
+    let bad = |reason: String| StageError::Input { slot: "physics".into(), reason };
+    match (p.physics_prior, given) {
+        (false, []) => Ok(None),
+        (false, _) => Err(bad("given without `physics_prior: true`, which is what would use it".into())),
+        (true, [one]) => PhysicsPrior::load(one).map(Some).map_err(bad),
+        (true, _) => Err(bad(format!("`physics_prior: true` needs exactly one fitted baseline, got {}", given.len()))),
+    }
 }
 
 /// The loss of one training step's batch over `sims` (its points and window starts drawn from
@@ -152,8 +169,8 @@ fn resume(
 /// checkpoint and writes no outputs (how an interrupted training is reproduced in tests).
 pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> Result<Outcome, StageError> {
     let dev = device(&ctx.device)?;
-    let (data, norm) = load_data(ctx, p)?;
-    let cfg = ModelConfig::from_params(p);
+    let (data, norm, prior) = load_data(ctx, p)?;
+    let cfg = ModelConfig { physics_prior: prior.clone(), ..ModelConfig::from_params(p) };
     let mut net = Network::init(&cfg, ctx.seed, DType::F32, &dev)?;
     let mut adam = Adam::new(net.store.trainable())?;
     let params_json = serde_json::to_value(p).expect("parameters serialise");
@@ -168,7 +185,8 @@ pub fn train(ctx: &StageContext, p: &TrainParams, stop_after: Option<usize>) -> 
 
     let (start, mut history) = start_or_resume(ctx, &cfg, &params_json, &mut net, &mut adam)?;
 
-    let maker = BatchMaker { data: &data, norm, points: p.points, window: p.window, device: dev.clone(), dtype: DType::F32 };
+    let maker =
+        BatchMaker { data: &data, norm, points: p.points, window: p.window, device: dev.clone(), dtype: DType::F32, prior: prior.as_ref() };
     let k = p.windows_per_cloud();
     let sampler = Sampler::new(ctx.seed, data.train.len(), p.batch / k);
     let validation = Validation::new(&data, p, ctx.seed);

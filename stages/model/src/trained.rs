@@ -20,6 +20,7 @@ use crate::param_store::ParamStore;
 use crate::params::Variant;
 use crate::ModelError;
 use stage_api::rollout_rules::{PoseIntegration, RestRule};
+use stage_baseline::Body;
 
 pub use stage_api::dynamics::{DynamicsKind, TeacherForced};
 pub use stage_api::State;
@@ -102,6 +103,28 @@ impl TrainedModel {
             return;
         }
         s[..VEL_DIMS].fill(0.0);
+    }
+
+    /// Per row, what a hybrid's physics steps: the body of its (unposed) cloud and its frame;
+    /// `None` for a purely learned model.
+    fn physics_rows(&self, clouds: &[Vec<[f32; 3]>], headings: &[Heading]) -> Option<Vec<(Body, Heading)>> {
+        let prior = self.file.config.physics_prior.as_ref()?;
+        Some(clouds.iter().zip(headings).map(|(c, h)| (prior.body(c), *h)).collect())
+    }
+
+    /// The network's motion inputs for a row at normalised state `s` (the velocities over
+    /// `input_rms`, then a hybrid's physics change over `delta_rms`, as `BatchMaker` feeds them in
+    /// training), and that physics change itself.
+    fn motion_inputs(&self, s: &State, physics: Option<&(Body, Heading)>) -> (Vec<f32>, Option<State>) {
+        let n = &self.file.normaliser;
+        let mut x: Vec<f32> = (0..VEL_DIMS).map(|d| (s[d] / n.input_rms[d]) as f32).collect();
+        let change = physics.map(|(body, h)| {
+            let prior = self.file.config.physics_prior.as_ref().expect("physics rows come from a prior");
+            let c = prior.normalised_change(body, h, n, s);
+            x.extend((0..STATE_DIMS).map(|d| (c[d] / n.delta_rms[d]) as f32));
+            c
+        });
+        (x, change)
     }
 
     /// Per trajectory, the frame it is predicted in: its heading frame, or the world.
@@ -194,24 +217,28 @@ impl TrainedModel {
         &self,
         shape: &Tensor,
         initial: &[State],
+        physics: Option<&[(Body, Heading)]>,
         steps: usize,
         mut noise: Option<&mut [rand_chacha::ChaCha8Rng]>,
     ) -> Result<Vec<Vec<State>>, ModelError> {
         let mut out = Vec::with_capacity(initial.len());
+        let width = self.file.config.motion_inputs();
+        let dout = self.file.normaliser.delta_rms;
         for (c, rows) in initial.chunks(ROW_CHUNK).enumerate() {
             let first = c * ROW_CHUNK;
             let shape = shape.narrow(0, first, rows.len())?;
             let mut cur: Vec<State> = rows.to_vec();
-            let (vin, dout) = (self.file.normaliser.input_rms, self.file.normaliser.delta_rms);
-            let net_vel = |s: &State| -> Vec<f32> { (0..VEL_DIMS).map(|d| (s[d] / vin[d]) as f32).collect() };
-            let vel0: Vec<f32> = cur.iter().flat_map(net_vel).collect();
-            let vel0 = Tensor::from_vec(vel0, (rows.len(), VEL_DIMS), &self.device)?;
+            let motion = |cur: &[State]| -> (Vec<f32>, Vec<Option<State>>) {
+                let each: Vec<_> = cur.iter().enumerate().map(|(r, s)| self.motion_inputs(s, physics.map(|p| &p[first + r]))).collect();
+                (each.iter().flat_map(|e| e.0.iter().copied()).collect(), each.into_iter().map(|e| e.1).collect())
+            };
+            let vel0 = Tensor::from_vec(motion(&cur).0, (rows.len(), width), &self.device)?;
             let mut states = self.net.initial_states(&shape, &vel0)?;
             let mut traj: Vec<Vec<State>> = cur.iter().map(|s| vec![*s]).collect();
             let mut resting = vec![false; rows.len()];
             for _ in 0..steps {
-                let vel: Vec<f32> = cur.iter().flat_map(net_vel).collect();
-                let vel = Tensor::from_vec(vel, (rows.len(), VEL_DIMS), &self.device)?;
+                let (vel, prior) = motion(&cur);
+                let vel = Tensor::from_vec(vel, (rows.len(), width), &self.device)?;
                 let params = self.net.step(&shape, &vel, &mut states)?.to_vec2::<f32>()?;
                 for (r, (s, pr)) in cur.iter_mut().zip(&params).enumerate() {
                     let prev = *s;
@@ -222,6 +249,10 @@ impl TrainedModel {
                             delta += (pr[STATE_DIMS + d] as f64).exp() * z;
                         }
                         s[d] += delta * dout[d];
+                        // A hybrid's network predicts the residual on top of the physics' change.
+                        if let Some(p) = prior[r] {
+                            s[d] += p[d];
+                        }
                     }
                     self.integrate(&prev, s);
                     self.come_to_rest(&mut resting[r], &prev, s);
@@ -239,7 +270,8 @@ impl TrainedModel {
         let Some((headings, shape)) = self.encode(clouds, initial)? else { return Ok(Vec::new()) };
         let n = &self.file.normaliser;
         let init: Vec<State> = initial.iter().zip(&headings).map(|(s, h)| n.to_normalised(&h.to_canonical(s))).collect();
-        let rolled = self.rollout_rows(&shape, &init, steps, None)?;
+        let physics = self.physics_rows(clouds, &headings);
+        let rolled = self.rollout_rows(&shape, &init, physics.as_deref(), steps, None)?;
         Ok(rolled.into_iter().zip(&headings).map(|(t, h)| t.iter().map(|s| h.to_world(&n.to_si(s))).collect()).collect())
     }
 
@@ -266,7 +298,10 @@ impl TrainedModel {
         let init: Vec<State> =
             initial.iter().zip(&headings).flat_map(|(s, h)| std::iter::repeat_n(n.to_normalised(&h.to_canonical(s)), samples)).collect();
         let mut rngs: Vec<_> = (0..init.len()).map(|r| stage_api::rng::stream(seed, "rollout", r as u64)).collect();
-        let rolled = self.rollout_rows(&rows, &init, steps, Some(&mut rngs))?;
+        let physics = self
+            .physics_rows(clouds, &headings)
+            .map(|p| p.into_iter().flat_map(|row| std::iter::repeat_n(row, samples)).collect::<Vec<_>>());
+        let rolled = self.rollout_rows(&rows, &init, physics.as_deref(), steps, Some(&mut rngs))?;
         let mut out = Vec::with_capacity(clouds.len());
         let mut it = rolled.into_iter();
         for h in &headings {
@@ -304,15 +339,19 @@ impl TrainedModel {
                     .zip(&headings)
                     .map(|(&i, h)| trajectories[i].iter().map(|s| n.to_normalised(&h.to_canonical(s))).collect())
                     .collect();
-                let mut vel = vec![0f32; steps * b * VEL_DIMS];
-                for (r, t) in norm.iter().enumerate() {
-                    for k in 0..steps {
-                        for d in 0..VEL_DIMS {
-                            vel[(k * b + r) * VEL_DIMS + d] = (t[k][d] / n.input_rms[d]) as f32;
-                        }
+                let width = self.file.config.motion_inputs();
+                let physics = self.physics_rows(&cl, &headings);
+                let mut vel = Vec::with_capacity(steps * b * width);
+                // The physics' change at each step of each row (a hybrid's), step-major as fed.
+                let mut prior = vec![None; steps * b];
+                for k in 0..steps {
+                    for (r, t) in norm.iter().enumerate() {
+                        let (x, change) = self.motion_inputs(&t[k], physics.as_ref().map(|p| &p[r]));
+                        vel.extend(x);
+                        prior[k * b + r] = change;
                     }
                 }
-                let vel = Tensor::from_vec(vel, (steps, b, VEL_DIMS), &self.device)?;
+                let vel = Tensor::from_vec(vel, (steps, b, width), &self.device)?;
                 let params = self.net.sequence(&shape, &vel, Mode::Eval)?.to_vec3::<f32>()?;
                 for (r, &i) in idx.iter().enumerate() {
                     let t = &norm[r];
@@ -320,14 +359,22 @@ impl TrainedModel {
                     let mut m = Vec::with_capacity(steps);
                     for k in 0..steps {
                         let pr = &params[k][r];
+                        let physics_change = prior[k * b + r];
                         let mut next = t[k];
                         for d in 0..STATE_DIMS {
                             let (mu, ls) = (pr[d] as f64, pr[STATE_DIMS + d] as f64);
-                            // The density of the normalised change: the network's, over its
-                            // per-dimension unit.
+                            // The density of the normalised change: the network's (of the residual
+                            // on the physics' change, for a hybrid), over its per-dimension unit.
                             let unit = n.delta_rms[d];
-                            total += log_density((t[k + 1][d] - t[k][d]) / unit, mu, ls) - unit.ln();
+                            let change = match physics_change {
+                                Some(p) => t[k + 1][d] - t[k][d] - p[d],
+                                None => t[k + 1][d] - t[k][d],
+                            };
+                            total += log_density(change / unit, mu, ls) - unit.ln();
                             next[d] += mu * unit;
+                            if let Some(p) = physics_change {
+                                next[d] += p[d];
+                            }
                         }
                         self.integrate(&t[k], &mut next);
                         m.push(headings[r].to_world(&n.to_si(&next)));

@@ -368,7 +368,15 @@ fn input_noise_perturbs_the_fed_velocities_and_keeps_input_plus_target_on_the_ne
     let data = TrainingSet::load(&tmp.path().join("data")).unwrap();
     let mut norm = stage_model::train::fit_normaliser(&data);
     norm.fit_rms(data.train.iter().map(|s| s.frames.as_slice()));
-    let maker = BatchMaker { data: &data, norm, points: 16, window: 5, device: candle_core::Device::Cpu, dtype: candle_core::DType::F32 };
+    let maker = BatchMaker {
+        data: &data,
+        norm,
+        points: 16,
+        window: 5,
+        device: candle_core::Device::Cpu,
+        dtype: candle_core::DType::F32,
+        prior: None,
+    };
     let sims: Vec<_> = data.train.iter().take(4).collect();
     let starts: Vec<Vec<usize>> = sims.iter().map(|_| vec![0, 1]).collect();
     let rng = || stage_api::rng::stream(3, "test", 0);

@@ -4,6 +4,7 @@
 
 pub mod ablation;
 pub mod aggregate;
+pub mod budget;
 pub mod draw;
 pub mod error;
 pub mod figure3;

@@ -19,6 +19,8 @@ pub enum Target {
     Ablation,
     #[serde(rename = "first_step")]
     FirstStep,
+    /// One model at several training budgets, with a fitted power law (`budget.rs`).
+    Budget,
 }
 
 impl Target {
@@ -34,6 +36,7 @@ impl Target {
             Target::Figure5 => "figure5",
             Target::Ablation => "ablation",
             Target::FirstStep => "first_step",
+            Target::Budget => "budget",
         }
     }
 }
@@ -41,7 +44,7 @@ impl Target {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReportParams {
-    /// `table1` … `table4`, `figure3`, `figure4`, `figure5`, `ablation` or `first_step`.
+    /// `table1` … `table4`, `figure3`, `figure4`, `figure5`, `ablation`, `first_step` or `budget` (row labels: training steps).
     pub table: Target,
     /// The row label of each `evaluations` input, in the same order (e.g. `[rnn, gru, lstm1,
     /// lstm3]`); labels that match the paper's rows get the paper's values beside ours.

@@ -8,7 +8,7 @@ use stage_api::{InputSlot, ReportTable, StageContext, StageError, TypedStage};
 use crate::draw::render;
 use crate::error::ReportError;
 use crate::params::{ReportParams, Target};
-use crate::{ablation, figure3, figure4, figure5, first_step, long_table, table1, table2, table3, table4};
+use crate::{ablation, budget, figure3, figure4, figure5, first_step, long_table, table1, table2, table3, table4};
 
 pub struct ReportStage;
 
@@ -132,6 +132,12 @@ pub fn write(out: &Path, p: &ReportParams, inputs: &[(String, Vec<PathBuf>)], da
             let (fig, caption) = figure4::build(&replicate(inputs, 0), data, p.examples)?;
             render(&fig, out, name)?;
             write_text(&out.join(format!("{name}.md")), &caption)
+        }
+        Target::Budget => {
+            let (table, note) = over_replicates(inputs, budget::build)?;
+            let (table, fig) = budget::with_fits(table)?;
+            render(&fig, out, name)?;
+            long_table::write(out, &table, &format!("{note} {}", budget::FIT_NOTE))
         }
         Target::Figure5 => {
             let (fig, table, note) = figure5::build(inputs)?;

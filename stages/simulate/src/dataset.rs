@@ -82,7 +82,7 @@ pub fn simulate_one(index: u64, objects: &[Prepared], p: &SimulateParams, cfg: &
         steps += attempt_run.steps;
         let mut kick = None;
         if let (Some(draw), Outcome::Done(plain)) = (&kick_draw, &attempt_run.outcome) {
-            let k = draw.kick(&plain.frames, p.rest_speed, p.rest_omega);
+            let k = draw.kick(&plain.frames, p.moving_speed, p.moving_omega);
             attempt_run = run(&obj, &push, Some(k), cfg);
             steps += attempt_run.steps;
             kick = Some(k);

@@ -68,13 +68,21 @@ pub struct SimulateParams {
     pub force_dist_max: f64,
     /// Physics steps (of 1/60 s) between recorded frames. Default 10.
     pub record_every: u32,
-    /// At rest when the speed stays below this (m/s) ... Default 0.01.
+    /// At rest (the simulation ends) when the speed stays below this (m/s) ... Default 1.0.
     pub rest_speed: f64,
-    /// ... and the angular speed below this (rad/s) ... Default 0.02.
+    /// ... and the angular speed below this (rad/s) ... Default 1.0.
     pub rest_omega: f64,
-    /// ... for this many consecutive physics steps; then a final frame is recorded. Default 45
-    /// (0.75 s), which gives the original data's rest tail of about 5 frames.
+    /// ... for this many consecutive physics steps; then a final frame is recorded. Default 120
+    /// (2 s): the original's sleeping rule (thresholds of about 1.0 in its data, Bullet's 2 s
+    /// deactivation time), which gives its rest tail of 0.4–1.6 s (median 0.58 s) rather than
+    /// one fixed length.
     pub rest_steps: u32,
+    /// A frame counts as moving, and may be kicked in a perturbed simulation, while the speed is
+    /// at least this (m/s) ... Default 0.01. (The sleeping thresholds above are far higher: the
+    /// original kicked whatever was still awake, and a kick below them does not wake it up.)
+    pub moving_speed: f64,
+    /// ... or the angular speed at least this (rad/s). Default 0.02.
+    pub moving_omega: f64,
     /// A simulation not at rest after this long (s) is discarded and redrawn. Default 7 (as in the
     /// original).
     pub max_duration: f64,
@@ -116,9 +124,11 @@ impl Default for SimulateParams {
             speed: [1.0, 2.0],
             force_dist_max: 0.2,
             record_every: 10,
-            rest_speed: 0.01,
-            rest_omega: 0.02,
-            rest_steps: 45,
+            rest_speed: 1.0,
+            rest_omega: 1.0,
+            rest_steps: 120,
+            moving_speed: 0.01,
+            moving_omega: 0.02,
             max_duration: 7.0,
             max_tilt_deg: 20.0,
             max_redraws: 100,
@@ -165,6 +175,8 @@ impl Params for SimulateParams {
         check_open_closed("rest_speed", self.rest_speed, 0.0, 10.0)?;
         check_open_closed("rest_omega", self.rest_omega, 0.0, 10.0)?;
         check_range("rest_steps", self.rest_steps, 1, 100_000)?;
+        check_open_closed("moving_speed", self.moving_speed, 0.0, 10.0)?;
+        check_open_closed("moving_omega", self.moving_omega, 0.0, 10.0)?;
         check_open_closed("max_duration", self.max_duration, 0.0, 3600.0)?;
         check_open_closed("max_tilt_deg", self.max_tilt_deg, 0.0, 90.0)?;
         check_range("max_redraws", self.max_redraws, 1, 1_000_000)?;

@@ -27,11 +27,11 @@ impl KickDraw {
     }
 
     /// The kick for a trajectory whose unperturbed run recorded `frames`: at a frame ≥ 1 at which
-    /// the object is still moving (faster than the rest thresholds).
-    pub fn kick(&self, frames: &[Frame], rest_speed: f64, rest_omega: f64) -> Kick {
+    /// the object is still moving (at least `moving_speed` or `moving_omega`).
+    pub fn kick(&self, frames: &[Frame], moving_speed: f64, moving_omega: f64) -> Kick {
         let moving = frames
             .iter()
-            .rposition(|f| (f.vx * f.vx + f.vz * f.vz).sqrt() >= rest_speed || f.omega.abs() >= rest_omega)
+            .rposition(|f| (f.vx * f.vx + f.vz * f.vz).sqrt() >= moving_speed || f.omega.abs() >= moving_omega)
             .unwrap_or(1)
             .max(1);
         // Frames 1..=moving are candidates; the final frame (recorded at rest) never is.

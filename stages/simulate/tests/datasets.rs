@@ -45,10 +45,15 @@ fn cube_dataset_statistics_are_comparable_to_the_original() {
 /// displacement (m), |rotation| (degrees) and frames per simulation.
 const ORIGINAL: [(&str, f64, f64); 3] = [("displacement", 1.757, 1.824), ("|rotation|", 109.2, 144.2), ("frames", 20.0, 20.4)];
 
-fn cube_medians_and_means(params: serde_json::Value) -> [(f64, f64); 3] {
+/// The original's rest tail (s): median and mean of the time from the first frame of the trailing
+/// run of frames at rest (|v| < 0.05 m/s, |ω| < 0.1 rad/s) to the end.
+const ORIGINAL_REST_TAIL: (f64, f64) = (0.58, 0.72);
+
+/// Median and mean of displacement, |rotation| and frames (as [`ORIGINAL`]), then of the rest tail.
+fn cube_medians_and_means(params: serde_json::Value) -> [(f64, f64); 4] {
     let s = summary_of(common::cube(), params, 2018);
     let d = &s.distributions;
-    [d.displacement_m, d.abs_rotation_deg, d.frames].map(|q| (q.median, q.mean))
+    [d.displacement_m, d.abs_rotation_deg, d.frames, d.rest_tail_s].map(|q| (q.median, q.mean))
 }
 
 /// 4 000 simulations, as many as each split of the original: the standard errors of the median
@@ -62,6 +67,12 @@ fn default_contact_spins_the_cube_as_the_original_did() {
         assert!((m / median - 1.0).abs() < 0.05, "{name}: median {m} against the original's {median}");
         assert!((a / mean - 1.0).abs() < 0.05, "{name}: mean {a} against the original's {mean}");
     }
+    // The stopping rule is the original's sleeping rule, so the rest tail varies as its did
+    // (a fixed count of slow steps would give every simulation the same tail).
+    let (m, a) = ours[3];
+    println!("rest tail: median {m:.3} s (original {}), mean {a:.3} s (original {})", ORIGINAL_REST_TAIL.0, ORIGINAL_REST_TAIL.1);
+    assert!((m - ORIGINAL_REST_TAIL.0).abs() < 0.1, "rest tail median {m} s against the original's {}", ORIGINAL_REST_TAIL.0);
+    assert!((a - ORIGINAL_REST_TAIL.1).abs() < 0.1, "rest tail mean {a} s against the original's {}", ORIGINAL_REST_TAIL.1);
     // Friction at the exact corners brakes the spin harder: the cube turns over 7 % less.
     let corners = cube_medians_and_means(serde_json::json!({"simulations": 4000, "friction_points": "corners"}));
     let (m, a) = corners[1];

@@ -12,16 +12,19 @@ use super::windows::cut;
 use crate::config::{FINAL_DIMS, STATE_DIMS, VEL_DIMS};
 use crate::heading::Heading;
 use crate::normalise::Normaliser;
-use crate::ModelError;
+use crate::prior::{PhysicsPrior, PRIOR_DIMS};
+use crate::{ModelError, State};
 
 pub struct SeqBatch {
     /// (clouds, P, 3), normalised.
     pub clouds: Tensor,
     /// (B,) u32: the cloud of each window.
     pub owner: Tensor,
-    /// (T, B, 3): normalised [vx, vz, omega] at steps 0..T, over `input_rms`.
+    /// (T, B, 3): normalised [vx, vz, omega] at steps 0..T, over `input_rms`; a hybrid's then
+    /// (T, B, 9), the physics' normalised change of the step after them, over `delta_rms`.
     pub vel: Tensor,
-    /// (T, B, 6): normalised frame[t+1] − frame[t], over `delta_rms`.
+    /// (T, B, 6): normalised frame[t+1] − frame[t], over `delta_rms`; a hybrid's less the
+    /// physics' change.
     pub delta: Tensor,
     /// Simulation of each window.
     pub sim_ids: Vec<i64>,
@@ -45,6 +48,8 @@ pub struct BatchMaker<'a> {
     pub window: usize,
     pub device: Device,
     pub dtype: DType,
+    /// A hybrid model's physics (`prior.rs`); its simulations carry their bodies.
+    pub prior: Option<&'a PhysicsPrior>,
 }
 
 impl BatchMaker<'_> {
@@ -95,7 +100,8 @@ impl BatchMaker<'_> {
     ) -> Result<SeqBatch, ModelError> {
         let t = self.window;
         let b: usize = starts.iter().map(Vec::len).sum();
-        let mut vel = vec![0f32; t * b * VEL_DIMS];
+        let inputs = VEL_DIMS + if self.prior.is_some() { PRIOR_DIMS } else { 0 };
+        let mut vel = vec![0f32; t * b * inputs];
         let mut delta = vec![0f32; t * b * STATE_DIMS];
         let mut owner = Vec::with_capacity(b);
         let mut sim_ids = Vec::with_capacity(b);
@@ -113,11 +119,20 @@ impl BatchMaker<'_> {
                             *v += *sigma * dout[d] * 3f64.sqrt() * (2.0 * rng.random::<f64>() - 1.0);
                         }
                     }
+                    let at = (k * b + row) * inputs;
                     for d in 0..VEL_DIMS {
-                        vel[(k * b + row) * VEL_DIMS + d] = (fed[d] / vin[d]) as f32;
+                        vel[at + d] = (fed[d] / vin[d]) as f32;
                     }
+                    let physics = self.physics_change(s, &fed);
                     for d in 0..STATE_DIMS {
-                        delta[(k * b + row) * STATE_DIMS + d] = ((w[k + 1][d] - fed[d]) / dout[d]) as f32;
+                        if let Some(change) = &physics {
+                            vel[at + VEL_DIMS + d] = (change[d] / dout[d]) as f32;
+                        }
+                        let change = match &physics {
+                            Some(c) => w[k + 1][d] - fed[d] - c[d],
+                            None => w[k + 1][d] - fed[d],
+                        };
+                        delta[(k * b + row) * STATE_DIMS + d] = (change / dout[d]) as f32;
                     }
                 }
                 owner.push(c as u32);
@@ -128,10 +143,17 @@ impl BatchMaker<'_> {
         Ok(SeqBatch {
             clouds: self.clouds(sims, subsample)?,
             owner: Tensor::from_vec(owner, b, &self.device)?,
-            vel: self.tensor(vel, &[t, b, VEL_DIMS])?,
+            vel: self.tensor(vel, &[t, b, inputs])?,
             delta: self.tensor(delta, &[t, b, STATE_DIMS])?,
             sim_ids,
         })
+    }
+
+    /// A hybrid's physics change of one frame from the normalised state `fed` of `sim`, in
+    /// normalised units (`None` without a prior).
+    fn physics_change(&self, sim: &Sim, fed: &State) -> Option<State> {
+        let (prior, body) = (self.prior?, sim.body.as_ref().expect("a hybrid's simulations carry their bodies"));
+        Some(prior.normalised_change(body, &sim.heading, &self.norm, fed))
     }
 
     /// Initial velocities and whole-trajectory pose change of each simulation.

@@ -7,8 +7,11 @@ use std::path::Path;
 use stage_api::schema::{self, TRAIN, VAL};
 use stage_api::StageError;
 
+use crate::data::cloud::prepare_cloud;
 use crate::heading::Heading;
+use crate::prior::PhysicsPrior;
 use crate::State;
+use stage_baseline::Body;
 
 pub struct Sim {
     pub id: i64,
@@ -22,6 +25,8 @@ pub struct Sim {
     pub heading: Heading,
     /// World yaw at frame 0, the object's pose the cloud is turned to.
     pub yaw0: f64,
+    /// A hybrid model's physics body of the object at its scale (`TrainingSet::with_prior`).
+    pub body: Option<Body>,
 }
 
 pub struct TrainingSet {
@@ -66,7 +71,15 @@ impl TrainingSet {
             } else {
                 &mut val
             };
-            dest.push(Sim { id: s.sim_id, cloud, scale: s.scale(), heading: Heading::default(), yaw0: r.states[0][5], frames: r.states });
+            dest.push(Sim {
+                id: s.sim_id,
+                cloud,
+                scale: s.scale(),
+                heading: Heading::default(),
+                yaw0: r.states[0][5],
+                frames: r.states,
+                body: None,
+            });
         }
         if train.is_empty() {
             return Err(bad(format!("{}: no simulation of the `train` split", dir.display())));
@@ -74,6 +87,14 @@ impl TrainingSet {
         gaps.sort_by(f64::total_cmp);
         let frame_dt = gaps.get(gaps.len() / 2).copied().unwrap_or(0.0);
         Ok(TrainingSet { train, val, clouds, object_ids, frame_dt })
+    }
+
+    /// Gives every simulation the physics body of its object at its scale, from the cloud the
+    /// model is fed (`points` of it), as a trained hybrid will build it at inference.
+    pub fn with_prior(&mut self, prior: &PhysicsPrior, points: usize) {
+        for s in self.train.iter_mut().chain(self.val.iter_mut()) {
+            s.body = Some(prior.body(&prepare_cloud(&self.clouds[s.cloud], s.scale, points)));
+        }
     }
 
     /// Turns every simulation into its canonical heading frame (`heading.rs`).
