@@ -405,9 +405,9 @@ profiles:
     train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
     evaluate: {max_trajectories: 200, qualitative: 4}
     anomaly: {max_per_class: 200}
-  # A laptop, within an hour on two cores from an empty store: every model of the tables and
-  # figures trained once (one seed); the replicates, and every claim tested over them, are the
-  # `studies` profile's.
+  # A laptop: every model of the tables and figures trained once (one seed: 27 trainings from an
+  # empty store, where the stages' own seeds train 71); the replicates, and every claim tested
+  # over them, are the `studies` profile's.
   default:
     train: {seeds: 1}
   # The default's models with their replicates (3 seeds wherever a table shows mean ± sd, as the
