@@ -11,7 +11,7 @@ use crate::manifest::Plan;
 use crate::resolve::Resolved;
 use crate::store::digest::{combined, file_digest};
 use crate::store::publish::is_run_log;
-use crate::store::{ArtifactManifest, Store, MANIFEST_FILE};
+use crate::store::{CompletionRecord, Store, COMPLETION_FILE};
 
 /// Its name inside the reports folder.
 pub const FILE: &str = "provenance.json";
@@ -59,7 +59,7 @@ pub enum RecordError {
 
 impl RunRecord {
     /// The record of the stages `built` in a run of `plan`.
-    pub fn of_run(plan: &Plan, built: &BTreeMap<usize, ArtifactManifest>, commit: String, generated: String) -> Self {
+    pub fn of_run(plan: &Plan, built: &BTreeMap<usize, CompletionRecord>, commit: String, generated: String) -> Self {
         let stages = plan
             .order
             .iter()
@@ -138,9 +138,9 @@ impl Agreement {
 }
 
 /// The digest of an artifact's outputs as they are on disk now (not as its manifest says).
-pub fn actual_content_digest(dir: &Path, manifest: &ArtifactManifest) -> std::io::Result<String> {
+pub fn actual_content_digest(dir: &Path, manifest: &CompletionRecord) -> std::io::Result<String> {
     let mut content = BTreeMap::new();
-    for rel in manifest.files.keys().filter(|f| *f != MANIFEST_FILE && !is_run_log(f)) {
+    for rel in manifest.files.keys().filter(|f| *f != COMPLETION_FILE && !is_run_log(f)) {
         content.insert(rel.clone(), file_digest(&dir.join(rel))?);
     }
     Ok(combined(&content))

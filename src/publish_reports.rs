@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::manifest::Plan;
 use crate::provenance::RunRecord;
-use crate::store::{record::git_commit, record::rfc3339, ArtifactManifest, Store, MANIFEST_FILE};
+use crate::store::{record::git_commit, record::rfc3339, CompletionRecord, Store, COMPLETION_FILE};
 
 /// How long the run that wrote the reports took on the wall clock, and how much of it it built.
 pub struct RunWall {
@@ -20,7 +20,7 @@ pub struct RunWall {
 pub fn publish(
     plan: &Plan,
     store: &Store,
-    built: &BTreeMap<usize, ArtifactManifest>,
+    built: &BTreeMap<usize, CompletionRecord>,
     reports: &[usize],
     dest: &Path,
     wall: Option<&RunWall>,
@@ -68,7 +68,7 @@ pub fn publish(
     for &i in publishing.iter().filter(|i| reports.contains(i)) {
         let m = &built[&i];
         let src = store.artifact_dir(plan.stages[i].kind.kind(), &m.fingerprint);
-        for f in m.files.keys().filter(|f| f.ends_with(".json") && *f != MANIFEST_FILE) {
+        for f in m.files.keys().filter(|f| f.ends_with(".json") && *f != COMPLETION_FILE) {
             let text = crate::regular_file::read_to_string(&src.join(f), crate::regular_file::RECORD_LIMIT)?;
             // A JSON file that is not a table (a figure's data, say) is not in the headline.
             if let Ok(t) = serde_json::from_str::<stage_api::ReportTable>(&text) {
@@ -84,7 +84,7 @@ pub fn publish(
         if reports.contains(&i) {
             let m = &built[&i];
             let src = store.artifact_dir(plan.stages[i].kind.kind(), &m.fingerprint);
-            let mut files: Vec<&String> = m.files.keys().filter(|f| *f != MANIFEST_FILE && !f.ends_with(".log")).collect();
+            let mut files: Vec<&String> = m.files.keys().filter(|f| *f != COMPLETION_FILE && !f.ends_with(".log")).collect();
             files.sort();
             for f in &files {
                 let to = dest.join(f);

@@ -9,15 +9,15 @@ use crate::error_chain::chain;
 use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::registry;
-use crate::store::{digest::path_digest, index, verify::verify, ArtifactManifest, Store};
+use crate::store::{digest::path_digest, index, verify::verify, CompletionRecord, Store};
 
 pub enum Resolved {
     /// Built with the current fingerprint, and its files are what its record says.
-    Fresh { fingerprint: String, manifest: ArtifactManifest },
+    Fresh { fingerprint: String, manifest: CompletionRecord },
     /// Built with the current fingerprint, but a file is not what its record says (`reason`): a
     /// run rebuilds it. Its dependents are resolved with the recorded content, which a rebuild
     /// of a deterministic stage gives back.
-    Damaged { fingerprint: String, manifest: ArtifactManifest, reason: String },
+    Damaged { fingerprint: String, manifest: CompletionRecord, reason: String },
     /// Inputs known, but no complete artifact for this fingerprint.
     Stale { reason: StaleReason },
     /// Waits on inputs that are not built yet, so the fingerprint is not known.

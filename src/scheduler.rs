@@ -14,7 +14,7 @@ use crate::fingerprint::{reason, FingerprintRecord, StaleReason};
 use crate::manifest::Plan;
 use crate::progress::{Expected, Progress};
 use crate::resolve::record_for;
-use crate::store::{index, lock, publish, record::Provenance, verify::verify, ArtifactManifest, Store};
+use crate::store::{index, lock, publish, record::BuildInfo, verify::verify, CompletionRecord, Store};
 
 pub struct RunOptions {
     pub jobs: usize,
@@ -22,7 +22,7 @@ pub struct RunOptions {
     pub force: BTreeSet<usize>,
     pub device: String,
     /// Inputs outside the selection, already built (`run --only`): their artifacts.
-    pub prebuilt: BTreeMap<usize, ArtifactManifest>,
+    pub prebuilt: BTreeMap<usize, CompletionRecord>,
     /// Take each fingerprint's own lock while building it (a one-stage run, which shares the
     /// store with others).
     pub stage_locks: bool,
@@ -35,11 +35,11 @@ pub struct RunSummary {
     pub failed: Vec<usize>,
     pub skipped: Vec<usize>,
     /// Stage → its artifact, for every stage that is built at the end.
-    pub built: BTreeMap<usize, ArtifactManifest>,
+    pub built: BTreeMap<usize, CompletionRecord>,
 }
 
 enum Outcome {
-    Done(ArtifactManifest, f64),
+    Done(CompletionRecord, f64),
     Failed(String),
 }
 
@@ -201,7 +201,7 @@ enum Decision {
     /// Its fingerprint cannot be computed or locked.
     Fail(String),
     /// A complete, verified artifact under its fingerprint exists: reuse it.
-    Cached(ArtifactManifest),
+    Cached(CompletionRecord),
     /// Build it, and why; `lock` is its fingerprint's lock in a one-stage run.
     Build { record: FingerprintRecord, fingerprint: String, lock: Option<lock::StoreLock>, why: StaleReason },
 }
@@ -349,7 +349,7 @@ impl Job<'_> {
             });
         }
         let secs = clock.elapsed().as_secs_f64();
-        let mut provenance = Provenance::collect(&self.plan.dir, self.threads, started, secs);
+        let mut provenance = BuildInfo::collect(&self.plan.dir, self.threads, started, secs);
         provenance.overrides = self.plan.overrides_of(&s.name, s.kind.kind());
         match publish::publish(self.store, &s.name, &self.record, &self.fingerprint, &partial, provenance, self.replace) {
             Ok(m) => {

@@ -8,7 +8,7 @@ use crate::manifest::Plan;
 use crate::resolve::{resolve, Resolved};
 use crate::scheduler::{self, seconds, RunOptions};
 use crate::store::record::rfc3339;
-use crate::store::{journal, lock, ArtifactManifest, Store};
+use crate::store::{journal, lock, CompletionRecord, Store};
 use crate::{publish_reports, CliError};
 
 pub struct Options {
@@ -187,7 +187,7 @@ fn dry_run(plan: &Plan, store: &Store, selection: &[usize], forced: &BTreeSet<us
 }
 
 /// The artifacts of the inputs of `selection` that lie outside it, which must all be built.
-fn built_inputs(plan: &Plan, store: &Store, selection: &[usize]) -> Result<BTreeMap<usize, ArtifactManifest>, CliError> {
+fn built_inputs(plan: &Plan, store: &Store, selection: &[usize]) -> Result<BTreeMap<usize, CompletionRecord>, CliError> {
     let chosen: BTreeSet<usize> = selection.iter().copied().collect();
     let outside: BTreeSet<usize> =
         selection.iter().flat_map(|&i| plan.stages[i].inputs.values().flatten().copied()).filter(|u| !chosen.contains(u)).collect();

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error_chain::chain;
 use crate::registry;
 use crate::store::verify::{verify, Damage};
-use crate::store::{tree_size, ArtifactManifest, Store, MANIFEST_FILE};
+use crate::store::{tree_size, CompletionRecord, Store, COMPLETION_FILE};
 use crate::CliError;
 
 /// Why an artifact of the store is not intact.
@@ -25,9 +25,9 @@ enum Unverified {
 
 /// The artifact in `dir` against its completion record.
 fn check(dir: &Path) -> Result<(), Unverified> {
-    let text = crate::regular_file::read_to_string_no_follow(&dir.join(MANIFEST_FILE), crate::regular_file::RECORD_LIMIT)
+    let text = crate::regular_file::read_to_string_no_follow(&dir.join(COMPLETION_FILE), crate::regular_file::RECORD_LIMIT)
         .map_err(Unverified::RecordUnreadable)?;
-    let manifest: ArtifactManifest = serde_json::from_str(&text).map_err(Unverified::RecordInvalid)?;
+    let manifest: CompletionRecord = serde_json::from_str(&text).map_err(Unverified::RecordInvalid)?;
     Ok(verify(dir, &manifest)?)
 }
 
@@ -69,7 +69,7 @@ mod tests {
         let e = check(dir.path()).unwrap_err();
         assert!(matches!(e, Unverified::RecordUnreadable(ref io) if io.kind() == std::io::ErrorKind::NotFound), "{e:?}");
         assert!(chain(&e).starts_with("its completion record cannot be read: "), "{}", chain(&e));
-        std::fs::write(dir.path().join(MANIFEST_FILE), "{").unwrap();
+        std::fs::write(dir.path().join(COMPLETION_FILE), "{").unwrap();
         let e = check(dir.path()).unwrap_err();
         assert!(matches!(e, Unverified::RecordInvalid(_)), "{e:?}");
         assert!(chain(&e).starts_with("its completion record does not parse: EOF"), "{}", chain(&e));

@@ -242,7 +242,7 @@ fn finished_by_store(plan: &Plan, store: &Store, i: usize) -> JobState {
 fn publish(plan: &Plan, store: &Store, selection: &[usize], opts: &SlurmRun) -> Result<(), CliError> {
     let Some(dest) = &opts.reports else { return Ok(()) };
     let resolved = resolve(plan, store, selection);
-    let built: BTreeMap<usize, crate::store::ArtifactManifest> = resolved
+    let built: BTreeMap<usize, crate::store::CompletionRecord> = resolved
         .iter()
         .filter_map(|(&i, r)| match r {
             Resolved::Fresh { manifest, .. } => Some((i, manifest.clone())),

@@ -11,10 +11,11 @@ pub mod verify;
 
 use std::path::{Path, PathBuf};
 
-pub use record::ArtifactManifest;
+pub use record::CompletionRecord;
 
-/// Name of the completion record, written last inside every artifact folder.
-pub const MANIFEST_FILE: &str = "manifest.json";
+/// Name of the completion record, written last inside every artifact folder. The file keeps the
+/// name it has in every existing store; in the code "manifest" means `experiments.yaml` only.
+pub const COMPLETION_FILE: &str = "manifest.json";
 
 /// The file that marks a folder as a store (written by every run), so that `gc` never deletes
 /// inside a folder that is not one.
@@ -51,8 +52,8 @@ impl Store {
     }
 
     /// The completion record of an artifact, if the artifact is complete.
-    pub fn complete(&self, kind: &str, fingerprint: &str) -> Option<ArtifactManifest> {
-        let path = self.artifact_dir(kind, fingerprint).join(MANIFEST_FILE);
+    pub fn complete(&self, kind: &str, fingerprint: &str) -> Option<CompletionRecord> {
+        let path = self.artifact_dir(kind, fingerprint).join(COMPLETION_FILE);
         let text = crate::regular_file::read_to_string_no_follow(&path, crate::regular_file::RECORD_LIMIT).ok()?;
         serde_json::from_str(&text).ok()
     }

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use super::digest::{combined, tree_digests};
-use super::record::{ArtifactManifest, Provenance};
-use super::{Store, MANIFEST_FILE};
+use super::record::{CompletionRecord, BuildInfo};
+use super::{Store, COMPLETION_FILE};
 use crate::fingerprint::FingerprintRecord;
 
 /// Files that describe a run rather than its results: kept, but not part of the content digest.
@@ -19,13 +19,13 @@ pub fn publish(
     record: &FingerprintRecord,
     fingerprint: &str,
     partial: &Path,
-    provenance: Provenance,
+    provenance: BuildInfo,
     replace: bool,
-) -> std::io::Result<ArtifactManifest> {
-    let files = tree_digests(partial, &|rel| rel == MANIFEST_FILE)?;
+) -> std::io::Result<CompletionRecord> {
+    let files = tree_digests(partial, &|rel| rel == COMPLETION_FILE)?;
     let content: std::collections::BTreeMap<String, String> =
         files.iter().filter(|(k, _)| !is_run_log(k)).map(|(k, v)| (k.clone(), v.clone())).collect();
-    let manifest = ArtifactManifest {
+    let manifest = CompletionRecord {
         stage: stage.into(),
         fingerprint: fingerprint.into(),
         record: record.clone(),
@@ -33,9 +33,9 @@ pub fn publish(
         files,
         provenance,
     };
-    let tmp = partial.join(format!("{MANIFEST_FILE}.tmp"));
+    let tmp = partial.join(format!("{COMPLETION_FILE}.tmp"));
     std::fs::write(&tmp, serde_json::to_vec_pretty(&manifest).expect("manifests serialise"))?;
-    std::fs::rename(&tmp, partial.join(MANIFEST_FILE))?;
+    std::fs::rename(&tmp, partial.join(COMPLETION_FILE))?;
     let dest = store.artifact_dir(&record.kind, fingerprint);
     std::fs::create_dir_all(dest.parent().unwrap())?;
     let intact = store.complete(&record.kind, fingerprint).is_some();

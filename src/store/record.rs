@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::fingerprint::FingerprintRecord;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct ArtifactManifest {
+pub struct CompletionRecord {
     pub stage: String,
     pub fingerprint: String,
     pub record: FingerprintRecord,
@@ -17,11 +17,13 @@ pub struct ArtifactManifest {
     /// One digest over `files` without logs: what downstream fingerprints use, so that a rerun that
     /// produces the same bytes does not invalidate them.
     pub content_digest: String,
-    pub provenance: Provenance,
+    pub provenance: BuildInfo,
 }
 
+/// How, where and when an artifact was built: provenance only, never part of a fingerprint (the
+/// run-level record of `reports/provenance.json` is `provenance::RunRecord`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Provenance {
+pub struct BuildInfo {
     pub git_commit: String,
     pub pipeline_version: String,
     pub crate_versions: String,
@@ -39,9 +41,9 @@ pub struct Provenance {
     pub overrides: Vec<String>,
 }
 
-impl Provenance {
+impl BuildInfo {
     pub fn collect(dir: &std::path::Path, threads: usize, started: std::time::SystemTime, duration_s: f64) -> Self {
-        Provenance {
+        BuildInfo {
             git_commit: git_commit(dir),
             pipeline_version: env!("CARGO_PKG_VERSION").into(),
             crate_versions: env!("TRACKED_VERSIONS").into(),

@@ -8,7 +8,7 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use super::digest::stream_digest;
-use super::{ArtifactManifest, MANIFEST_FILE};
+use super::{CompletionRecord, COMPLETION_FILE};
 
 /// How an artifact differs from its completion record.
 #[derive(Debug, thiserror::Error)]
@@ -25,8 +25,8 @@ pub enum Damage {
 
 /// Why the artifact in `dir` is not what its record says, if it is not: the first damaged file
 /// in the record's order (files are digested in parallel).
-pub fn verify(dir: &Path, manifest: &ArtifactManifest) -> Result<(), Damage> {
-    let files: Vec<(&String, &String)> = manifest.files.iter().filter(|(f, _)| *f != MANIFEST_FILE).collect();
+pub fn verify(dir: &Path, manifest: &CompletionRecord) -> Result<(), Damage> {
+    let files: Vec<(&String, &String)> = manifest.files.iter().filter(|(f, _)| *f != COMPLETION_FILE).collect();
     let damage = files.par_iter().find_map_first(|(rel, want)| match output_digest(dir, rel) {
         Ok(got) if got == **want => None,
         Ok(_) => Some(Damage::Changed { file: (*rel).clone() }),

@@ -10,7 +10,6 @@ use std::path::Path;
 use stage_api::{Stage, StageError};
 use stage_baseline::stage::{Fitted, BASELINE_FILE};
 use stage_baseline::{Coefficients, Physics};
-use stage_model::data::batch::BatchMaker;
 use stage_model::data::dataset::TrainingSet;
 use stage_model::prior::PhysicsPrior;
 use stage_model::{TrainStage, TrainedModel};
@@ -91,15 +90,7 @@ fn a_hybrid_is_fed_the_physics_change_and_learns_the_rest() {
     let mut data = TrainingSet::load(&tmp.path().join("data")).unwrap();
     data.with_prior(&prior, 16);
     let norm = stage_model::train::fit_normaliser(&data);
-    let maker = BatchMaker {
-        data: &data,
-        norm,
-        points: 16,
-        window: 5,
-        device: candle_core::Device::Cpu,
-        dtype: candle_core::DType::F32,
-        prior: Some(&prior),
-    };
+    let maker = common::batch_maker(&data, norm, Some(&prior));
     let sims: Vec<_> = data.train.iter().take(4).collect();
     let starts: Vec<Vec<usize>> = sims.iter().map(|_| vec![0, 2]).collect();
     let b = maker.sequences::<rand_chacha::ChaCha8Rng>(&sims, &starts, None, None).unwrap();

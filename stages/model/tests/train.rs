@@ -361,22 +361,13 @@ fn an_unreadable_checkpoint_is_set_aside_and_the_training_starts_over() {
 
 #[test]
 fn input_noise_perturbs_the_fed_velocities_and_keeps_input_plus_target_on_the_next_frame() {
-    use stage_model::data::batch::BatchMaker;
     use stage_model::data::dataset::TrainingSet;
     let tmp = tempfile::tempdir().unwrap();
     common::write_dataset(&tmp.path().join("data"), 12);
     let data = TrainingSet::load(&tmp.path().join("data")).unwrap();
     let mut norm = stage_model::train::fit_normaliser(&data);
     norm.fit_rms(data.train.iter().map(|s| s.frames.as_slice()));
-    let maker = BatchMaker {
-        data: &data,
-        norm,
-        points: 16,
-        window: 5,
-        device: candle_core::Device::Cpu,
-        dtype: candle_core::DType::F32,
-        prior: None,
-    };
+    let maker = common::batch_maker(&data, norm, None);
     let sims: Vec<_> = data.train.iter().take(4).collect();
     let starts: Vec<Vec<usize>> = sims.iter().map(|_| vec![0, 1]).collect();
     let rng = || stage_api::rng::stream(3, "test", 0);

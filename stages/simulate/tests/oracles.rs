@@ -81,6 +81,21 @@ fn pushed_box_stops_at_the_coulomb_distance_and_time() {
     }
 }
 
+/// Spins the object in place at `w0` rad/s and measures its deceleration from the time the spin
+/// takes to halve; returns it with the mass and the yaw inertia the laws need.
+fn spin_deceleration(sc: &mut Scene, w0: f64) -> (f64, f64, f64) {
+    sc.add_velocity([0.0; 3], [0.0, w0, 0.0]);
+    let (m, iyy) = sc.mass_and_inertia_yy();
+    let mut t_half = f64::NAN;
+    while t_half.is_nan() {
+        sc.step();
+        if sc.state().angvel[1] < 0.5 * w0 {
+            t_half = sc.steps as f64 * DT;
+        }
+    }
+    (0.5 * w0 / t_half, m, iyy)
+}
+
 /// Rim/corner law for a spin in place: α = μ m g r / I, r the mean distance of the friction
 /// points from the centre (the corners of a rectangle, the rim of a round footprint).
 fn rim_alpha(obj: &ScaledObject, mass: f64, iyy: f64) -> f64 {
@@ -107,19 +122,8 @@ fn spin_in_place_decelerates_at_the_rim_law_without_drifting() {
         let prep = Prepared::new(o, 0.5).unwrap();
         for s in SCALES {
             let obj = prep.scaled(s);
-            let w0 = 8.0;
             let mut sc = scene(&obj);
-            sc.add_velocity([0.0; 3], [0.0, w0, 0.0]);
-            let (m, iyy) = sc.mass_and_inertia_yy();
-            // Deceleration from the time the spin takes to halve.
-            let mut t_half = f64::NAN;
-            while t_half.is_nan() {
-                sc.step();
-                if sc.state().angvel[1] < 0.5 * w0 {
-                    t_half = sc.steps as f64 * DT;
-                }
-            }
-            let alpha = 0.5 * w0 / t_half;
+            let (alpha, m, iyy) = spin_deceleration(&mut sc, 8.0);
             let st = run_until_rest(&mut sc, 0.01, 0.02);
             let want = rim_alpha(&obj, m, iyy);
             let drift = st.x.hypot(st.z);
@@ -195,18 +199,9 @@ fn inset_points_keep_the_slide_and_shorten_the_spin_lever() {
         let d_ideal = v0 * v0 / (2.0 * MU * GRAVITY);
         assert!((st.x.hypot(st.z) - d_ideal).abs() <= v0 * DT, "{s:?}: stop distance {} vs {d_ideal}", st.x);
 
-        let w0 = 8.0;
         let mut sc = Scene::new(&obj, DENSITY, &PhysicsConfig::new(MU));
-        sc.add_velocity([0.0; 3], [0.0, w0, 0.0]);
-        let (m, iyy) = sc.mass_and_inertia_yy();
-        let mut t_half = f64::NAN;
-        while t_half.is_nan() {
-            sc.step();
-            if sc.state().angvel[1] < 0.5 * w0 {
-                t_half = sc.steps as f64 * DT;
-            }
-        }
-        let (alpha, want) = (0.5 * w0 / t_half, DEFAULT_INSET * rim_alpha(&obj, m, iyy));
+        let (alpha, m, iyy) = spin_deceleration(&mut sc, 8.0);
+        let want = DEFAULT_INSET * rim_alpha(&obj, m, iyy);
         println!("box {s:?}: α {alpha:.3} rad/s² (inset corner law {want:.3})");
         // The half-time is resolved to a step (about 2 % here); the exact corners' law is 10 % off.
         assert!((alpha / want - 1.0).abs() < 0.05, "{s:?}: α {alpha} vs {want}");

@@ -91,3 +91,21 @@ pub fn context(data: &Path, out: PathBuf, params: serde_json::Value) -> StageCon
     ctx.inputs.insert("data".into(), vec![data.to_path_buf()]);
     ctx
 }
+
+/// The batch maker of the tests that read batches: 16 points per cloud, windows of 5 transitions,
+/// f32 on the CPU; `prior` makes it a hybrid's.
+pub fn batch_maker<'a>(
+    data: &'a stage_model::data::dataset::TrainingSet,
+    norm: stage_model::normalise::Normaliser,
+    prior: Option<&'a stage_model::prior::PhysicsPrior>,
+) -> stage_model::data::batch::BatchMaker<'a> {
+    stage_model::data::batch::BatchMaker {
+        data,
+        norm,
+        points: 16,
+        window: 5,
+        device: candle_core::Device::Cpu,
+        dtype: candle_core::DType::F32,
+        prior,
+    }
+}
