@@ -123,6 +123,7 @@ defaults:
     rest_rule: null           # beyond the report: {speed: m/s, omega: rad/s}: a rollout stops at the first predicted state below both
     input_noise: 0.0          # beyond the report (with standardise): training inputs perturbed by this many per-frame changes, targets from the perturbed input
     physics_prior: false      # beyond both (docs/hybrid.md): the `physics` input's fitted baseline steps each state, the network predicts the residual
+    prior_residual: true      # with physics_prior: the network predicts the residual (true) or, fed the physics' change only as an input, the whole change (false)
 
   evaluate:
     horizons: [15, 25, 40]    # steps at which Single and Multi errors are measured
@@ -256,6 +257,12 @@ stages:
   - name: train/combined-hybrid
     inputs: {data: combine/combined, physics: [baseline/combined]}
     params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  # The hybrid's ablation (studies): fed the physics' change but predicting the whole change, as a
+  # purely learned model would, with every other choice the hybrid's.
+  - name: train/cylinders-hybrid-features
+    only: [smoke, studies]
+    inputs: {data: simulate/cylinders, physics: [baseline/cylinders]}
+    params: {physics_prior: true, prior_residual: false, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # Table 3's baselines trained by lstm3+'s recipe where it applies (the MLP: all but the warm
   # start, which needs a recurrent state; the no-RNN: the heading frame and the learning rate, since
   # it predicts no steps), so the report's ordering is also tested between models trained alike.
@@ -331,6 +338,13 @@ stages:
     inputs: {model: "train/{dataset}-hybrid", data: "simulate/{dataset}"}
   - name: evaluate/combined-hybrid
     inputs: {model: train/combined-hybrid, data: combine/combined}
+  - name: evaluate/cylinders-hybrid-features   # the physics' change only an input
+    only: [smoke, studies]
+    inputs: {model: train/cylinders-hybrid-features, data: simulate/cylinders}
+  - name: evaluate/cylinders-hybrid-free       # the hybrid's weights, no rest rule
+    only: [smoke, studies]
+    inputs: {model: train/cylinders-hybrid, data: simulate/cylinders}
+    params: {rest_rule: {speed: 0, omega: 0}}
   - name: "evaluate/{dataset}-physics"
     matrix: {dataset: [cuboids, cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
@@ -374,8 +388,8 @@ stages:
     params: {table: figure5, rows: [lstm3, lstm3+, physics, hybrid]}
   - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
     only: [smoke, studies]
-    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase]}
-    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr]}
+    inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase, evaluate/cylinders-hybrid, evaluate/cylinders-hybrid-features, evaluate/cylinders-hybrid-free]}
+    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr, hybrid, hybrid_features, hybrid_free]}
   - name: report/first_step      # beyond the report: one step from the model's fresh state against the carried one
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
@@ -508,6 +522,8 @@ expectations:
     - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps"}
     - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better"}
     - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position"}
+    - {order: [report/ablation hybrid multi_25_pos_cm, report/ablation hybrid_features multi_25_pos_cm], required: false, note: "the residual beats the physics as a feature only"}
+    - {order: [report/ablation hybrid multi_25_pos_cm, report/ablation hybrid_free multi_25_pos_cm], required: false, note: "the rest rule helps the hybrid's position"}
     - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts"}
     - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_report_lr multi_25_pos_cm], note: "the tuned learning rate helps"}
     - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_noise multi_25_pos_cm], required: false, note: "input noise costs position"}

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::digest::{combined, tree_digests};
-use super::record::{CompletionRecord, BuildInfo};
+use super::record::{BuildInfo, CompletionRecord};
 use super::{Store, COMPLETION_FILE};
 use crate::fingerprint::FingerprintRecord;
 

@@ -7,6 +7,10 @@ use serde_json::{Map, Value};
 /// A stage's typed parameters. `Default` gives the value of every parameter not written in the
 /// manifest; `validate` checks ranges and cross-field constraints.
 pub trait Params: Serialize + DeserializeOwned + Default {
+    /// Keys the canonical form leaves out while they hold their default (so that adding one keeps
+    /// the bytes of every record written before it existed); still valid in a manifest.
+    const OMITTED_AT_DEFAULT: &'static [&'static str] = &[];
+
     fn validate(&self) -> Result<(), ParamError> {
         Ok(())
     }
@@ -67,8 +71,9 @@ pub fn normalize_params<P: Params>(raw: &Map<String, Value>) -> Result<Value, Pa
         _ => panic!("parameter structs must serialise to a map"),
     };
     for (key, value) in raw {
-        if !defaults.contains_key(key) {
-            let suggestion = nearest(key, defaults.keys().map(String::as_str));
+        if !defaults.contains_key(key) && !P::OMITTED_AT_DEFAULT.contains(&key.as_str()) {
+            let known = defaults.keys().map(String::as_str).chain(P::OMITTED_AT_DEFAULT.iter().copied());
+            let suggestion = nearest(key, known);
             return Err(ParamError::UnknownKey { key: key.clone(), suggestion });
         }
         let mut probe = defaults.clone();
@@ -151,6 +156,39 @@ mod tests {
 
     fn raw(v: Value) -> Map<String, Value> {
         v.as_object().unwrap().clone()
+    }
+
+    /// `P` with a key added later, left out of the canonical form at its default.
+    #[derive(Serialize, Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    struct Later {
+        steps: u64,
+        #[serde(skip_serializing_if = "is_true")]
+        residual: bool,
+    }
+    fn is_true(b: &bool) -> bool {
+        *b
+    }
+    impl Default for Later {
+        fn default() -> Self {
+            Later { steps: 10, residual: true }
+        }
+    }
+    impl Params for Later {
+        const OMITTED_AT_DEFAULT: &'static [&'static str] = &["residual"];
+    }
+
+    #[test]
+    fn a_key_omitted_at_its_default_is_valid_and_only_its_other_values_are_recorded() {
+        let before = normalize_params::<Later>(&raw(serde_json::json!({}))).unwrap();
+        assert_eq!(before, serde_json::json!({"steps": 10}), "the record of a manifest that never names it");
+        assert_eq!(normalize_params::<Later>(&raw(serde_json::json!({"residual": true}))).unwrap(), before);
+        let off = normalize_params::<Later>(&raw(serde_json::json!({"residual": false}))).unwrap();
+        assert_eq!(off, serde_json::json!({"steps": 10, "residual": false}));
+        let e = normalize_params::<Later>(&raw(serde_json::json!({"residul": false}))).unwrap_err();
+        assert_eq!(e, ParamError::UnknownKey { key: "residul".into(), suggestion: Some("residual".into()) });
+        let e = normalize_params::<Later>(&raw(serde_json::json!({"residual": 3}))).unwrap_err();
+        assert_eq!(e.key(), "residual");
     }
 
     #[test]

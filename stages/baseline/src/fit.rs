@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use crate::footprint::Body;
+use crate::body::Body;
 use crate::physics::{rollout, step, Coefficients, State};
 
 /// Metres a radian of yaw error counts as in the fitted loss (about an object's half-size).

@@ -2,15 +2,15 @@
 //! Coulomb friction at the footprint's points integrated from the initial state, and the few
 //! coefficients of that model fitted on a dataset's training split.
 
+pub mod body;
 pub mod data;
 pub mod fit;
-pub mod footprint;
 pub mod model;
 pub mod params;
 pub mod physics;
 pub mod stage;
 
-pub use footprint::Body;
+pub use body::Body;
 pub use model::Physics;
 pub use physics::{Coefficients, State};
 pub use stage::BaselineStage;

@@ -8,7 +8,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::footprint::Body;
+use crate::body::Body;
 use crate::physics::{rollout, step, State};
 use crate::stage::{Fitted, BASELINE_FILE};
 
@@ -32,8 +32,7 @@ impl Physics {
 
     /// The body of an object's cloud at its scale.
     pub fn body(&self, cloud: &[[f32; 3]]) -> Body {
-        let pts: Vec<[f64; 3]> = cloud.iter().map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]).collect();
-        Body::from_cloud(&pts, self.fitted.support_points)
+        Body::from_stored_cloud(cloud, self.fitted.support_points)
     }
 
     pub fn rollout_mean(&self, cloud: &[[f32; 3]], initial: &State, steps: usize) -> Vec<State> {

@@ -2,7 +2,7 @@
 //! initial state: each point carries an equal share of the weight and is braked against its own
 //! sliding velocity, which couples the slide and the spin as dry friction does.
 
-use crate::footprint::Body;
+use crate::body::Body;
 
 pub use stage_api::State;
 

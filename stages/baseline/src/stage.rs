@@ -5,9 +5,9 @@ use serde::{Deserialize, Serialize};
 use stage_api::schema::{TEST, TRAIN};
 use stage_api::{InputSlot, StageContext, StageError, TypedStage};
 
+use crate::body::Body;
 use crate::data::{read, Simulation};
 use crate::fit::{fit, one_step_sd, truth_at, Sample};
-use crate::footprint::Body;
 use crate::params::BaselineParams;
 use crate::physics::{rollout, Coefficients};
 

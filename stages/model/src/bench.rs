@@ -60,7 +60,7 @@ pub(crate) fn batch(variant: Variant, points: usize, share: usize, dev: &Device)
     let clouds_n = BATCH / share;
     let clouds = uniform(&[clouds_n, points, 3], 1.0, &mut rng, dev)?;
     let sim_ids = (0..BATCH as i64).collect();
-    Ok(if variant == Variant::NoRnn {
+    Ok(if !crate::objective::of(variant).predicts_steps() {
         Batch::Final(FinalBatch {
             clouds,
             vel: uniform(&[BATCH, VEL_DIMS], 1.0, &mut rng, dev)?,
@@ -229,8 +229,10 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
                 };
                 let row = pool.install(|| -> Result<(f64, f64, Option<f64>, Option<f64>), ModelError> {
                     let (paper, first) = time_step(model, layers, p, 1, &dev)?;
-                    let shared = if model == Variant::NoRnn { None } else { Some(time_step(model, layers, p, 4, &dev)?.0) };
-                    let roll = if model == Variant::NoRnn { None } else { Some(time_rollout(model, layers, p, &dev)?) };
+                    let shared =
+                        if !crate::objective::of(model).predicts_steps() { None } else { Some(time_step(model, layers, p, 4, &dev)?.0) };
+                    let roll =
+                        if !crate::objective::of(model).predicts_steps() { None } else { Some(time_rollout(model, layers, p, &dev)?) };
                     Ok((paper, first, shared, roll))
                 });
                 let fmt = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "—".into());
@@ -253,7 +255,7 @@ pub fn bench_train(variant: Option<&str>, points: Option<usize>, threads: Option
                         format!("{first:.7e}"),
                         fmt(roll, 0),
                         floor(1, Some(paper)),
-                        if model == Variant::NoRnn { "—".into() } else { floor(4, shared) }
+                        if !crate::objective::of(model).predicts_steps() { "—".into() } else { floor(4, shared) }
                     ),
                     Err(e) => writeln!(out, "{name:<8} {p:>6} {t:>7} failed: {e}"),
                 };

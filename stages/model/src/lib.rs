@@ -33,6 +33,7 @@ pub mod mlp;
 pub mod model_file;
 pub mod network;
 pub mod normalise;
+pub mod objective;
 pub mod ops;
 pub mod optim;
 pub mod param_store;

@@ -7,13 +7,12 @@ use std::sync::Arc;
 use candle_core::{DType, Device, Tensor};
 
 use crate::cells::{CellState, Recurrent};
-use crate::config::{ModelConfig, FINAL_DIMS, STATE_DIMS};
+use crate::config::{ModelConfig, STATE_DIMS};
 use crate::encoder::Encoder;
 use crate::init::Init;
 use crate::layers::{Linear, Mode};
 use crate::mlp::Mlp;
 use crate::param_store::{ParamStore, Vb};
-use crate::params::Variant;
 use crate::ModelError;
 
 pub enum Body {
@@ -40,7 +39,7 @@ impl Network {
         } else {
             Body::Mlp(Mlp::new(input, cfg.hidden, cfg.layers, cfg.bn_eps, vb.pp("mlp"))?)
         };
-        let outputs = if cfg.variant == Variant::NoRnn { FINAL_DIMS } else { 2 * STATE_DIMS };
+        let outputs = crate::objective::of(cfg.variant).outputs();
         let bias = if cfg.xavier_output_bias { Init::Xavier { fan_in: 1, fan_out: outputs } } else { Init::ZERO };
         let out = Linear::new(cfg.hidden, outputs, Some(bias), vb.pp("output"))?;
         Ok(Network { cfg: cfg.clone(), encoder, body, out, store })

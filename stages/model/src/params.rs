@@ -147,12 +147,22 @@ pub struct TrainParams {
     /// fed that change beside the velocities and predicts a Gaussian over the residual between the
     /// true change and the physics' (`prior.rs`); rollouts add the two. Default false.
     pub physics_prior: bool,
+    /// With `physics_prior`: whether the network predicts the residual on the physics' change
+    /// (true, the hybrid) or the whole change with the physics' change only as an input (false,
+    /// the ablation's "physics features only"). Default true, and then left out of the canonical
+    /// form (and of `model.json`), so that every model trained before it existed keeps its bytes.
+    #[serde(skip_serializing_if = "is_true")]
+    pub prior_residual: bool,
     /// Steps between validation losses (and at the last step). 0 = never. Default 250.
     pub val_every: usize,
     /// Validation windows (one per validation simulation, fixed seeded starts). Default 512.
     pub val_windows: usize,
     /// Steps between checkpoints in the checkpoint folder. Default 200.
     pub checkpoint_every: usize,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Default for TrainParams {
@@ -185,6 +195,7 @@ impl Default for TrainParams {
             rest_rule: None,
             input_noise: 0.0,
             physics_prior: false,
+            prior_residual: true,
             val_every: 250,
             val_windows: 512,
             checkpoint_every: 200,
@@ -197,13 +208,9 @@ impl TrainParams {
     pub fn layers(&self) -> usize {
         self.layers.unwrap_or(if self.model.is_recurrent() { 3 } else { 4 })
     }
-    /// Windows sharing one encoder pass (always 1 for `no_rnn`).
+    /// Windows sharing one encoder pass (always 1 for `no_rnn`, which has no windows).
     pub fn windows_per_cloud(&self) -> usize {
-        if self.model == Variant::NoRnn {
-            1
-        } else {
-            self.windows_per_cloud
-        }
+        crate::objective::of(self.model).windows_per_cloud(self)
     }
     /// Windows between halvings of (1 − batch-norm decay), default filled in.
     pub fn bn_decay_samples(&self) -> usize {
@@ -223,6 +230,8 @@ fn check_widths(key: &str, w: &[usize]) -> Result<(), ParamError> {
 }
 
 impl Params for TrainParams {
+    const OMITTED_AT_DEFAULT: &'static [&'static str] = &["prior_residual"];
+
     fn validate(&self) -> Result<(), ParamError> {
         let max_layers = if self.model.is_recurrent() { 4 } else { 8 };
         check_range("layers", self.layers(), 1, max_layers)?;
@@ -240,16 +249,23 @@ impl Params for TrainParams {
         check_range("warmup", self.warmup, 0, 100)?;
         check_range("rest_frames", self.rest_frames, 0, 1000)?;
         check_range("input_noise", self.input_noise, 0.0, 10.0)?;
-        if self.input_noise > 0.0 && !(self.standardise && self.model != Variant::NoRnn) {
+        let predicts_steps = crate::objective::of(self.model).predicts_steps();
+        if self.input_noise > 0.0 && !(self.standardise && predicts_steps) {
             return Err(ParamError::Invalid {
                 key: "input_noise".into(),
                 reason: "needs a step model with `standardise: true` (the noise is measured in its per-frame units)".into(),
             });
         }
-        if self.physics_prior && self.model == Variant::NoRnn {
+        if self.physics_prior && !predicts_steps {
             return Err(ParamError::Invalid {
                 key: "physics_prior".into(),
                 reason: "needs a step model (the no-RNN baseline predicts no steps for the physics to start)".into(),
+            });
+        }
+        if !self.prior_residual && !self.physics_prior {
+            return Err(ParamError::Invalid {
+                key: "prior_residual".into(),
+                reason: "says what the network does with a physics prior, and `physics_prior` is false".into(),
             });
         }
         if self.rest_rule.is_some_and(|r| !r.is_valid()) {

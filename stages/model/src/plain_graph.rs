@@ -52,7 +52,7 @@ fn step(variant: Variant, layers: usize, share: usize, dtype: DType) -> Step {
     let g = params.iter().map(|(n, v)| (n.clone(), values(grads.get(v.as_tensor()).expect("every parameter has a gradient")))).collect();
     // The rollout runs on the weights both graphs start from (the batch statistics the training
     // forward gathered included); a trained model runs in f32 (its inputs are built as f32).
-    let rollout = if variant == Variant::NoRnn || dtype != DType::F32 {
+    let rollout = if !crate::objective::of(variant).predicts_steps() || dtype != DType::F32 {
         drop(net);
         Vec::new()
     } else {
@@ -135,7 +135,7 @@ fn compare(label: &str, custom: &Step, plain: &Step, tol: &Tolerance) -> bool {
 fn check_all(dtype: DType, tol: &Tolerance) -> bool {
     let mut any_difference = false;
     for &(name, variant, layers) in &VARIANTS {
-        let shares: &[usize] = if variant == Variant::NoRnn { &[1] } else { &[1, 4] };
+        let shares: &[usize] = if !crate::objective::of(variant).predicts_steps() { &[1] } else { &[1, 4] };
         for &share in shares {
             let custom = step(variant, layers, share, dtype);
             let plain = with_plain_ops(|| step(variant, layers, share, dtype));

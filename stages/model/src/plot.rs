@@ -44,13 +44,7 @@ where
         .label("validation")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
     chart.draw_series(val.iter().map(|&p| Circle::new(p, 3, RED.filled()))).map_err(|x| e(&x))?;
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|x| e(&x))?;
+    stage_plot::boxed_legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))?;
     Ok(())
 }

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use candle_core::{DType, Tensor};
+use candle_core::DType;
 use rand::seq::SliceRandom;
 use stage_api::rng::stream;
 use stage_api::{StageContext, StageError};
@@ -18,12 +18,13 @@ use crate::data::windows::random_start;
 use crate::device::device;
 use crate::history::{self, LossRow};
 use crate::layers::Mode;
-use crate::losses::{final_loss, scalar, sequence_loss};
+use crate::losses::scalar;
 use crate::model_file::{ModelFile, FORMAT, LOSS_PARQUET};
 use crate::network::Network;
 use crate::normalise::Normaliser;
+use crate::objective;
 use crate::optim::Adam;
-use crate::params::{TrainParams, Variant};
+use crate::params::TrainParams;
 use crate::plot::plot_losses;
 use crate::prior::PhysicsPrior;
 use crate::schedule::{bn_decay, learning_rate};
@@ -73,13 +74,7 @@ impl<'a> Validation<'a> {
         }
         let mut total = 0.0;
         for (chunk, starts) in self.sims.chunks(p.batch).zip(self.starts.chunks(p.batch)) {
-            let none: Option<(usize, &mut rand_chacha::ChaCha8Rng)> = None;
-            let l = if p.model == Variant::NoRnn {
-                final_loss(net, &maker.finals(chunk, none)?, Mode::Eval)?
-            } else {
-                let st: Vec<Vec<usize>> = starts.iter().map(|&s| vec![s]).collect();
-                sequence_loss(net, &maker.sequences(chunk, &st, none, None)?, Mode::Eval, 0.0)?
-            };
+            let l = objective::of(p.model).validation_loss(net, maker, chunk, starts)?;
             total += scalar(&l)? * chunk.len() as f64;
         }
         Ok(Some(total / self.sims.len() as f64))
@@ -99,7 +94,7 @@ fn load_data(ctx: &StageContext, p: &TrainParams) -> Result<(TrainingSet, Normal
     }
     let mut norm = fit_normaliser(&data);
     norm.frame_dt = data.frame_dt;
-    if p.standardise && p.model != Variant::NoRnn {
+    if p.standardise && objective::of(p.model).predicts_steps() {
         norm.fit_rms(data.train.iter().map(|s| s.frames.as_slice()));
     }
     if p.integrate_pose.integrates() && norm.frame_dt <= 0.0 {
@@ -118,36 +113,9 @@ fn physics_prior(ctx: &StageContext, p: &TrainParams) -> Result<Option<PhysicsPr
     match (p.physics_prior, given) {
         (false, []) => Ok(None),
         (false, _) => Err(bad("given without `physics_prior: true`, which is what would use it".into())),
-        (true, [one]) => PhysicsPrior::load(one).map(Some).map_err(bad),
+        (true, [one]) => PhysicsPrior::load(one).map(|prior| Some(PhysicsPrior { residual: p.prior_residual, ..prior })).map_err(bad),
         (true, _) => Err(bad(format!("`physics_prior: true` needs exactly one fitted baseline, got {}", given.len()))),
     }
-}
-
-/// The loss of one training step's batch over `sims` (its points and window starts drawn from
-/// the step's own streams), with the batch's simulation ids.
-fn batch_loss(
-    net: &Network,
-    maker: &BatchMaker,
-    p: &TrainParams,
-    sims: &[&Sim],
-    mode: Mode,
-    seed: u64,
-    step: usize,
-) -> Result<(Tensor, Vec<i64>), StageError> {
-    let mut prng = stream(seed, "points", step as u64);
-    let sub = Some((p.train_points(), &mut prng));
-    if p.model == Variant::NoRnn {
-        let b = maker.finals(sims, sub)?;
-        return Ok((final_loss(net, &b, mode)?, b.sim_ids));
-    }
-    let k = p.windows_per_cloud();
-    let mut wrng = stream(seed, "windows", step as u64);
-    let starts: Vec<Vec<usize>> =
-        sims.iter().map(|s| (0..k).map(|_| random_start(s.frames.len() + p.rest_frames, p.window + 1, &mut wrng)).collect()).collect();
-    let mut nrng = stream(seed, "input_noise", step as u64);
-    let noise = (p.input_noise > 0.0).then_some((p.input_noise, &mut nrng));
-    let b = maker.sequences(sims, &starts, sub, noise)?;
-    Ok((sequence_loss(net, &b, mode, p.nll_beta)?, b.sim_ids))
 }
 
 /// The step and loss history of the checkpoint in `ctx.checkpoint_dir` written with these
@@ -282,7 +250,7 @@ struct Batches<'a> {
 fn train_step(net: &Network, adam: &mut Adam, b: &Batches, step: usize, lr: f64) -> Result<f64, StageError> {
     let mode = Mode::Train { bn_decay: bn_decay(b.p, step) };
     let sims: Vec<&Sim> = b.sampler.sims_for_step(step).iter().map(|&i| &b.data.train[i]).collect();
-    let (loss, mut ids) = batch_loss(net, b.maker, b.p, &sims, mode, b.seed, step)?;
+    let (loss, mut ids) = objective::of(b.p.model).train_loss(net, b.maker, b.p, &sims, mode, b.seed, step)?;
     let value = scalar(&loss)?;
     if !value.is_finite() {
         ids.dedup();
@@ -317,7 +285,7 @@ fn write_outputs(
         val_simulations: data.val.len(),
         final_loss: last.map(|r| r.loss).unwrap_or(f64::NAN),
         final_val_loss: history.iter().rev().find_map(|r| r.val_loss),
-        loss: if p.model == Variant::NoRnn { "mse".into() } else { "gaussian_nll".into() },
+        loss: objective::of(p.model).loss_name().into(),
         params: p.clone(),
         stage: ctx.name.clone(),
         fingerprint: ctx.fingerprint.clone(),

@@ -114,17 +114,18 @@ impl TrainedModel {
 
     /// The network's motion inputs for a row at normalised state `s` (the velocities over
     /// `input_rms`, then a hybrid's physics change over `delta_rms`, as `BatchMaker` feeds them in
-    /// training), and that physics change itself.
+    /// training), and the change the network's prediction is added to (a residual hybrid's
+    /// physics change; `None` otherwise).
     fn motion_inputs(&self, s: &State, physics: Option<&(Body, Heading)>) -> (Vec<f32>, Option<State>) {
         let n = &self.file.normaliser;
         let mut x: Vec<f32> = (0..VEL_DIMS).map(|d| (s[d] / n.input_rms[d]) as f32).collect();
-        let change = physics.map(|(body, h)| {
+        let base = physics.and_then(|(body, h)| {
             let prior = self.file.config.physics_prior.as_ref().expect("physics rows come from a prior");
             let c = prior.normalised_change(body, h, n, s);
             x.extend((0..STATE_DIMS).map(|d| (c[d] / n.delta_rms[d]) as f32));
-            c
+            prior.base(c)
         });
-        (x, change)
+        (x, base)
     }
 
     /// Per trajectory, the frame it is predicted in: its heading frame, or the world.

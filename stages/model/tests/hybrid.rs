@@ -128,4 +128,55 @@ fn the_physics_input_goes_with_physics_prior_and_only_with_it() {
     assert!(matches!(&err, StageError::Input { slot, reason } if slot == "physics" && reason.contains("without")), "{err}");
     let p = serde_json::json!({"physics_prior": true, "model": "no_rnn"});
     assert!(stage_api::normalize_params::<stage_model::TrainParams>(p.as_object().unwrap()).is_err());
+    let p = serde_json::json!({"prior_residual": false});
+    let err = stage_api::normalize_params::<stage_model::TrainParams>(p.as_object().unwrap()).unwrap_err();
+    assert!(err.to_string().contains("prior_residual"), "{err}");
+}
+
+#[test]
+fn with_prior_residual_false_the_physics_is_an_input_and_no_offset() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::write_dataset(&tmp.path().join("data"), 20);
+    write_baseline(&tmp.path().join("physics"));
+    let params = common::tiny_params(serde_json::json!({"steps": 6, "physics_prior": true, "prior_residual": false}));
+    let mut ctx = common::context(&tmp.path().join("data"), tmp.path().join("out"), params);
+    ctx.inputs.insert("physics".into(), vec![tmp.path().join("physics")]);
+    TrainStage.run(&ctx).unwrap();
+    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(ctx.out_dir.join("model.json")).unwrap()).unwrap();
+    assert_eq!(file["config"]["physics_prior"]["residual"], false, "the model says what its prediction is");
+
+    // Fed the physics' change, its targets are the whole true change.
+    let prior = PhysicsPrior { residual: false, ..PhysicsPrior::load(&tmp.path().join("physics")).unwrap() };
+    let mut data = TrainingSet::load(&tmp.path().join("data")).unwrap();
+    data.with_prior(&prior, 16);
+    let norm = stage_model::train::fit_normaliser(&data);
+    let maker = common::batch_maker(&data, norm, Some(&prior));
+    let sims: Vec<_> = data.train.iter().take(4).collect();
+    let starts: Vec<Vec<usize>> = sims.iter().map(|_| vec![1]).collect();
+    let b = maker.sequences::<rand_chacha::ChaCha8Rng>(&sims, &starts, None, None).unwrap();
+    let (vel, delta) = (b.vel.to_vec3::<f32>().unwrap(), b.delta.to_vec3::<f32>().unwrap());
+    assert_eq!(vel[0][0].len(), 9, "the physics' change is still fed");
+    let mut physics_moves = 0.0;
+    for (row, s) in sims.iter().enumerate() {
+        let w = stage_model::data::windows::cut(&s.frames, 1, 6);
+        for k in 0..5 {
+            let (now, next) = (norm.to_normalised(&w[k]), norm.to_normalised(&w[k + 1]));
+            for d in 0..6 {
+                let target = delta[k][row][d] as f64 * norm.delta_rms[d];
+                assert!((target - (next[d] - now[d])).abs() < 1e-5, "row {row} step {k} dim {d}");
+            }
+            physics_moves += (vel[k][row][3] as f64).abs();
+        }
+    }
+    assert!(physics_moves > 0.1, "the physics' change is fed, not zeros");
+
+    // With its output zeroed it predicts no change at all: nothing is added to its prediction.
+    let m = without_correction(&ctx.out_dir);
+    let clouds: Vec<_> = sims.iter().map(|s| m.prepare_cloud(&data.clouds[s.cloud], s.scale)).collect();
+    let init: Vec<_> = sims.iter().map(|s| s.frames[0]).collect();
+    for (i, traj) in m.rollout_mean(&clouds, &init, 4).unwrap().iter().enumerate() {
+        for s in traj {
+            assert!(s.iter().zip(&init[i]).all(|(a, b)| (a - b).abs() < 1e-6), "trajectory {i}: {s:?} moved from {:?}", init[i]);
+        }
+    }
 }

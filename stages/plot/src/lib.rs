@@ -1,10 +1,14 @@
 //! What every figure of every stage shares: the font, compiled in and registered once per
 //! process, so text renders the same on every machine (plotters' bitmap backend has no system
-//! fonts).
+//! fonts), and the legend box.
 
 use std::sync::Once;
 
-use plotters::style::{register_font, FontStyle};
+use plotters::chart::{ChartContext, SeriesLabelPosition};
+use plotters::coord::CoordTranslate;
+use plotters::drawing::DrawingAreaErrorKind;
+use plotters::prelude::{DrawingBackend, BLACK, WHITE};
+use plotters::style::{register_font, Color, FontStyle};
 
 /// The family name figures ask for; it resolves to the embedded DejaVu Sans.
 pub const FONT: &str = "sans-serif";
@@ -18,6 +22,20 @@ pub fn register_fonts() {
         assert!(register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok(), "DejaVu Sans parses");
         assert!(register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok(), "DejaVu Sans Bold parses");
     });
+}
+
+/// The series legend every chart draws: labels in [`FONT`] at `size` points on a translucent
+/// white box with a black border, at `position` (plotters' own default is `MiddleRight`).
+pub fn boxed_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart.configure_series_labels().position(position).label_font((FONT, size)).background_style(WHITE.mix(0.8)).border_style(BLACK).draw()
 }
 
 #[cfg(test)]

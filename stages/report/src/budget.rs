@@ -299,14 +299,7 @@ impl BudgetFigure {
             .msg()?
             .label("the report's budget (≈ 46 900 steps)")
             .legend(|(x, y)| PathElement::new(vec![(x + 10, y - 6), (x + 10, y + 6)], BLACK.stroke_width(1)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font((FONT, 10))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .msg()
+        stage_plot::boxed_legend(&mut chart, SeriesLabelPosition::LowerLeft, 10).msg()
     }
 }
 

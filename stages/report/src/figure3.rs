@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::draw::{bounds, draw_panel, legend, Figure, Panel, INITIAL, SAMPLED, SIMULATED};
 use crate::error::ReportError;
-use crate::footprint;
+use crate::outline;
 use crate::rollouts::{self, Shown};
 
 pub struct Figure3 {
@@ -70,7 +70,7 @@ pub fn build(inputs: &[(String, PathBuf)], data: &[PathBuf], examples: usize) ->
     }
     objects.sort();
     objects.dedup();
-    let hulls = footprint::load(data, &objects)?;
+    let hulls = outline::load(data, &objects)?;
     let mut grid = Vec::new();
     let mut kinds = Vec::new();
     let mut described = Vec::new();
@@ -82,9 +82,9 @@ pub fn build(inputs: &[(String, PathBuf)], data: &[PathBuf], examples: usize) ->
             let (drawn, kind) = s.drawn();
             kinds.push(kind);
             let shapes = vec![
-                (footprint::place(hull, s.scale, s.truth[0]), INITIAL),
-                (footprint::place(hull, s.scale, *s.truth.last().expect("frames")), SIMULATED),
-                (footprint::place(hull, s.scale, *drawn.last().expect("frames")), SAMPLED),
+                (outline::place(hull, s.scale, s.truth[0]), INITIAL),
+                (outline::place(hull, s.scale, *s.truth.last().expect("frames")), SIMULATED),
+                (outline::place(hull, s.scale, *drawn.last().expect("frames")), SAMPLED),
             ];
             row.push(Panel { title: format!("{} · {} (sim {id})", inputs[i].0, s.object_id), shapes });
         }

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::draw::{bounds, draw_panel, legend, Figure, Panel, INITIAL, SAMPLED, SIMULATED};
 use crate::error::ReportError;
-use crate::footprint;
+use crate::outline;
 use crate::rollouts::{self, Shown};
 
 /// Frames shown per trajectory, from frame 0 to the frame where the simulation came to rest.
@@ -39,7 +39,7 @@ pub fn build(inputs: &[(String, PathBuf)], data: &[PathBuf], examples: usize) ->
     let mut objects: Vec<String> = chosen.iter().map(|(_, s)| s.object_id.clone()).collect();
     objects.sort();
     objects.dedup();
-    let hulls = footprint::load(data, &objects)?;
+    let hulls = outline::load(data, &objects)?;
     let mut grid = Vec::new();
     let mut described = Vec::new();
     for (label, s) in &chosen {
@@ -57,9 +57,9 @@ pub fn build(inputs: &[(String, PathBuf)], data: &[PathBuf], examples: usize) ->
                     format!("t = {:.2} s", f as f64 * FRAME_DT_S)
                 },
                 shapes: vec![
-                    (footprint::place(hull, s.scale, s.truth[0]), INITIAL),
-                    (footprint::place(hull, s.scale, s.truth[f]), SIMULATED),
-                    (footprint::place(hull, s.scale, drawn[f]), SAMPLED),
+                    (outline::place(hull, s.scale, s.truth[0]), INITIAL),
+                    (outline::place(hull, s.scale, s.truth[f]), SIMULATED),
+                    (outline::place(hull, s.scale, drawn[f]), SAMPLED),
                 ],
             })
             .collect();

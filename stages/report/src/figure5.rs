@@ -295,14 +295,7 @@ impl Figure5 {
             .msg()?
             .label(format!("paper's LSTM-3 at step {PAPER_LAST_STEP} (its plotting script's last value)"))
             .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(legend_at)
-            .label_font((FONT, 11))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .msg()
+        stage_plot::boxed_legend(&mut chart, legend_at, 11).msg()
     }
 }
 

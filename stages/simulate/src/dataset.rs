@@ -15,7 +15,7 @@ use crate::impulse::{draw_push, uniform, Push};
 use crate::object::Prepared;
 use crate::params::{FrictionModelParam, FrictionPointsParam, SimulateParams};
 use crate::perturb::KickDraw;
-use crate::rest::RestRule;
+use crate::rest::SleepingRule;
 use crate::run::{run, Kick, Outcome, Run, RunConfig};
 use crate::scene::{FrictionKind, PhysicsConfig, DT};
 
@@ -50,7 +50,7 @@ pub fn run_config(p: &SimulateParams) -> RunConfig {
     RunConfig {
         density: p.density,
         physics,
-        rest: RestRule { speed: p.rest_speed, omega: p.rest_omega, steps: p.rest_steps },
+        rest: SleepingRule { speed: p.rest_speed, omega: p.rest_omega, steps: p.rest_steps },
         record_every: p.record_every,
         max_steps: (p.max_duration / DT).round() as u64,
         max_tilt: p.max_tilt_deg.to_radians(),

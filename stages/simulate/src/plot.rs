@@ -86,13 +86,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, tracks: &
             chart.draw_series(std::iter::once(Circle::new((x, z), 4, color.filled()))).map_err(e)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(e)?;
+    stage_plot::boxed_legend(&mut chart, SeriesLabelPosition::MiddleRight, 13).map_err(e)?;
     root.present().map_err(e)?;
     Ok(())
 }

@@ -3,9 +3,10 @@
 
 use crate::scene::BodyState;
 
-/// At rest once |v| < `speed` and |ω| < `omega` for `steps` consecutive physics steps.
+/// The simulation's sleeping rule (the rollouts' rule is `stage_api::RestRule`): at rest once
+/// |v| < `speed` and |ω| < `omega` for `steps` consecutive physics steps.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RestRule {
+pub struct SleepingRule {
     /// m/s
     pub speed: f64,
     /// rad/s
@@ -16,12 +17,12 @@ pub struct RestRule {
 /// Counts consecutive slow steps.
 #[derive(Debug, Clone, Copy)]
 pub struct RestDetector {
-    rule: RestRule,
+    rule: SleepingRule,
     slow: u32,
 }
 
 impl RestDetector {
-    pub fn new(rule: RestRule) -> Self {
+    pub fn new(rule: SleepingRule) -> Self {
         RestDetector { rule, slow: 0 }
     }
 
@@ -46,7 +47,7 @@ mod tests {
 
     #[test]
     fn needs_consecutive_slow_steps() {
-        let mut d = RestDetector::new(RestRule { speed: 0.01, omega: 0.02, steps: 3 });
+        let mut d = RestDetector::new(SleepingRule { speed: 0.01, omega: 0.02, steps: 3 });
         assert!(!d.update(&state(0.005, 0.0)));
         assert!(!d.update(&state(0.005, 0.0)));
         assert!(!d.update(&state(0.005, 0.03)), "spin resets the count");

@@ -5,7 +5,7 @@ use crate::geometry::P3;
 use crate::impulse::Push;
 use crate::object::ScaledObject;
 use crate::record::{Frame, YawTracker};
-use crate::rest::{RestDetector, RestRule};
+use crate::rest::{RestDetector, SleepingRule};
 use crate::scene::{PhysicsConfig, Scene, DT};
 
 /// Settings of a run shared by all simulations of a dataset.
@@ -14,7 +14,7 @@ pub struct RunConfig {
     /// kg/m³
     pub density: f64,
     pub physics: PhysicsConfig,
-    pub rest: RestRule,
+    pub rest: SleepingRule,
     /// Physics steps between recorded frames.
     pub record_every: u32,
     /// Physics steps after which an object still moving counts as never at rest.

@@ -124,11 +124,12 @@ impl BatchMaker<'_> {
                         vel[at + d] = (fed[d] / vin[d]) as f32;
                     }
                     let physics = self.physics_change(s, &fed);
+                    let base = physics.and_then(|c| self.prior.and_then(|p| p.base(c)));
                     for d in 0..STATE_DIMS {
                         if let Some(change) = &physics {
                             vel[at + VEL_DIMS + d] = (change[d] / dout[d]) as f32;
                         }
-                        let change = match &physics {
+                        let change = match &base {
                             Some(c) => w[k + 1][d] - fed[d] - c[d],
                             None => w[k + 1][d] - fed[d],
                         };

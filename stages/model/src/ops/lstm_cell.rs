@@ -10,7 +10,7 @@ use super::activation::Activation;
 use super::dtype::by_dtype;
 use super::{slice, tensor, use_custom, with_all};
 
-struct LstmCell {
+struct LstmGatesOp {
     forget_bias: f64,
 }
 
@@ -82,7 +82,7 @@ fn backward<T: WithDType>(t: BackwardSlices<'_, T>, (b, h): (usize, usize), fb: 
     (dg, dc)
 }
 
-impl CustomOp2 for LstmCell {
+impl CustomOp2 for LstmGatesOp {
     fn name(&self) -> &'static str {
         "lstm-cell"
     }
@@ -119,7 +119,7 @@ pub fn lstm_cell(gates: &Tensor, c: &Tensor, forget_bias: f64) -> Result<(Tensor
     if !use_custom(gates) {
         return plain(gates, c, forget_bias);
     }
-    let out = gates.contiguous()?.apply_op2(&c.contiguous()?, LstmCell { forget_bias })?;
+    let out = gates.contiguous()?.apply_op2(&c.contiguous()?, LstmGatesOp { forget_bias })?;
     Ok((out.narrow(1, 0, h)?, out.narrow(1, h, h)?))
 }
 

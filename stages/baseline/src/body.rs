@@ -18,6 +18,13 @@ pub struct Body {
 }
 
 impl Body {
+    /// The body of a cloud as the datasets store it (f32 points, m, at the object's scale, in its
+    /// own frame) with `k` support points.
+    pub fn from_stored_cloud(cloud: &[[f32; 3]], k: usize) -> Body {
+        let pts: Vec<[f64; 3]> = cloud.iter().map(|p| p.map(f64::from)).collect();
+        Body::from_cloud(&pts, k)
+    }
+
     /// The body of `cloud` (points, m) with `k` support points.
     pub fn from_cloud(cloud: &[[f64; 3]], k: usize) -> Body {
         assert!(!cloud.is_empty() && k > 0, "a cloud and at least one support point");
