@@ -15,6 +15,8 @@ pub struct RunWall {
     pub ran: usize,
     pub cached: usize,
     pub jobs: usize,
+    /// The run's number in the store's journal, if it could be appended there.
+    pub journal_run: Option<usize>,
 }
 
 pub fn publish(
@@ -53,6 +55,11 @@ pub fn publish(
             std::thread::available_parallelism().map_or(1, |n| n.get()),
         )
         .unwrap();
+        if let (true, Some(run)) = (w.cached > 0, w.journal_run) {
+            for line in earlier_builds(store, &record, run) {
+                writeln!(index, "{line}\n").unwrap();
+            }
+        }
     }
     if commit.ends_with(crate::store::record::DIRTY_SUFFIX) {
         writeln!(
@@ -149,6 +156,46 @@ pub fn publish(
     }
     record.write(dest)?;
     crate::regular_file::write_replacing(&dest.join("README.md"), index)
+}
+
+/// For the stages of `record` this run found already built: which earlier runs of the store built
+/// them (the journal's last run that ran each one at its recorded fingerprint), one sentence per
+/// run, with that run's own wall time, so that a record published from a finished store still says
+/// what building it cost. Stages no journal entry accounts for are counted on their own.
+fn earlier_builds(store: &Store, record: &RunRecord, this_run: usize) -> Vec<String> {
+    let Ok(journal) = crate::store::journal::read(store) else { return Vec::new() };
+    let Some(this) = journal.entries.iter().find(|e| e.run == this_run) else { return Vec::new() };
+    let earlier: Vec<_> = journal.entries.iter().filter(|e| e.run < this_run).collect();
+    let mut by_run: BTreeMap<usize, usize> = BTreeMap::new();
+    let mut unaccounted = 0;
+    for s in record.stages.iter().filter(|s| s.kept_from.is_none() && !this.ran.contains(&s.stage)) {
+        let builder = earlier.iter().rev().find(|e| e.ran.contains(&s.stage) && e.stages.get(&s.stage) == Some(&s.fingerprint));
+        match builder {
+            Some(e) => *by_run.entry(e.run).or_default() += 1,
+            None => unaccounted += 1,
+        }
+    }
+    let mut lines: Vec<String> = by_run
+        .iter()
+        .filter_map(|(run, n)| earlier.iter().find(|e| e.run == *run).map(|e| (n, e)))
+        .map(|(n, e)| {
+            format!(
+                "{n} of the stage(s) it found were built by run {} of this store (`pipeline history`), started {} with profile `{}`: it built {} stage(s) and found {} already built, in {} of wall time.",
+                e.run,
+                e.started,
+                e.profile,
+                e.ran.len(),
+                e.stages.len().saturating_sub(e.ran.len()),
+                crate::scheduler::seconds(e.duration_s),
+            )
+        })
+        .collect();
+    match (unaccounted, lines.is_empty()) {
+        (0, _) => {}
+        (n, true) => lines.push(format!("The store's journal does not say which run built the {n} stage(s) it found.")),
+        (n, false) => lines.push(format!("The store's journal does not say which run built the other {n}.")),
+    }
+    lines
 }
 
 /// One report's table in the index, with its data files, and where it came from if it was kept.

@@ -117,9 +117,13 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
         stages: summary.built.iter().map(|(&i, m)| (plan.stages[i].name.clone(), m.fingerprint.clone())).collect(),
         kinds: summary.built.keys().map(|&i| (plan.stages[i].name.clone(), plan.stages[i].kind.kind().to_string())).collect(),
     };
-    if let Err(e) = journal::append(store, entry) {
-        eprintln!("warning: cannot append to {}: {e}", store.root.join(journal::FILE).display());
-    }
+    let journal_run = match journal::append(store, entry) {
+        Ok(run) => Some(run),
+        Err(e) => {
+            eprintln!("warning: cannot append to {}: {e}", store.root.join(journal::FILE).display());
+            None
+        }
+    };
     let reports: Vec<usize> = selection
         .iter()
         .copied()
@@ -133,6 +137,7 @@ pub fn run(plan: &Plan, store: &Store, targets: &[String], opts: Options) -> Res
                 ran: summary.ran.len(),
                 cached: summary.cached.len(),
                 jobs: opts.jobs,
+                journal_run,
             };
             publish_reports::publish(plan, store, &summary.built, &reports, dest, Some(&wall))
                 .map_err(CliError::io(format!("cannot write {}", dest.display())))?;

@@ -717,12 +717,20 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 114 stage(s) are fresh"), "{}", text(&second));
+    assert!(text(&second).contains("nothing to run: all 117 stage(s) are fresh"), "{}", text(&second));
+    // Its index says which run built what it found, and what that run cost.
+    let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
+    assert!(index.contains("This run built 0 stage(s) and found 117 already built"), "{index}");
+    assert!(
+        index.contains("117 of the stage(s) it found were built by run 1 of this store")
+            && index.contains("with profile `smoke`: it built 117 stage(s) and found 0 already built, in "),
+        "{index}"
+    );
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("114 of 114 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains("117 of 117 stage(s) identical to the record"), "{}", text(&checked));
     // A run of one report keeps the others' record and index sections, marked as kept.
     let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
     assert_eq!(code(&one), 0, "{}", text(&one));
@@ -739,7 +747,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     );
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
-    assert!(text(&again).contains("114 of 114 stage(s) identical to the record"), "{}", text(&again));
+    assert!(text(&again).contains("117 of 117 stage(s) identical to the record"), "{}", text(&again));
     // Identical bytes are not enough for --strict: the record must be one run of one committed
     // tree, so one that keeps stages from another run, or names a dirty commit, is refused.
     assert_eq!(code(&again), 1, "{}", text(&again));
@@ -774,13 +782,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("113 of 114 stage(s) identical"), "{t}");
+    assert!(t.contains("116 of 117 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
     // The same in JSON, with the record compared stage by stage.
     let out = p.run(&["check", "--profile", "smoke", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     json_schema::assert_matches("pipeline-check-1", &j);
-    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(113), Some(114)), "{j}");
+    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(116), Some(117)), "{j}");
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
