@@ -21,7 +21,7 @@ pub enum MeshProblem {
     NoVolume { voxel_size: f64 },
     #[error("needs a voxel grid of {cells} cells at voxel size {voxel_size} m, more than the limit of {limit}; raise `voxel_size`")]
     VoxelGridTooLarge { cells: u64, limit: u64, voxel_size: f64 },
-    #[error("finds no pose to rest in on the plane: it still tips over after {tips} turns over its support")]
+    #[error("finds no pose the simulator accepts on the plane: lowered in each orientation tried, it tips only onto faces that leave its centre of mass outside its support or within the simulator's margin of an edge")]
     NoRestingPose { tips: usize },
     #[error("is not closed and too large for the voxel method: {cells} voxels at {voxel_size} m times {triangles} triangles; raise `voxel_size` or repair the mesh")]
     VoxelWorkTooLarge { cells: u64, triangles: usize, voxel_size: f64 },

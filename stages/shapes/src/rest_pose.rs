@@ -13,7 +13,7 @@ use stage_api::geometry::{convex_hull, polygon_area_centroid, P2};
 use stage_api::standing;
 
 use crate::error::MeshProblem;
-use crate::stability::distance_inside;
+use crate::stability::{distance_inside, side_of_edge};
 use crate::vec3::{self, Vec3};
 
 /// Vertices within this fraction of the object's height of the lowest one touch the plane: a
@@ -128,30 +128,52 @@ pub fn rest_pose(vertices: &[Vec3]) -> Result<RestPose, MeshProblem> {
 /// How tipping ends.
 enum Settled {
     Rests(RestPose),
-    /// It comes back to a face it has left (every face it might rest on is refused by the rule),
-    /// or it is still tipping after [`MAX_TIPS`].
+    /// Every face it can reach is refused by the rule, or it has left [`MAX_TIPS`] faces.
     Never,
 }
 
+/// Tips the solid from face to face until the rule accepts one: where the centre of mass is beside
+/// the contacts it falls toward it, where it is inside them but too near an edge it is pushed over
+/// the nearest edge. When that way leads only to faces already left (two neighbouring faces that
+/// each leave the centre of mass within the margin of their common edge, say), it is turned over
+/// the face's other edges, the nearest first, as a hand setting it down would: depth first over
+/// the faces of its convex hull, each once, at most [`MAX_TIPS`] of them. The first way on from
+/// each face is the one gravity or the smallest push takes, so a solid that finds a face that way
+/// rests where it always did.
 fn settle(vertices: &[Vec3]) -> Result<Settled, MeshProblem> {
-    let mut rotation = IDENTITY;
-    let mut current = vertices.to_vec();
+    let seen = |faces: &[Vec3], down: Vec3| faces.iter().any(|d| vec3::norm(vec3::sub(*d, down)) < SAME_FACE);
+    // Faces it has stood on (the body's downward direction on each).
     let mut left: Vec<Vec3> = Vec::new();
-    for tips in 0..=MAX_TIPS {
+    // Poses still to stand in, the next last: the rotation, the tips it took, and the turned
+    // vertices when they were carried along the path (others are turned afresh when reached).
+    let mut pending: Vec<(Rotation, usize, Option<Vec<Vec3>>)> = vec![(IDENTITY, 0, Some(vertices.to_vec()))];
+    while let Some((rotation, tips, carried)) = pending.pop() {
+        let current = carried.unwrap_or_else(|| posed(vertices, &rotation));
         let support = Support::of(&current)?;
-        let Some(u) = support.tipping_direction() else {
+        let Some(ways_on) = support.ways_on() else {
             return Ok(Settled::Rests(RestPose { rotation, tips }));
         };
         let down = down_in_body(&rotation);
-        if left.iter().any(|d| vec3::norm(vec3::sub(*d, down)) < SAME_FACE) {
-            return Ok(Settled::Never);
+        if seen(&left, down) {
+            continue;
+        }
+        if left.len() > MAX_TIPS {
+            break;
         }
         left.push(down);
-        let step = tip(&current, &support, u)?;
-        for v in &mut current {
-            *v = vec3::mat_vec(&step, *v);
+        let mut next = Vec::new();
+        for u in ways_on {
+            let step = tip(&current, &support, u)?;
+            let turned = mat_mul(&step, &rotation);
+            if !seen(&left, down_in_body(&turned)) {
+                next.push((step, turned));
+            }
         }
-        rotation = mat_mul(&step, &rotation);
+        // The first way on carries the vertices turned by its own step, as a single path would.
+        for (k, (step, turned)) in next.into_iter().enumerate().rev() {
+            let carried = (k == 0).then(|| current.iter().map(|v| vec3::mat_vec(&step, *v)).collect());
+            pending.push((turned, tips + 1, carried));
+        }
     }
     Ok(Settled::Never)
 }
@@ -196,34 +218,47 @@ impl Support {
         }
     }
 
-    /// The horizontal direction the object tips toward, or `None` if it stands by the
-    /// simulator's rule (`stage_api::standing`), the one judge of that. Where the vertical through
-    /// its centre of mass (the origin) misses the contacts it tips toward it, which lowers its
-    /// centre of mass. Where it passes inside them but the rule refuses the pose (too near an
-    /// edge for the rule's margin, or over a sliver of contacts), it is nudged over the nearest
-    /// edge, as the smallest push would: the simulator would refuse it as it is.
-    fn tipping_direction(&self) -> Option<[f64; 2]> {
+    /// The ways on from a refused pose, the one it takes by itself first (each the horizontal
+    /// direction of a turn), or `None` if it stands by the simulator's rule
+    /// (`stage_api::standing`), the one judge of that. Where the vertical through its centre of
+    /// mass (the origin) misses the contacts it falls toward it, which lowers its centre of mass.
+    /// Where it passes inside them but the rule refuses the pose (too near an edge for the rule's
+    /// margin, or over a sliver of contacts), it is pushed over the nearest edge, as the smallest
+    /// push would: the simulator would refuse it as it is. Then over the outline's other edges, the
+    /// nearest first.
+    fn ways_on(&self) -> Option<Vec<[f64; 2]>> {
         if self.accepted {
             return None;
         }
         let o = &self.outline;
-        let (inside, edge) = Support::inside(o);
+        let mut edges: Vec<(f64, [f64; 2])> = if o.len() >= 2 {
+            (0..o.len()).map(|k| (side_of_edge(o, k, [0.0, 0.0]), outward_normal(o[k], o[(k + 1) % o.len()]))).collect()
+        } else {
+            Vec::new()
+        };
+        // Stable, so edges equally near keep the outline's order (the nearest is the edge
+        // `distance_inside` names) and the result is reproducible.
+        edges.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let pushes = edges.into_iter().map(|(_, u)| u);
+        let (inside, _) = Support::inside(o);
         if inside > 0.0 {
-            // Within the margin of an edge, or over a sliver of contacts: off the nearest edge.
-            return Some(outward_normal(o[edge], o[(edge + 1) % o.len()]));
+            return Some(pushes.collect());
         }
         // Beside the contacts: toward the centre of mass, from their nearest point.
         let nearest = nearest_point(o);
         let d = [-nearest[0], -nearest[1]];
         let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        if len > 1e-9 * self.plan_area.sqrt() {
-            return Some([d[0] / len, d[1] / len]);
-        }
-        // Balanced exactly over a corner or an edge: a fixed side, so the result is reproducible.
-        Some(match o.len() {
-            0 | 1 => [1.0, 0.0],
-            _ => outward_normal(o[0], o[o.len() - 1]),
-        })
+        let falls = if len > 1e-9 * self.plan_area.sqrt() {
+            [d[0] / len, d[1] / len]
+        } else {
+            // Balanced exactly over a corner or an edge: a fixed side, so the result is
+            // reproducible.
+            match o.len() {
+                0 | 1 => [1.0, 0.0],
+                _ => outward_normal(o[0], o[o.len() - 1]),
+            }
+        };
+        Some(std::iter::once(falls).chain(pushes).collect())
     }
 }
 

@@ -34,15 +34,21 @@ pub fn tipping_angle(mesh: &TriMesh, centre_of_mass: Vec3) -> f64 {
 pub fn distance_inside(outline: &[[f64; 2]], c: [f64; 2]) -> (f64, usize) {
     let (mut d, mut nearest) = (f64::INFINITY, 0);
     for i in 0..outline.len() {
-        let (p, q) = (outline[i], outline[(i + 1) % outline.len()]);
-        let e = [q[0] - p[0], q[1] - p[1]];
-        let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        let side = (e[0] * (c[1] - p[1]) - e[1] * (c[0] - p[0])) / len;
+        let side = side_of_edge(outline, i, c);
         if side < d {
             (d, nearest) = (side, i);
         }
     }
     (d, nearest)
+}
+
+/// The signed distance of `c` from the line of edge `i` (from corner `i` to the next) of a
+/// counter-clockwise outline: positive on the inner side.
+pub fn side_of_edge(outline: &[[f64; 2]], i: usize, c: [f64; 2]) -> f64 {
+    let (p, q) = (outline[i], outline[(i + 1) % outline.len()]);
+    let e = [q[0] - p[0], q[1] - p[1]];
+    let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
+    (e[0] * (c[1] - p[1]) - e[1] * (c[0] - p[0])) / len
 }
 
 #[cfg(test)]

@@ -42,7 +42,7 @@ fn settles(v: &[Vec3]) -> (RestPose, Vec<Vec3>) {
     assert_rotation(&pose.rotation);
     let after = turned(v, &pose.rotation);
     let support = Support::of(&after).unwrap();
-    assert_eq!(support.tipping_direction(), None, "the final pose must stand");
+    assert!(support.ways_on().is_none(), "the final pose must stand");
     let height = |w: &[Vec3]| -w.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
     assert!(height(&after) <= height(v) + 1e-12, "the centre of mass rose: {} → {}", height(v), height(&after));
     (pose, after)
