@@ -7,9 +7,12 @@ use std::fmt::Write;
 /// The tables are the report stages' own `ReportTable`s, read back from their JSON.
 use stage_api::{ReportCell as CellJson, ReportTable as TableJson};
 
+/// Which rows of a table its headline reads.
+type RowFilter = fn(&str) -> bool;
+
 /// The headline columns of each table the report publishes, and the rows they are read from (a
 /// table of three classes per model gives its summary in the rows named `all` or `…_all`).
-fn headline_columns(table: &str) -> Option<(&'static [&'static str], fn(&str) -> bool)> {
+fn headline_columns(table: &str) -> Option<(&'static [&'static str], RowFilter)> {
     let every: fn(&str) -> bool = |_| true;
     match table {
         "table1" | "table2" => Some((&["multi_25_pos_cm", "multi_25_rot_deg"], every)),

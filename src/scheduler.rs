@@ -38,8 +38,9 @@ pub struct RunSummary {
     pub built: BTreeMap<usize, CompletionRecord>,
 }
 
+/// Boxed records keep the messages that carry them between threads small.
 enum Outcome {
-    Done(CompletionRecord, f64),
+    Done(Box<CompletionRecord>, f64),
     Failed(String),
 }
 
@@ -63,7 +64,7 @@ pub fn run(plan: &Plan, store: &Store, selection: &[usize], opts: &RunOptions, d
             let i = ledger.pending[pos];
             let s = &plan.stages[i];
             let (record, fingerprint, stage_lock, why) = match decide(plan, store, opts, i, &ledger.digests, &ledger.dead) {
-                Decision::Build { record, fingerprint, lock, why } => (record, fingerprint, lock, why),
+                Decision::Build { record, fingerprint, lock, why } => (*record, fingerprint, lock, why),
                 settled => {
                     ledger.pending.remove(pos);
                     progress.finished(i);
@@ -168,7 +169,7 @@ impl Ledger {
             Decision::Cached(m) => {
                 self.digests.insert(i, m.content_digest.clone());
                 self.summary.cached.push(i);
-                self.summary.built.insert(i, m);
+                self.summary.built.insert(i, *m);
                 display.line(&state("cached", name, ""));
             }
             Decision::Build { .. } => unreachable!("a build is started, not settled"),
@@ -183,7 +184,7 @@ impl Ledger {
                 display.line(&state("done", name, &format!("in {}", seconds(secs))));
                 self.digests.insert(i, m.content_digest.clone());
                 self.summary.ran.push(i);
-                self.summary.built.insert(i, m);
+                self.summary.built.insert(i, *m);
             }
             Outcome::Failed(msg) => {
                 display.line(&state("FAILED", name, &msg));
@@ -201,9 +202,9 @@ enum Decision {
     /// Its fingerprint cannot be computed or locked.
     Fail(String),
     /// A complete, verified artifact under its fingerprint exists: reuse it.
-    Cached(CompletionRecord),
+    Cached(Box<CompletionRecord>),
     /// Build it, and why; `lock` is its fingerprint's lock in a one-stage run.
-    Build { record: FingerprintRecord, fingerprint: String, lock: Option<lock::StoreLock>, why: StaleReason },
+    Build { record: Box<FingerprintRecord>, fingerprint: String, lock: Option<lock::StoreLock>, why: StaleReason },
 }
 
 /// Decides stage `i`'s fate: skipped behind a failed input, failed, reused (recorded as the
@@ -231,14 +232,14 @@ fn decide(plan: &Plan, store: &Store, opts: &RunOptions, i: usize, digests: &BTr
         None
     };
     if opts.force.contains(&i) {
-        return Decision::Build { record, fingerprint, lock, why: StaleReason::Forced };
+        return Decision::Build { record: Box::new(record), fingerprint, lock, why: StaleReason::Forced };
     }
     let mut damaged = None;
     if let Some(m) = store.complete(&record.kind, &fingerprint) {
         match verify(&store.artifact_dir(&record.kind, &fingerprint), &m) {
             Ok(()) => {
                 index::record(store, &plan.profile, &s.name, &index::IndexEntry { fingerprint, record }).ok();
-                return Decision::Cached(m);
+                return Decision::Cached(Box::new(m));
             }
             Err(damage) => damaged = Some(chain(&damage)),
         }
@@ -247,7 +248,7 @@ fn decide(plan: &Plan, store: &Store, opts: &RunOptions, i: usize, digests: &BTr
         Some(reason) => StaleReason::Damaged { reason },
         None => reason(index::last_built(store, &plan.profile, &s.name).as_ref().map(|e| &e.record), &record),
     };
-    Decision::Build { record, fingerprint, lock, why }
+    Decision::Build { record: Box::new(record), fingerprint, lock, why }
 }
 
 /// How long stage `i` took when it was last built (its recorded provenance), if it ever was.
@@ -361,7 +362,7 @@ impl Job<'_> {
                     &index::IndexEntry { fingerprint: self.fingerprint.clone(), record: self.record },
                 )
                 .ok();
-                Outcome::Done(m, secs)
+                Outcome::Done(Box::new(m), secs)
             }
             Err(e) => Outcome::Failed(format!("cannot publish the outputs: {e}")),
         }

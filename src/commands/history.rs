@@ -83,7 +83,8 @@ pub fn history(store: &Store, stage: Option<&str>, json: bool) -> Result<(), Cli
 
 /// One side of a diff: a journal run or a folder of report tables.
 enum Side {
-    Run(RunEntry),
+    /// Boxed: a run's entry is large beside a path.
+    Run(Box<RunEntry>),
     Folder(PathBuf),
 }
 
@@ -100,8 +101,7 @@ fn side(store: &Store, runs: &[RunEntry], arg: &str) -> Result<Side, CliError> {
         runs.iter().find(|r| r.run as i64 == n)
     };
     found
-        .cloned()
-        .map(Side::Run)
+        .map(|r| Side::Run(Box::new(r.clone())))
         .ok_or_else(|| CliError::Usage(format!("no run {arg} in {} ({} recorded)", store.root.join(journal::FILE).display(), runs.len())))
 }
 

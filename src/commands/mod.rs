@@ -105,7 +105,11 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
         }
         Command::Sample { of, steps, samples, seed, profile } => {
             let plan = load_plan(&cli.manifest, &profile)?;
-            sample::sample(&plan, &store_for(&cli.manifest), &of.model, of.data.as_deref(), of.sim, steps, samples, seed)
+            sample::sample(
+                &plan,
+                &store_for(&cli.manifest),
+                sample::Request { model: &of.model, data: of.data.as_deref(), sim: of.sim, steps, samples, seed },
+            )
         }
         Command::Score { of, profile, json } => {
             let plan = load_plan(&cli.manifest, &profile)?;

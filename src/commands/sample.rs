@@ -42,16 +42,19 @@ pub const MAX_STEPS: usize = 10_000;
 /// Most sampled rollouts besides the mean.
 pub const MAX_SAMPLES: usize = 1_000;
 
-pub fn sample(
-    plan: &Plan,
-    store: &Store,
-    model: &str,
-    data: Option<&str>,
-    sim: i64,
-    steps: usize,
-    samples: usize,
-    seed: u64,
-) -> Result<(), CliError> {
+/// What `pipeline sample` is asked for: the model's stage, the dataset (its own when `None`), the
+/// simulation, and how many steps and sampled rollouts, from which seed.
+pub struct Request<'a> {
+    pub model: &'a str,
+    pub data: Option<&'a str>,
+    pub sim: i64,
+    pub steps: usize,
+    pub samples: usize,
+    pub seed: u64,
+}
+
+pub fn sample(plan: &Plan, store: &Store, request: Request) -> Result<(), CliError> {
+    let Request { model, data, sim, steps, samples, seed } = request;
     if steps == 0 || steps > MAX_STEPS {
         return Err(CliError::Usage(format!("--steps {steps}: expected 1 to {MAX_STEPS}")));
     }

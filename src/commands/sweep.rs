@@ -183,7 +183,7 @@ fn markdown(axes: &[Axis], cells: &[CellRef], rows: &[(Vec<String>, Vec<Option<R
     let mut out = format!("\n| {} |\n|{}\n", head.join(" | "), "---|".repeat(head.len()));
     for (combo, vals) in rows {
         let mut line: Vec<String> = combo.iter().map(|kv| kv.split_once('=').map_or(kv.clone(), |(_, v)| v.to_string())).collect();
-        line.extend(vals.iter().map(|v| v.as_ref().map_or("—".to_string(), |c| fmt_cell(c))));
+        line.extend(vals.iter().map(|v| v.as_ref().map_or("—".to_string(), fmt_cell)));
         out.push_str(&format!("| {} |\n", line.join(" | ")));
     }
     out

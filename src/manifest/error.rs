@@ -17,7 +17,8 @@ pub struct ManifestError {
     pub column: Option<usize>,
     /// What is wrong; with a `cause`, the context it went wrong in (empty when the cause says it all).
     pub message: String,
-    pub cause: Option<Cause>,
+    /// Boxed: the causes are large, and a manifest error travels in every `Result` of the parse.
+    pub cause: Option<Box<Cause>>,
 }
 
 /// The typed error behind a manifest error: the part that refused the manifest or a `--set`, or
@@ -54,7 +55,7 @@ impl ManifestError {
 
     /// An error `cause` found in `context` (e.g. "profile `ci`"; empty for none).
     pub fn caused(file: &std::path::Path, line: Option<usize>, context: impl Into<String>, cause: impl Into<Cause>) -> Self {
-        ManifestError { cause: Some(cause.into()), ..ManifestError::new(file, line, context) }
+        ManifestError { cause: Some(Box::new(cause.into())), ..ManifestError::new(file, line, context) }
     }
 
     /// The same error, said to lie within `context` (e.g. "profile `ci`"), unless it says so already.
@@ -86,7 +87,7 @@ impl fmt::Display for ManifestError {
 
 impl std::error::Error for ManifestError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        self.cause.as_ref().map(|c| c as _)
+        self.cause.as_deref().map(|c| c as _)
     }
 }
 

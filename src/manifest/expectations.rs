@@ -125,7 +125,7 @@ pub fn validate(raw: &RawExpectation) -> Result<Expectation, ExpectationError> {
     }
     let cell = parse_cell(raw.cell.as_deref().ok_or(ExpectationError::NoCell)?)?;
     for (field, v) in [("abs", raw.abs), ("rel", raw.rel)] {
-        if let Some(value) = v.filter(|t| !(*t >= 0.0)) {
+        if let Some(value) = v.filter(|t| t.is_nan() || *t < 0.0) {
             return Err(ExpectationError::NegativeTolerance { field, value });
         }
     }

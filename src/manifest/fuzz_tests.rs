@@ -119,7 +119,7 @@ proptest! {
         let bytes: Vec<u8> = value.iter().map(|&c| ALPHABET[c]).collect();
         let Ok(value) = String::from_utf8(bytes) else { return Ok(()) };
         let set = format!("{}={value}", SCOPES[scope]);
-        let (_, took) = timed_with(BASE, &[set.clone()]);
+        let (_, took) = timed_with(BASE, std::slice::from_ref(&set));
         prop_assert!(took < Duration::from_secs(5), "{set}: took {took:?}");
     }
 
@@ -136,7 +136,7 @@ proptest! {
             5 => format!("{scope}.value=[1"),
             _ => format!("{scope}..value=1"),
         };
-        let (ok, took) = timed_with(BASE, &[set.clone()]);
+        let (ok, took) = timed_with(BASE, std::slice::from_ref(&set));
         prop_assert!(!ok, "accepted --set {set}");
         prop_assert!(took < Duration::from_secs(5));
     }

@@ -127,10 +127,11 @@ fn uses_alias(line: &str) -> bool {
             (Some(q), c) if c == q => quote = None,
             (Some(_), _) => {}
             (None, '"' | '\'') => quote = Some(c),
-            (None, '*') if matches!(prev, ' ' | '\t' | '[' | '{' | ',' | ':' | '-') => {
-                if code[i + 1..].chars().next().is_some_and(|n| !n.is_whitespace() && !matches!(n, ',' | ']' | '}')) {
-                    return true;
-                }
+            (None, '*')
+                if matches!(prev, ' ' | '\t' | '[' | '{' | ',' | ':' | '-')
+                    && code[i + 1..].chars().next().is_some_and(|n| !n.is_whitespace() && !matches!(n, ',' | ']' | '}')) =>
+            {
+                return true;
             }
             _ => {}
         }
