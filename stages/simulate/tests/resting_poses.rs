@@ -13,19 +13,7 @@ use stage_simulate::params::OnUnstable;
 use stage_simulate::shapes::ShapeSet;
 use stage_simulate::stage::prepare;
 
-type V3 = [f64; 3];
-
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: V3, b: V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
+use stage_shapes::vec3::{cross, dot, sub, Vec3 as V3};
 
 /// The outward unit normals of the convex hull's faces: every plane through three vertices with
 /// all the others on one side, each once.
