@@ -189,7 +189,11 @@ stages:
         - {name: lstm3, model: lstm, layers: 3}
     inputs: {data: simulate/cylinders}
     params: {model: "{cell.model}", layers: "{cell.layers}", seeds: 3}   # Table 1's ordering is checked over seeds
-  - name: "train/cuboids-{cell}"            # Figure 3's cube, as the paper's (one seed: the figure draws one)
+  # Figure 3's cube, as the paper's (one seed: the figure draws one). Not in `default`, whose hour
+  # holds the report's models of Tables 1–4 and Figures 3 (its cylinder) and 5, lstm3+ and the
+  # physics: a report's row whose evaluation a profile leaves out is not in that profile's table.
+  - name: "train/cuboids-{cell}"
+    only: [smoke, ci, studies, paper]
     matrix:
       cell:
         - {name: rnn, model: rnn, layers: 1}
@@ -199,6 +203,7 @@ stages:
     inputs: {data: simulate/cuboids}
     params: {model: "{cell.model}", layers: "{cell.layers}"}
   - name: train/cuboids-lstm3+
+    only: [smoke, ci, studies, paper]
     inputs: {data: simulate/cuboids}
     params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4}
   - name: "train/{dataset}-lstm3"
@@ -249,12 +254,14 @@ stages:
     params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # Beyond both (docs/hybrid.md): the dataset's fitted physics advances each state by one frame and
   # the network, trained by lstm3+'s recipe, predicts the residual on it (the pose summed: the
-  # physics' change already integrates it).
+  # physics' change already integrates it). A study (not in `default`), whose claims need seeds.
   - name: "train/{dataset}-hybrid"
+    only: [smoke, ci, studies, paper]
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}", physics: ["baseline/{dataset}"]}
     params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   - name: train/combined-hybrid
+    only: [smoke, ci, studies, paper]
     inputs: {data: combine/combined, physics: [baseline/combined]}
     params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # The hybrid's ablation (studies): fed the physics' change but predicting the whole change, as a
@@ -277,8 +284,11 @@ stages:
   # The physics baseline: Coulomb friction at footprint points read off the cloud, fitted on
   # each dataset's training split (ours, not the report's).
   - name: "baseline/{dataset}"
-    matrix: {dataset: [cuboids, cylinders, mugs, trashcans, trashcans-long]}
+    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
+  - name: baseline/cuboids             # Figure 3's cube
+    only: [smoke, ci, studies, paper]
+    inputs: {data: simulate/cuboids}
   - name: baseline/combined
     inputs: {data: combine/combined}
 
@@ -287,6 +297,7 @@ stages:
     matrix: {cell: [rnn, gru, lstm1, lstm3]}
     inputs: {model: "train/cylinders-{cell}", data: simulate/cylinders}
   - name: "evaluate/cuboids-{cell}"
+    only: [smoke, ci, studies, paper]
     matrix: {cell: [rnn, gru, lstm1, lstm3, lstm3+]}
     inputs: {model: "train/cuboids-{cell}", data: simulate/cuboids}
   - name: "evaluate/{dataset}-lstm3"
@@ -334,9 +345,11 @@ stages:
     matrix: {model: [mlp, no_rnn]}
     inputs: {model: "train/combined-{model}+", data: combine/combined}
   - name: "evaluate/{dataset}-hybrid"
+    only: [smoke, ci, studies, paper]
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "train/{dataset}-hybrid", data: "simulate/{dataset}"}
   - name: evaluate/combined-hybrid
+    only: [smoke, ci, studies, paper]
     inputs: {model: train/combined-hybrid, data: combine/combined}
   - name: evaluate/cylinders-hybrid-features   # the physics' change only an input
     only: [smoke, studies]
@@ -346,8 +359,11 @@ stages:
     inputs: {model: train/cylinders-hybrid, data: simulate/cylinders}
     params: {rest_rule: {speed: 0, omega: 0}}
   - name: "evaluate/{dataset}-physics"
-    matrix: {dataset: [cuboids, cylinders, mugs, trashcans, trashcans-long]}
+    matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
+  - name: evaluate/cuboids-physics
+    only: [smoke, ci, studies, paper]
+    inputs: {model: baseline/cuboids, data: simulate/cuboids}
   - name: evaluate/combined-physics
     inputs: {model: baseline/combined, data: combine/combined}
   - name: anomaly/trashcans
@@ -357,6 +373,7 @@ stages:
   - name: anomaly/trashcans-physics
     inputs: {model: baseline/trashcans, data: simulate/trashcans-perturbed}
   - name: anomaly/trashcans-hybrid
+    only: [smoke, ci, studies, paper]
     inputs: {model: train/trashcans-hybrid, data: simulate/trashcans-perturbed}
 
   # The report's tables and figures.
@@ -372,7 +389,7 @@ stages:
   - name: report/table4
     inputs: {evaluations: [anomaly/trashcans, anomaly/trashcans-lstm3+, anomaly/trashcans-physics, anomaly/trashcans-hybrid]}
     params: {table: table4, rows: [trashcans, lstm3+, physics, hybrid]}
-  - name: report/figure3          # a cube and a cylinder, as the paper's, one column per model
+  - name: report/figure3          # a cube and a cylinder, as the paper's, one column per model (`default`: the cylinder)
     inputs:
       evaluations: [evaluate/cuboids-rnn, evaluate/cuboids-gru, evaluate/cuboids-lstm1, evaluate/cuboids-lstm3, evaluate/cuboids-lstm3+, evaluate/cuboids-physics,
                     evaluate/cylinders-rnn, evaluate/cylinders-gru, evaluate/cylinders-lstm1, evaluate/cylinders-lstm3, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]
@@ -419,9 +436,10 @@ profiles:
     train: {points: 128, encoder: [64, 64, 64, 128, 256], head: [256, 128, 32, 9], batch: 32, windows_per_cloud: 4, steps: 150, val_every: 50, val_windows: 128}
     evaluate: {max_trajectories: 200, qualitative: 4}
     anomaly: {max_per_class: 200}
-  # A laptop: every model of the tables and figures trained once (one seed: 27 trainings from an
-  # empty store, where the stages' own seeds train 71); the replicates, and every claim tested
-  # over them, are the `studies` profile's.
+  # A laptop, within the hour: the report's models of Tables 1–4 and Figure 5, lstm3+ and the
+  # physics, each trained once (one seed: 17 trainings from an empty store), and Figure 3 for the
+  # cylinder; the replicates, the cube's models, the hybrid and every claim tested over seeds are
+  # the `studies` profile's.
   default:
     train: {seeds: 1}
   # The default's models with their replicates (3 seeds wherever a table shows mean ± sd, as the

@@ -186,12 +186,12 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
     let src = Source { file, text };
     let raw = read_raw(&src)?;
     let profiles = profile_names(&src, &raw, profile)?;
-    let expanded = in_profile(&src, expand_stages(&src, &raw)?, profile, &profiles)?;
+    let (expanded, absent) = in_profile(&src, expand_stages(&src, &raw)?, profile, &profiles)?;
     let names: BTreeSet<String> = expanded.iter().map(|s| s.name.clone()).collect();
     let kinds = stage_kinds(&src, &expanded)?;
     let (overlay, executor) = overlay_of(&src, &raw, profile, &names)?;
     let parsed = parse_overrides(&src, overrides, &names)?;
-    let units = merge_params(&src, &raw, (profile, &overlay), &expanded, &kinds, &parsed)?;
+    let units = merge_params(&src, &raw, (profile, &overlay), &expanded, &kinds, &parsed, &absent)?;
     let index: BTreeMap<&str, usize> = units.iter().enumerate().map(|(i, u)| (u.name.as_str(), i)).collect();
     let stages = plan_stages(&src, &raw, &overlay, &expanded, &units, &index, &parsed)?;
     let order = topological_order(&stages).map_err(|cycle| {
@@ -245,9 +245,17 @@ fn profile_names(src: &Source, raw: &RawManifest, profile: &str) -> Result<Vec<S
     Ok(profiles)
 }
 
-/// The stages of `profile`: those whose `only:` names it, or that have none. Every name in an
-/// `only:` list must be a declared profile, and a stage kept may not read one left out.
-fn in_profile(src: &Source, expanded: Vec<ExpandedStage>, profile: &str, profiles: &[String]) -> Result<Vec<ExpandedStage>, ManifestError> {
+/// The stages of `profile`: those whose `only:` names it, or that have none, and the stages left
+/// out that a kept report still lists. Every name in an `only:` list must be a declared profile,
+/// and a stage kept may not read one left out, except where its kind groups the replicates of that
+/// slot into rows (a report's evaluations): there the row of a stage left out is dropped, so one
+/// table declares the rows of every profile and each profile's table has the rows it trains.
+fn in_profile(
+    src: &Source,
+    expanded: Vec<ExpandedStage>,
+    profile: &str,
+    profiles: &[String],
+) -> Result<(Vec<ExpandedStage>, BTreeSet<String>), ManifestError> {
     for s in &expanded {
         for p in s.only.iter().flatten() {
             if !profiles.iter().any(|q| q == p) {
@@ -265,9 +273,16 @@ fn in_profile(src: &Source, expanded: Vec<ExpandedStage>, profile: &str, profile
     }
     let belongs = |s: &ExpandedStage| s.only.as_ref().is_none_or(|only| only.iter().any(|p| p == profile));
     let left_out: BTreeMap<&str, &ExpandedStage> = expanded.iter().filter(|s| !belongs(s)).map(|s| (s.name.as_str(), s)).collect();
+    let mut absent = BTreeSet::new();
     for s in expanded.iter().filter(|s| belongs(s)) {
-        for name in s.inputs.values().flatten() {
-            if let Some(other) = left_out.get(name.as_str()) {
+        let groups = registry::offers(s.name.split('/').next().unwrap_or_default()).groups_replicates;
+        for (slot, names) in &s.inputs {
+            for name in names {
+                let Some(other) = left_out.get(name.as_str()) else { continue };
+                if groups == Some(slot.as_str()) {
+                    absent.insert(name.clone());
+                    continue;
+                }
                 let line = locate::stage_line(src.text, &s.written_name);
                 let only = other.only.as_deref().unwrap_or_default().join(", ");
                 return Err(src.err(
@@ -280,7 +295,7 @@ fn in_profile(src: &Source, expanded: Vec<ExpandedStage>, profile: &str, profile
             }
         }
     }
-    Ok(expanded.into_iter().filter(belongs).collect())
+    Ok((expanded.into_iter().filter(belongs).collect(), absent))
 }
 
 /// The stages with their matrices expanded, each name declared once.
@@ -391,6 +406,7 @@ fn merge_params(
     expanded: &[ExpandedStage],
     kinds: &[&'static dyn Stage],
     parsed: &[Override],
+    absent: &BTreeSet<String>,
 ) -> Result<Vec<Unit>, ManifestError> {
     let mut units = Vec::new();
     for (i, s) in expanded.iter().enumerate() {
@@ -418,7 +434,7 @@ fn merge_params(
     let kind_overlay: BTreeMap<String, serde_yaml::Mapping> =
         overlay.iter().filter(|(k, _)| registry::kind(k).is_some()).map(|(k, m)| (k.clone(), m.clone())).collect();
     check_shadowed(src, "profiles", &|kind| format!("profile `{profile}`: `{kind}`"), &kind_overlay, &units)?;
-    replicate(units).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
+    replicate(units, absent).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
 }
 
 /// Checks every value a kind-wide layer (`defaults`, a profile's overlay of a kind) sets that a
@@ -753,5 +769,48 @@ expectations:
         let stray = MANIFEST.replace("expectations:\n  studies:", "expectations:\n  default:");
         let e = parse(Path::new("m.yaml"), &stray, "default").err().expect("refused").to_string();
         assert!(e.contains("expectation under `default` reads unknown stage `probe/report`"), "{e}");
+    }
+
+    /// A report's row whose evaluation the profile leaves out is dropped: its evaluations slot
+    /// counts no replicates for it, and nothing else may read a stage left out.
+    const ROWS: &str = "\
+stages:
+  - name: shapes/s
+  - name: simulate/s
+    inputs: {shapes: shapes/s}
+  - name: train/a
+    inputs: {data: simulate/s}
+  - name: train/b
+    only: [studies]
+    inputs: {data: simulate/s}
+    params: {seeds: 2}
+  - name: evaluate/a
+    inputs: {model: train/a, data: simulate/s}
+  - name: evaluate/b
+    only: [studies]
+    inputs: {model: train/b, data: simulate/s}
+  - name: report/t
+    inputs: {evaluations: [evaluate/a, evaluate/b]}
+    params: {table: table1, rows: [a, b]}
+profiles:
+  studies: {}
+";
+
+    #[test]
+    fn a_report_drops_the_rows_its_profile_does_not_train() {
+        let report = |plan: &Plan| {
+            let t = plan.stages.iter().find(|s| s.name == "report/t").expect("the report is kept");
+            let read: Vec<&str> = t.inputs["evaluations"].iter().map(|&i| plan.stages[i].name.as_str()).collect();
+            (read.iter().map(|s| s.to_string()).collect::<Vec<_>>(), t.params["replicates"].clone())
+        };
+        let default = parse(Path::new("m.yaml"), ROWS, "default").unwrap();
+        assert!(!names(&default).iter().any(|n| n.ends_with("/b")), "{:?}", names(&default));
+        assert_eq!(report(&default), (vec!["evaluate/a".to_string()], serde_json::json!([1, 0])));
+        let studies = parse(Path::new("m.yaml"), ROWS, "studies").unwrap();
+        assert_eq!(report(&studies), (vec!["evaluate/a".into(), "evaluate/b".into(), "evaluate/b@1".into()], serde_json::json!([1, 2])));
+        // Any other slot still refuses a stage its profile leaves out.
+        let reads = ROWS.replace("inputs: {model: train/a,", "inputs: {model: train/b,");
+        let e = parse(Path::new("m.yaml"), &reads, "default").err().expect("refused").to_string();
+        assert!(e.contains("`evaluate/a` reads `train/b`, which only the profile(s) studies have"), "{e}");
     }
 }

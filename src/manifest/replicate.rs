@@ -7,7 +7,7 @@
 //! The first replicate keeps the stage's name, seed and parameters (`seeds` itself is not a
 //! parameter of any stage), so raising N trains only the new replicates.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use serde_json::{Map, Value};
 use stage_api::Stage;
@@ -75,9 +75,11 @@ pub fn seeds_count(kind: &str, stage: &str, v: Value) -> Result<usize, SeedsErro
     }
 }
 
-/// Expands `units` (in manifest order) into their replicates. An error names the unit it is about.
-pub fn replicate(mut units: Vec<Unit>) -> Result<Vec<Unit>, (usize, ReplicateError)> {
-    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+/// Expands `units` (in manifest order) into their replicates. `absent` are stages the profile
+/// leaves out that a grouping slot still lists: each counts as a row of no replicates. An error
+/// names the unit it is about.
+pub fn replicate(mut units: Vec<Unit>, absent: &BTreeSet<String>) -> Result<Vec<Unit>, (usize, ReplicateError)> {
+    let mut count: BTreeMap<String, usize> = absent.iter().map(|name| (name.clone(), 0)).collect();
     let mut asked = Vec::with_capacity(units.len());
     for u in units.iter_mut() {
         asked.push(take_seeds(u).map_err(|e| (u.origin, e.into()))?);
@@ -169,7 +171,7 @@ mod tests {
             unit("evaluate/m", &[("model", &["train/m"]), ("data", &["simulate/d"])], serde_json::json!({})),
             unit("report/t", &[("evaluations", &["evaluate/m", "evaluate/x"])], serde_json::json!({})),
         ];
-        let out = replicate(units).unwrap();
+        let out = replicate(units, &BTreeSet::new()).unwrap();
         assert_eq!(names(&out), ["train/m", "train/m@1", "train/m@2", "evaluate/m", "evaluate/m@1", "evaluate/m@2", "report/t"]);
         assert!(out.iter().all(|u| !u.params.contains_key(SEEDS)), "`seeds` is no stage's parameter");
         assert_eq!(out[1].params["steps"], 5);
@@ -182,11 +184,11 @@ mod tests {
     #[test]
     fn seeds_are_checked() {
         for bad in [serde_json::json!({"seeds": 0}), serde_json::json!({"seeds": 2.5}), serde_json::json!({"seeds": "three"})] {
-            let e = replicate(vec![unit("train/m", &[], bad.clone())]).err().unwrap().1;
+            let e = replicate(vec![unit("train/m", &[], bad.clone())], &BTreeSet::new()).err().unwrap().1;
             assert!(matches!(e, ReplicateError::Seeds(SeedsError::OutOfRange { .. })), "{bad}: {e}");
             assert!(e.to_string().contains("whole number"), "{bad}: {e}");
         }
-        let e = replicate(vec![unit("simulate/d", &[], serde_json::json!({"seeds": 2}))]).err().unwrap().1;
+        let e = replicate(vec![unit("simulate/d", &[], serde_json::json!({"seeds": 2}))], &BTreeSet::new()).err().unwrap().1;
         assert_eq!(e.to_string(), "stage `simulate/d`: `seeds` is only for train stages");
     }
 }

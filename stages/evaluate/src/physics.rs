@@ -99,16 +99,16 @@ mod tests {
         assert_eq!(m.kind(), DynamicsKind::Recurrent);
         let cloud = m.prepare_cloud(&cube(), [1.0, 1.0, 1.0]);
         let init = [1.2, 0.3, 2.0, 0.0, 0.0, 0.0];
-        let roll = m.rollout_mean(&[cloud.clone()], &[init], 10).unwrap();
+        let roll = m.rollout_mean(std::slice::from_ref(&cloud), &[init], 10).unwrap();
         assert_eq!(roll[0].len(), 11);
         assert!(roll[0][10][3] > 0.5, "it slides along the push: {:?}", roll[0][10]);
-        let tf = m.teacher_forced(&[cloud.clone()], &[roll[0].clone()]).unwrap();
+        let tf = m.teacher_forced(std::slice::from_ref(&cloud), &[roll[0].clone()]).unwrap();
         assert_eq!(tf.means[0][0], roll[0][1], "teacher forcing on its own rollout predicts it");
         assert!(tf.log_likelihood[0].is_finite());
-        let samples = m.rollout_sample(&[cloud.clone()], &[init], 10, 3, 7).unwrap();
+        let samples = m.rollout_sample(std::slice::from_ref(&cloud), &[init], 10, 3, 7).unwrap();
         assert_eq!((samples[0].len(), samples[0][0].len()), (3, 11));
         assert_ne!(samples[0][0][5], samples[0][1][5]);
-        assert_eq!(samples, m.rollout_sample(&[cloud.clone()], &[init], 10, 3, 7).unwrap(), "seeded");
+        assert_eq!(samples, m.rollout_sample(std::slice::from_ref(&cloud), &[init], 10, 3, 7).unwrap(), "seeded");
         assert!(m.predict_final(&[cloud], &[init]).is_err());
     }
 }

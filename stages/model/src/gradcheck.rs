@@ -81,7 +81,7 @@ fn recurrent_stacks_match_finite_differences_in_inputs_and_weights() {
             v.set(&(v.as_tensor() + random(v.dims(), 12).affine(0.3, 0.0).unwrap()).unwrap()).unwrap();
         }
         let x = random(&[4, 2, 3], 13);
-        let err_x = worst_error(&[x.clone()], &|t| weighted(&rnn.forward_seq(&t[0]).unwrap(), 14));
+        let err_x = worst_error(std::slice::from_ref(&x), &|t| weighted(&rnn.forward_seq(&t[0]).unwrap(), 14));
         // Weights: gradient through every kernel and bias at once.
         let vars = store.trainable();
         let grads = weighted(&rnn.forward_seq(&x).unwrap(), 14).backward().unwrap();

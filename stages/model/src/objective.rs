@@ -17,6 +17,16 @@ use crate::network::Network;
 use crate::params::{TrainParams, Variant};
 use crate::ModelError;
 
+/// One training step's draw: its simulations, the batch-norm mode, and the run's seed and the
+/// step, whose streams pick the points, window starts and input noise.
+#[derive(Clone, Copy)]
+pub struct StepDraw<'a> {
+    pub sims: &'a [&'a Sim],
+    pub mode: Mode,
+    pub seed: u64,
+    pub step: usize,
+}
+
 /// The loss of a batch of simulations, and the ids of the simulations it was drawn from.
 pub type BatchLoss = (Tensor, Vec<i64>);
 
@@ -35,18 +45,9 @@ pub trait Objective: Sync {
     /// to perturb and a state for a physics prior to advance.
     fn predicts_steps(&self) -> bool;
 
-    /// The training loss of step `step` over `sims`: the points, window starts and input noise
-    /// drawn from that step's own streams of `seed`.
-    fn train_loss(
-        &self,
-        net: &Network,
-        maker: &BatchMaker,
-        p: &TrainParams,
-        sims: &[&Sim],
-        mode: Mode,
-        seed: u64,
-        step: usize,
-    ) -> Result<BatchLoss, ModelError>;
+    /// The training loss of one step's draw: the points, window starts and input noise drawn from
+    /// that step's own streams of the run's seed.
+    fn train_loss(&self, net: &Network, maker: &BatchMaker, p: &TrainParams, draw: StepDraw) -> Result<BatchLoss, ModelError>;
 
     /// The validation loss over `sims`, one window each at `starts`, with every point and no
     /// noise.
@@ -89,16 +90,8 @@ impl Objective for StepChange {
         true
     }
 
-    fn train_loss(
-        &self,
-        net: &Network,
-        maker: &BatchMaker,
-        p: &TrainParams,
-        sims: &[&Sim],
-        mode: Mode,
-        seed: u64,
-        step: usize,
-    ) -> Result<BatchLoss, ModelError> {
+    fn train_loss(&self, net: &Network, maker: &BatchMaker, p: &TrainParams, draw: StepDraw) -> Result<BatchLoss, ModelError> {
+        let StepDraw { sims, mode, seed, step } = draw;
         let mut prng = points_stream(seed, step);
         let sub = Some((p.train_points(), &mut prng));
         let k = self.windows_per_cloud(p);
@@ -135,16 +128,8 @@ impl Objective for RestPose {
         false
     }
 
-    fn train_loss(
-        &self,
-        net: &Network,
-        maker: &BatchMaker,
-        p: &TrainParams,
-        sims: &[&Sim],
-        mode: Mode,
-        seed: u64,
-        step: usize,
-    ) -> Result<BatchLoss, ModelError> {
+    fn train_loss(&self, net: &Network, maker: &BatchMaker, p: &TrainParams, draw: StepDraw) -> Result<BatchLoss, ModelError> {
+        let StepDraw { sims, mode, seed, step } = draw;
         let mut prng = points_stream(seed, step);
         let b = maker.finals(sims, Some((p.train_points(), &mut prng)))?;
         Ok((final_loss(net, &b, mode)?, b.sim_ids))

@@ -36,6 +36,6 @@ impl TypedStage for TrainStage {
         1
     }
     fn produce(&self, ctx: &StageContext, p: &TrainParams) -> Result<(), StageError> {
-        train(ctx, &p, None).map(|_| ())
+        train(ctx, p, None).map(|_| ())
     }
 }

@@ -250,7 +250,8 @@ struct Batches<'a> {
 fn train_step(net: &Network, adam: &mut Adam, b: &Batches, step: usize, lr: f64) -> Result<f64, StageError> {
     let mode = Mode::Train { bn_decay: bn_decay(b.p, step) };
     let sims: Vec<&Sim> = b.sampler.sims_for_step(step).iter().map(|&i| &b.data.train[i]).collect();
-    let (loss, mut ids) = objective::of(b.p.model).train_loss(net, b.maker, b.p, &sims, mode, b.seed, step)?;
+    let (loss, mut ids) =
+        objective::of(b.p.model).train_loss(net, b.maker, b.p, objective::StepDraw { sims: &sims, mode, seed: b.seed, step })?;
     let value = scalar(&loss)?;
     if !value.is_finite() {
         ids.dedup();

@@ -1,8 +1,9 @@
 //! A trained model loaded from a `train` artifact, with batched inference for evaluation: mean and
 //! sampled rollouts, teacher-forced likelihoods, and the no-RNN baseline's direct prediction.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::Path;
+use std::sync::Mutex;
 
 use candle_core::{DType, Device, Tensor};
 use rand_distr::{Distribution, StandardNormal};
@@ -34,6 +35,11 @@ pub struct TrainedModel {
     net: Network,
     file: ModelFile,
     device: Device,
+    /// Shape features already computed, by the exact bits of the cloud the encoder saw. An
+    /// evaluation encodes each test cloud for its teacher-forced pass, its mean rollout and its
+    /// one-step probes, and the encoder is most of its time; in inference mode a cloud's feature
+    /// depends on that cloud alone, so a stored row is the row a new pass would compute.
+    shape_rows: Mutex<HashMap<Vec<u32>, Vec<f32>>>,
 }
 
 impl TrainedModel {
@@ -46,13 +52,13 @@ impl TrainedModel {
         let store = ParamStore::from_tensors(tensors, DType::F32, &dev);
         let net = Network::new(&file.config, store.root(), store.clone())?;
         store.finish_loading()?;
-        Ok(TrainedModel { net, file, device: dev })
+        Ok(TrainedModel { net, file, device: dev, shape_rows: Mutex::default() })
     }
 
     /// A model from a network in memory (benchmarks and tests).
     pub fn from_parts(net: Network, file: ModelFile) -> Self {
         let device = net.store.device.clone();
-        TrainedModel { net, file, device }
+        TrainedModel { net, file, device, shape_rows: Mutex::default() }
     }
 
     pub fn kind(&self) -> DynamicsKind {
@@ -169,28 +175,42 @@ impl TrainedModel {
         }
     }
 
-    /// Shape features (N, S) of SI clouds, encoder in inference mode, in chunks.
+    /// Shape features (N, S) of SI clouds, encoder in inference mode, in chunks; each distinct
+    /// cloud is encoded once per model (`shape_rows`).
     fn shapes(&self, clouds: &[Vec<[f32; 3]>]) -> Result<Tensor, ModelError> {
-        let p = self.file.config.points;
-        let inv = 1.0 / self.file.normaliser.pc_max as f32;
-        let mut parts = Vec::new();
-        for chunk in clouds.chunks(CLOUD_CHUNK) {
-            let mut flat = Vec::with_capacity(chunk.len() * p * 3);
-            for c in chunk {
-                if c.is_empty() {
-                    return Err(ModelError::Input("empty point cloud".into()));
-                }
-                // Clouds not prepared for this model are resampled to its point count.
-                let c = if c.len() == p { c.clone() } else { prepare_cloud(c, [1.0; 3], p) };
-                flat.extend(c.iter().flat_map(|q| q.iter().map(|v| v * inv)));
-            }
-            let t = Tensor::from_vec(flat, (chunk.len(), p, 3), &self.device)?;
-            parts.push(self.net.shape(&t, Mode::Eval)?);
-        }
-        if parts.is_empty() {
+        if clouds.is_empty() {
             return Err(ModelError::Input("no clouds given".into()));
         }
-        Ok(Tensor::cat(&parts, 0)?)
+        let p = self.file.config.points;
+        // Clouds not prepared for this model are resampled to its point count.
+        let mut prepared = Vec::with_capacity(clouds.len());
+        for c in clouds {
+            if c.is_empty() {
+                return Err(ModelError::Input("empty point cloud".into()));
+            }
+            prepared.push(if c.len() == p {
+                std::borrow::Cow::Borrowed(c)
+            } else {
+                std::borrow::Cow::Owned(prepare_cloud(c, [1.0; 3], p))
+            });
+        }
+        let key = |c: &[[f32; 3]]| c.iter().flat_map(|q| q.iter().map(|v| v.to_bits())).collect::<Vec<u32>>();
+        let keys: Vec<Vec<u32>> = prepared.iter().map(|c| key(c)).collect();
+        let mut rows = self.shape_rows.lock().expect("no pass panicked holding the feature rows");
+        let mut asked = HashSet::new();
+        let missing: Vec<usize> = (0..keys.len()).filter(|&i| !rows.contains_key(&keys[i]) && asked.insert(&keys[i])).collect();
+        let inv = 1.0 / self.file.normaliser.pc_max as f32;
+        for chunk in missing.chunks(CLOUD_CHUNK) {
+            let flat: Vec<f32> = chunk.iter().flat_map(|&i| prepared[i].iter().flat_map(|q| q.iter().map(|v| v * inv))).collect();
+            let t = Tensor::from_vec(flat, (chunk.len(), p, 3), &self.device)?;
+            let features = self.net.shape(&t, Mode::Eval)?.to_vec2::<f32>()?;
+            for (&i, f) in chunk.iter().zip(features) {
+                rows.insert(keys[i].clone(), f);
+            }
+        }
+        let width = rows[&keys[0]].len();
+        let flat: Vec<f32> = keys.iter().flat_map(|k| rows[k].iter().copied()).collect();
+        Ok(Tensor::from_vec(flat, (clouds.len(), width), &self.device)?)
     }
 
     fn check_lengths(clouds: usize, other: usize, what: &str) -> Result<(), ModelError> {

@@ -174,7 +174,7 @@ fn the_no_rnn_baseline_regresses_the_rest_pose() {
     let data = stage_model::data::dataset::TrainingSet::load(&tmp.path().join("data")).unwrap();
     let s = &data.train[0];
     let cloud = m.prepare_cloud(&data.clouds[s.cloud], s.scale);
-    let pred = m.predict_final(&[cloud.clone()], &[s.frames[0]]).unwrap();
+    let pred = m.predict_final(std::slice::from_ref(&cloud), &[s.frames[0]]).unwrap();
     let last = s.frames.last().unwrap();
     let err = (pred[0][0] - last[3]).hypot(pred[0][1] - last[4]);
     assert!(err < 0.5, "rest position error {err} m");

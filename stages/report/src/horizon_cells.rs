@@ -32,14 +32,12 @@ pub const MULTI_AVG: [Metric; 2] = [
 /// The original code's single-step position error: per coordinate rather than Euclidean.
 pub const SINGLE_COORD: [Metric; 1] = [Metric { prefix: "single_coord", unit: "pos_cm", source: "single_coord_pos_cm" }];
 
+/// A table's cells, and the count of test trajectories behind each row.
+pub type CellsAndCounts = (Vec<ReportCell>, Vec<(String, usize)>);
+
 /// Cells for each row (in order), each group of metrics at each horizon, and the number of test
 /// trajectories behind each row.
-pub fn cells(
-    table: &str,
-    inputs: &[(String, PathBuf)],
-    groups: &[&[Metric]],
-    horizons: &[i64],
-) -> Result<(Vec<ReportCell>, Vec<(String, usize)>), ReportError> {
+pub fn cells(table: &str, inputs: &[(String, PathBuf)], groups: &[&[Metric]], horizons: &[i64]) -> Result<CellsAndCounts, ReportError> {
     let sources: Vec<&str> = groups.iter().flat_map(|g| g.iter().map(|m| m.source)).collect();
     let mut out = Vec::new();
     let mut counts = Vec::new();

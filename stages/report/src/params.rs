@@ -57,7 +57,8 @@ pub struct ReportParams {
 }
 
 impl ReportParams {
-    /// The evaluation inputs grouped into rows: (label, its replicates' folders).
+    /// The evaluation inputs grouped into rows: (label, its replicates' folders). A row of no
+    /// replicates (its stage is not in the run's profile) is left out.
     pub fn rows_of<T: Clone>(&self, evaluations: &[T]) -> Result<Vec<(String, Vec<T>)>, String> {
         let counts: Vec<usize> = if self.replicates.is_empty() { vec![1; self.rows.len()] } else { self.replicates.clone() };
         if counts.len() != self.rows.len() {
@@ -81,6 +82,7 @@ impl ReportParams {
                 at += n;
                 (label.clone(), evaluations[at - n..at].to_vec())
             })
+            .filter(|(_, replicates)| !replicates.is_empty())
             .collect())
     }
 }
@@ -129,5 +131,15 @@ mod tests {
         assert!(norm(serde_json::json!({"table": "table1", "rows": ["a", "a"]})).is_err());
         assert!(norm(serde_json::json!({"table": "table1", "rows": ["a,b"]})).is_err());
         assert!(norm(serde_json::json!({"table": "table4", "rows": ["a", "b"]})).is_ok(), "a model and a baseline");
+    }
+
+    #[test]
+    fn rows_take_their_replicates_in_order_and_a_row_of_none_is_left_out() {
+        let labels = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let p = ReportParams { rows: labels(&["a", "absent", "b"]), replicates: vec![2, 0, 1], ..ReportParams::default() };
+        let rows = p.rows_of(&["a0", "a1", "b0"]).unwrap();
+        assert_eq!(rows, vec![("a".to_string(), vec!["a0", "a1"]), ("b".to_string(), vec!["b0"])]);
+        let e = p.rows_of(&["a0", "a1"]).unwrap_err();
+        assert!(e.contains("2 evaluations for 3 row labels"), "{e}");
     }
 }

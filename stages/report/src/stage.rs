@@ -35,7 +35,7 @@ impl TypedStage for ReportStage {
     fn produce(&self, ctx: &StageContext, p: &ReportParams) -> Result<(), StageError> {
         let evaluations = ctx.inputs_of("evaluations");
         let inputs = p.rows_of(evaluations).map_err(|reason| StageError::Input { slot: "evaluations".into(), reason })?;
-        write(&ctx.out_dir, &p, &inputs, ctx.inputs_of("data"))?;
+        write(&ctx.out_dir, p, &inputs, ctx.inputs_of("data"))?;
         ctx.log(format!("wrote {} from {} evaluations", p.table.name(), evaluations.len()));
         Ok(())
     }

@@ -184,7 +184,7 @@ impl Params for ShapesParams {
         check_range("test_fraction", self.test_fraction, 0.0, 0.9)?;
         check_range("val_fraction", self.val_fraction, 0.0, 0.9)?;
         check_range("segments", self.segments, 12, 512)?;
-        if self.segments % 4 != 0 {
+        if !self.segments.is_multiple_of(4) {
             return invalid("segments", "must be a multiple of 4 (points are spread evenly over four quadrants)");
         }
         check_range("voxel_size", self.voxel_size, 1e-4, 0.5)?;

@@ -44,10 +44,10 @@ impl TypedStage for ShapesStage {
 
     fn produce(&self, ctx: &StageContext, params: &ShapesParams) -> Result<(), StageError> {
         let (label, FamilyObjects { objects, mesh_of }, skipped) = match params.family {
-            Family::MeshDir => import_folder(ctx, &params)?,
+            Family::MeshDir => import_folder(ctx, params)?,
             _ => {
                 let label = params.family_label(None);
-                let objects = generate_family(ctx, &params, &label)?;
+                let objects = generate_family(ctx, params, &label)?;
                 let mesh_of = (0..objects.len()).collect();
                 (label.clone(), FamilyObjects { objects, mesh_of }, 0)
             }
@@ -144,7 +144,7 @@ fn import_folder(ctx: &StageContext, params: &ShapesParams) -> Result<(String, F
         match r? {
             Ok(poses) => {
                 let mesh = mesh_of.last().map_or(0, |m| m + 1);
-                mesh_of.extend(std::iter::repeat(mesh).take(poses.len()));
+                mesh_of.extend(std::iter::repeat_n(mesh, poses.len()));
                 objects.extend(poses);
             }
             Err(problem) => match params.on_bad_mesh {

@@ -160,7 +160,7 @@ fn write_stl(path: &Path, m: &TriMesh) {
     stl_io::write_stl(&mut f, tris.iter()).unwrap();
 }
 
-fn by_id<'a>(t: &'a Table, column: &str, id: &str) -> f64 {
+fn by_id(t: &Table, column: &str, id: &str) -> f64 {
     let i = t.get_str("object_id").unwrap().iter().position(|x| x == id).unwrap_or_else(|| panic!("no {id}"));
     t.get_f64(column).unwrap()[i]
 }

@@ -82,7 +82,7 @@ pub fn run(obj: &ScaledObject, push: &Push, kick: Option<Kick>, cfg: &RunConfig)
             return Attempt { outcome: Outcome::FellOver, steps: step };
         }
         let at_rest = rest.update(&s);
-        if step % every == 0 {
+        if step.is_multiple_of(every) {
             let k = (step / every) as u32;
             frames.push(Frame::new(k, step, DT, theta, &s));
             if let Some(kick) = kick.filter(|k2| k2.frame == k && !at_rest) {
@@ -90,7 +90,7 @@ pub fn run(obj: &ScaledObject, push: &Push, kick: Option<Kick>, cfg: &RunConfig)
             }
         }
         if at_rest {
-            if step % every != 0 {
+            if !step.is_multiple_of(every) {
                 frames.push(Frame::new(frames.len() as u32, step, DT, theta, &s));
             }
             let run = Run { frames, mass, inertia_yy, impulse, contact };

@@ -72,7 +72,7 @@ impl TypedStage for SimulateStage {
                 c.stuck.load(Ordering::Relaxed)
             ));
         };
-        let records = generate(&objects, &p, ctx.seed, &counters, &on_done)?;
+        let records = generate(&objects, p, ctx.seed, &counters, &on_done)?;
         let secs = start.elapsed().as_secs_f64();
         let steps = counters.steps.load(Ordering::Relaxed);
         ctx.log(format!(
@@ -82,7 +82,7 @@ impl TypedStage for SimulateStage {
             steps as f64 / secs
         ));
 
-        let split = splits(&records, &objects, &p, ctx.seed);
+        let split = splits(&records, &objects, p, ctx.seed);
         let (traj, sims) = dataset_tables(&records, &split, &objects);
         // The shape tables are passed through whole, so consumers can look up any object.
         for name in schema::SHAPE_TABLES {

@@ -414,6 +414,7 @@ mod tests {
 
     /// Frames of a body braked at constant force f μ m g and torque τ μ m g R, moving along (3, 4)/5,
     /// sampled every 1/6 s, then one frame at rest `tail_gap` s later.
+    #[allow(clippy::too_many_arguments)] // the oracle is read off its braking parameters, one by one
     fn braked(id: i64, mu: f64, v0: f64, w0: f64, f: f64, tau: f64, frames: usize, tail_gap: f64) -> Vec<FrameRow> {
         let (a, alpha) = (f * mu * GRAVITY, tau * mu * M * GRAVITY * R / IYY);
         let mut out: Vec<FrameRow> = (0..frames)

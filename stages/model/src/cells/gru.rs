@@ -45,7 +45,7 @@ impl GruCell {
 
     pub fn step(&self, xp: &Tensor, state: &CellState) -> Result<CellState, ModelError> {
         let (hd, h) = (self.hidden, state.h());
-        let g = sigmoid(&(xp.narrow(1, 0, 2 * hd)? + matmul(&h, &self.gate_kernel.narrow(0, self.input, hd)?)?)?)?;
+        let g = sigmoid(&(xp.narrow(1, 0, 2 * hd)? + matmul(h, &self.gate_kernel.narrow(0, self.input, hd)?)?)?)?;
         let (r, u) = (g.narrow(1, 0, hd)?, g.narrow(1, hd, hd)?);
         let rh = (r * h)?;
         let c = (xp.narrow(1, 2 * hd, hd)? + matmul(&rh, &self.cand_kernel.narrow(0, self.input, hd)?)?)?.tanh()?;

@@ -46,7 +46,7 @@ impl LstmCell {
         let CellState::Lstm { h, c } = state else {
             return Err(ModelError::Input("LSTM step given a state without a cell".into()));
         };
-        let gates = (xp + matmul(&h, &self.kernel.narrow(0, self.input, self.hidden)?)?)?;
+        let gates = (xp + matmul(h, &self.kernel.narrow(0, self.input, self.hidden)?)?)?;
         let (h, c) = lstm_cell(&gates, c, FORGET_BIAS)?;
         Ok(CellState::Lstm { h, c })
     }

@@ -4,7 +4,7 @@ use crate::error::MeshProblem;
 use crate::mesh::TriMesh;
 
 pub fn parse(bytes: &[u8]) -> Result<TriMesh, MeshProblem> {
-    let opts = tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true, ..Default::default() };
+    let opts = tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
     let mut reader = std::io::BufReader::new(bytes);
     // Materials are irrelevant to the shape; refusing to load them keeps the importer from
     // opening other files.
