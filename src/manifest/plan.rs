@@ -191,7 +191,9 @@ fn parse_profile(file: &Path, text: &str, profile: &str, overrides: &[String]) -
     let kinds = stage_kinds(&src, &expanded)?;
     let (overlay, executor) = overlay_of(&src, &raw, profile, &names)?;
     let parsed = parse_overrides(&src, overrides, &names)?;
-    let units = merge_params(&src, &raw, (profile, &overlay), &expanded, &kinds, &parsed, &absent)?;
+    let units = merge_params(&src, &raw, (profile, &overlay), &expanded, &kinds, &parsed)?;
+    let units = replicate(units, &absent)
+        .map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))?;
     let index: BTreeMap<&str, usize> = units.iter().enumerate().map(|(i, u)| (u.name.as_str(), i)).collect();
     let stages = plan_stages(&src, &raw, &overlay, &expanded, &units, &index, &parsed)?;
     let order = topological_order(&stages).map_err(|cycle| {
@@ -398,7 +400,7 @@ fn parse_overrides(src: &Source, overrides: &[String], names: &BTreeSet<String>)
 }
 
 /// Each stage's raw parameters, layered: kind defaults < stage < profile kind overlay < profile
-/// stage overlay < `--set`; then its replicates.
+/// stage overlay < `--set` (replicates are expanded after).
 fn merge_params(
     src: &Source,
     raw: &RawManifest,
@@ -406,7 +408,6 @@ fn merge_params(
     expanded: &[ExpandedStage],
     kinds: &[&'static dyn Stage],
     parsed: &[Override],
-    absent: &BTreeSet<String>,
 ) -> Result<Vec<Unit>, ManifestError> {
     let mut units = Vec::new();
     for (i, s) in expanded.iter().enumerate() {
@@ -434,7 +435,7 @@ fn merge_params(
     let kind_overlay: BTreeMap<String, serde_yaml::Mapping> =
         overlay.iter().filter(|(k, _)| registry::kind(k).is_some()).map(|(k, m)| (k.clone(), m.clone())).collect();
     check_shadowed(src, "profiles", &|kind| format!("profile `{profile}`: `{kind}`"), &kind_overlay, &units)?;
-    replicate(units, absent).map_err(|(o, e)| src.caused(locate::stage_line(src.text, &expanded[o].written_name), String::new(), e))
+    Ok(units)
 }
 
 /// Checks every value a kind-wide layer (`defaults`, a profile's overlay of a kind) sets that a
