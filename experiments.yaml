@@ -193,7 +193,7 @@ stages:
   # holds the report's models of Tables 1–4 and Figures 3 (its cylinder) and 5, lstm3+ and the
   # physics: a report's row whose evaluation a profile leaves out is not in that profile's table.
   - name: "train/cuboids-{cell}"
-    only: [smoke, ci, studies, paper]
+    except: [default]
     matrix:
       cell:
         - {name: rnn, model: rnn, layers: 1}
@@ -203,7 +203,7 @@ stages:
     inputs: {data: simulate/cuboids}
     params: {model: "{cell.model}", layers: "{cell.layers}"}
   - name: train/cuboids-lstm3+
-    only: [smoke, ci, studies, paper]
+    except: [default]
     inputs: {data: simulate/cuboids}
     params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4}
   - name: "train/{dataset}-lstm3"
@@ -256,12 +256,12 @@ stages:
   # the network, trained by lstm3+'s recipe, predicts the residual on it (the pose summed: the
   # physics' change already integrates it). A study (not in `default`), whose claims need seeds.
   - name: "train/{dataset}-hybrid"
-    only: [smoke, ci, studies, paper]
+    except: [default]
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}", physics: ["baseline/{dataset}"]}
     params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   - name: train/combined-hybrid
-    only: [smoke, ci, studies, paper]
+    except: [default]
     inputs: {data: combine/combined, physics: [baseline/combined]}
     params: {physics_prior: true, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # The hybrid's ablation (studies): fed the physics' change but predicting the whole change, as a
@@ -287,7 +287,7 @@ stages:
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {data: "simulate/{dataset}"}
   - name: baseline/cuboids             # Figure 3's cube
-    only: [smoke, ci, studies, paper]
+    except: [default]
     inputs: {data: simulate/cuboids}
   - name: baseline/combined
     inputs: {data: combine/combined}
@@ -297,7 +297,7 @@ stages:
     matrix: {cell: [rnn, gru, lstm1, lstm3]}
     inputs: {model: "train/cylinders-{cell}", data: simulate/cylinders}
   - name: "evaluate/cuboids-{cell}"
-    only: [smoke, ci, studies, paper]
+    except: [default]
     matrix: {cell: [rnn, gru, lstm1, lstm3, lstm3+]}
     inputs: {model: "train/cuboids-{cell}", data: simulate/cuboids}
   - name: "evaluate/{dataset}-lstm3"
@@ -345,11 +345,11 @@ stages:
     matrix: {model: [mlp, no_rnn]}
     inputs: {model: "train/combined-{model}+", data: combine/combined}
   - name: "evaluate/{dataset}-hybrid"
-    only: [smoke, ci, studies, paper]
+    except: [default]
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "train/{dataset}-hybrid", data: "simulate/{dataset}"}
   - name: evaluate/combined-hybrid
-    only: [smoke, ci, studies, paper]
+    except: [default]
     inputs: {model: train/combined-hybrid, data: combine/combined}
   - name: evaluate/cylinders-hybrid-features   # the physics' change only an input
     only: [smoke, studies]
@@ -362,7 +362,7 @@ stages:
     matrix: {dataset: [cylinders, mugs, trashcans, trashcans-long]}
     inputs: {model: "baseline/{dataset}", data: "simulate/{dataset}"}
   - name: evaluate/cuboids-physics
-    only: [smoke, ci, studies, paper]
+    except: [default]
     inputs: {model: baseline/cuboids, data: simulate/cuboids}
   - name: evaluate/combined-physics
     inputs: {model: baseline/combined, data: combine/combined}
@@ -373,7 +373,7 @@ stages:
   - name: anomaly/trashcans-physics
     inputs: {model: baseline/trashcans, data: simulate/trashcans-perturbed}
   - name: anomaly/trashcans-hybrid
-    only: [smoke, ci, studies, paper]
+    except: [default]
     inputs: {model: train/trashcans-hybrid, data: simulate/trashcans-perturbed}
 
   # The report's tables and figures.

@@ -18,6 +18,8 @@ pub enum MatrixError {
     NoValues { key: String },
     #[error("stage `{stage}` has a matrix but its name uses none of its keys")]
     NameUsesNoKey { stage: String },
+    #[error("stage `{stage}` gives both `only` and `except`: name the profiles it belongs to, or those it is left out of")]
+    OnlyAndExcept { stage: String },
     #[error(transparent)]
     Params(#[from] ParamsError),
 }
@@ -48,8 +50,45 @@ pub struct ExpandedStage {
     pub written_name: String,
     pub inputs: BTreeMap<String, Vec<String>>,
     pub params: serde_json::Map<String, serde_json::Value>,
-    /// The profiles it belongs to (`only:`); `None`, every profile.
-    pub only: Option<Vec<String>>,
+    /// The profiles it belongs to (`only:` or `except:`).
+    pub membership: Membership,
+}
+
+/// The profiles a stage belongs to, as its `only:` or `except:` names them.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Membership {
+    Every,
+    Only(Vec<String>),
+    Except(Vec<String>),
+}
+
+impl Membership {
+    /// From a stage's `only` and `except`; `None` when it gives both.
+    pub fn of(only: &Option<Vec<String>>, except: &Option<Vec<String>>) -> Option<Membership> {
+        match (only, except) {
+            (None, None) => Some(Membership::Every),
+            (Some(o), None) => Some(Membership::Only(o.clone())),
+            (None, Some(e)) => Some(Membership::Except(e.clone())),
+            (Some(_), Some(_)) => None,
+        }
+    }
+
+    pub fn includes(&self, profile: &str) -> bool {
+        match self {
+            Membership::Every => true,
+            Membership::Only(names) => names.iter().any(|p| p == profile),
+            Membership::Except(names) => !names.iter().any(|p| p == profile),
+        }
+    }
+
+    /// The profile names it gives, with the key that gives them (`only` or `except`).
+    pub fn named(&self) -> Option<(&'static str, &[String])> {
+        match self {
+            Membership::Every => None,
+            Membership::Only(names) => Some(("only", names)),
+            Membership::Except(names) => Some(("except", names)),
+        }
+    }
 }
 
 /// Expands a raw stage into its combinations (a stage without matrix gives itself).
@@ -57,6 +96,7 @@ pub struct ExpandedStage {
 pub const MAX_COMBINATIONS: usize = 10_000;
 
 pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, MatrixError> {
+    let membership = Membership::of(&stage.only, &stage.except).ok_or_else(|| MatrixError::OnlyAndExcept { stage: stage.name.clone() })?;
     // Counted before anything is built: 7 keys of 10 values would be 10^7 stages.
     let count = stage.matrix.values().try_fold(1usize, |n, v| n.checked_mul(v.len()).filter(|&n| n <= MAX_COMBINATIONS));
     if count.is_none() {
@@ -92,7 +132,7 @@ pub fn expand(stage: &RawStage) -> Result<Vec<ExpandedStage>, MatrixError> {
             .collect();
         let params = substitute(&Value::Mapping(stage.params.clone()), &combo);
         let params = params_map(&params)?;
-        out.push(ExpandedStage { name, written_name: stage.name.clone(), inputs, params, only: stage.only.clone() });
+        out.push(ExpandedStage { name, written_name: stage.name.clone(), inputs, params, membership: membership.clone() });
     }
     Ok(out)
 }

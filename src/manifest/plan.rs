@@ -247,11 +247,12 @@ fn profile_names(src: &Source, raw: &RawManifest, profile: &str) -> Result<Vec<S
     Ok(profiles)
 }
 
-/// The stages of `profile`: those whose `only:` names it, or that have none, and the stages left
-/// out that a kept report still lists. Every name in an `only:` list must be a declared profile,
-/// and a stage kept may not read one left out, except where its kind groups the replicates of that
-/// slot into rows (a report's evaluations): there the row of a stage left out is dropped, so one
-/// table declares the rows of every profile and each profile's table has the rows it trains.
+/// The stages of `profile`: those whose `only:` names it or whose `except:` does not (a stage with
+/// neither is in every profile), and the stages left out that a kept report still lists. Every
+/// name in an `only:` or `except:` list must be a declared profile, and a stage kept may not read
+/// one left out, except where its kind groups the replicates of that slot into rows (a report's
+/// evaluations): there the row of a stage left out is dropped, so one table declares the rows of
+/// every profile and each profile's table has the rows it trains.
 fn in_profile(
     src: &Source,
     expanded: Vec<ExpandedStage>,
@@ -259,13 +260,14 @@ fn in_profile(
     profiles: &[String],
 ) -> Result<(Vec<ExpandedStage>, BTreeSet<String>), ManifestError> {
     for s in &expanded {
-        for p in s.only.iter().flatten() {
+        let Some((key, names)) = s.membership.named() else { continue };
+        for p in names {
             if !profiles.iter().any(|q| q == p) {
                 let line = locate::stage_line(src.text, &s.written_name);
                 return Err(src.err(
                     line,
                     format!(
-                        "stage `{}`: `only` names profile `{p}`, which the manifest does not declare ({})",
+                        "stage `{}`: `{key}` names profile `{p}`, which the manifest does not declare ({})",
                         s.name,
                         profiles.join(", ")
                     ),
@@ -273,7 +275,7 @@ fn in_profile(
             }
         }
     }
-    let belongs = |s: &ExpandedStage| s.only.as_ref().is_none_or(|only| only.iter().any(|p| p == profile));
+    let belongs = |s: &ExpandedStage| s.membership.includes(profile);
     let left_out: BTreeMap<&str, &ExpandedStage> = expanded.iter().filter(|s| !belongs(s)).map(|s| (s.name.as_str(), s)).collect();
     let mut absent = BTreeSet::new();
     for s in expanded.iter().filter(|s| belongs(s)) {
@@ -286,11 +288,12 @@ fn in_profile(
                     continue;
                 }
                 let line = locate::stage_line(src.text, &s.written_name);
-                let only = other.only.as_deref().unwrap_or_default().join(", ");
+                let having: Vec<&str> = profiles.iter().filter(|p| other.membership.includes(p)).map(String::as_str).collect();
+                let having = if having.is_empty() { "no profile".to_string() } else { having.join(", ") };
                 return Err(src.err(
                     line,
                     format!(
-                        "stage `{}` reads `{name}`, which only the profile(s) {only} have: give `{}` the same `only`, or none",
+                        "stage `{}` reads `{name}`, which only the profile(s) {having} have: give `{}` the same `only` or `except`, or neither",
                         s.name, s.name
                     ),
                 ));
@@ -772,23 +775,45 @@ expectations:
         assert!(e.contains("expectation under `default` reads unknown stage `probe/report`"), "{e}");
     }
 
+    #[test]
+    fn a_stage_with_except_exists_in_every_profile_but_those_it_names() {
+        let except = MANIFEST.replace("only: [studies]\n    inputs: {up: probe/a}", "except: [default]\n    inputs: {up: probe/a}");
+        let except = except.replace("profiles:\n  studies: {}\n", "profiles:\n  studies: {}\n  ci: {}\n");
+        let default = parse(Path::new("m.yaml"), &except, "default").unwrap();
+        assert_eq!(names(&default), ["probe/a"]);
+        let ci = parse(Path::new("m.yaml"), &except, "ci").unwrap();
+        assert_eq!(names(&ci), ["probe/a", "probe/study"]);
+        // The report that reads it is only in `studies`; there both are kept.
+        let studies = parse(Path::new("m.yaml"), &except, "studies").unwrap();
+        assert_eq!(names(&studies), ["probe/a", "probe/study", "probe/report"]);
+        // A report in every profile but `default` may not read a stage that only `studies` has,
+        // and the error names the profiles that have it.
+        let wider = MANIFEST.replace("  - name: probe/report\n    only: [studies]\n", "  - name: probe/report\n    except: [default]\n");
+        let wider = wider.replace("profiles:\n  studies: {}\n", "profiles:\n  studies: {}\n  ci: {}\n");
+        let e = parse(Path::new("m.yaml"), &wider, "ci").err().expect("refused").to_string();
+        assert!(e.contains("m.yaml:8") && e.contains("reads `probe/study`, which only the profile(s) studies have"), "{e}");
+        let unknown = except.replace("except: [default]", "except: [defualt]");
+        let e = parse(Path::new("m.yaml"), &unknown, "ci").err().expect("refused").to_string();
+        assert!(e.contains("m.yaml:4") && e.contains("`except` names profile `defualt`"), "{e}");
+        let both = except.replace("except: [default]", "only: [ci]\n    except: [default]");
+        let e = crate::error_chain::chain(&parse(Path::new("m.yaml"), &both, "ci").err().expect("refused"));
+        assert!(e.starts_with("m.yaml:4: stage `probe/study` gives both `only` and `except`"), "{e}");
+    }
+
     /// A report's row whose evaluation the profile leaves out is dropped: its evaluations slot
     /// counts no replicates for it, and nothing else may read a stage left out.
     const ROWS: &str = "\
 stages:
-  - name: shapes/s
-  - name: simulate/s
-    inputs: {shapes: shapes/s}
-  - name: train/a
-    inputs: {data: simulate/s}
+  - {name: shapes/s}
+  - {name: simulate/s, inputs: {shapes: shapes/s}}
+  - {name: train/a, inputs: {data: simulate/s}}
   - name: train/b
-    only: [studies]
+    except: [default]
     inputs: {data: simulate/s}
     params: {seeds: 2}
-  - name: evaluate/a
-    inputs: {model: train/a, data: simulate/s}
+  - {name: evaluate/a, inputs: {model: train/a, data: simulate/s}}
   - name: evaluate/b
-    only: [studies]
+    except: [default]
     inputs: {model: train/b, data: simulate/s}
   - name: report/t
     inputs: {evaluations: [evaluate/a, evaluate/b]}

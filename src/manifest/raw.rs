@@ -41,6 +41,10 @@ pub struct RawStage {
     /// `default`); absent, every profile.
     #[serde(default)]
     pub only: Option<Vec<String>>,
+    /// The profiles it is left out of (say `[default]` for a stage every other profile builds);
+    /// absent, none. A stage gives `only` or `except`, not both.
+    #[serde(default)]
+    pub except: Option<Vec<String>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
