@@ -289,14 +289,23 @@ fn in_profile(
                 }
                 let line = locate::stage_line(src.text, &s.written_name);
                 let having: Vec<&str> = profiles.iter().filter(|p| other.membership.includes(p)).map(String::as_str).collect();
-                let having = if having.is_empty() { "no profile".to_string() } else { having.join(", ") };
-                return Err(src.err(
-                    line,
+                // A stage every profile leaves out is a mistake of its own declaration, not of
+                // the reader's: say so rather than ask for the same (empty) membership.
+                let message = if having.is_empty() {
                     format!(
-                        "stage `{}` reads `{name}`, which only the profile(s) {having} have: give `{}` the same `only` or `except`, or neither",
-                        s.name, s.name
-                    ),
-                ));
+                        "stage `{}` reads `{name}`, which no profile has (its `{}` leaves out every one): name a profile that builds it",
+                        s.name,
+                        other.membership.named().map_or("only", |(key, _)| key)
+                    )
+                } else {
+                    format!(
+                        "stage `{}` reads `{name}`, which only the profile(s) {} have: give `{}` the same `only` or `except`, or neither",
+                        s.name,
+                        having.join(", "),
+                        s.name
+                    )
+                };
+                return Err(src.err(line, message));
             }
         }
     }
@@ -838,5 +847,10 @@ profiles:
         let reads = ROWS.replace("inputs: {model: train/a,", "inputs: {model: train/b,");
         let e = parse(Path::new("m.yaml"), &reads, "default").err().expect("refused").to_string();
         assert!(e.contains("`evaluate/a` reads `train/b`, which only the profile(s) studies have"), "{e}");
+        // A stage that leaves out every profile is named as such.
+        let nowhere = reads.replace("  - name: train/b\n    except: [default]", "  - name: train/b\n    except: [default, studies]");
+        assert_ne!(nowhere, reads);
+        let e = parse(Path::new("m.yaml"), &nowhere, "default").err().expect("refused").to_string();
+        assert!(e.contains("`evaluate/a` reads `train/b`, which no profile has (its `except` leaves out every one)"), "{e}");
     }
 }
