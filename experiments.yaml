@@ -532,7 +532,7 @@ expectations:
     - {order: [report/figure5 hybrid step_40_rot_deg, report/figure5 lstm3+ step_40_rot_deg], required: false, note: "the hybrid beats lstm3+ (Figure 5)"}
     - {order: [report/table4 physics_all auc, report/table4 hybrid_all auc], required: false, note: "the hybrid separates real from perturbed better than the physics"}
     - {cell: report/table4 hybrid_all balanced_accuracy_pct, min: 88.6, required: false, note: "the hybrid classifies at least as well as the paper's LSTM-3"}
-    # The ablation (reports/studies/ablation.md): each change against the faithful model, and the
+    # The ablation (reports/studies/ablation/ablation.md): each change against the faithful model, and the
     # variant against each change left out.
     - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps"}
     - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps"}
