@@ -198,6 +198,12 @@ pub enum Command {
         /// that part from the record, for a CI job summary.
         #[arg(long, value_name = "FORMAT", value_parser = ["text", "md"])]
         format: Option<String>,
+        /// Without a store: whether the record is what this commit computes, each recorded
+        /// stage's fingerprint recomputed from the code, the manifest and the recorded digests of
+        /// its inputs. Fails on any stale stage, a record of an uncommitted tree, or stages kept
+        /// from other runs; expectations are not checked.
+        #[arg(long, conflicts_with_all = ["strict", "json", "format"])]
+        record_only: bool,
     },
     /// Roll a trained model out from a simulation's initial state: the mean and sampled
     /// trajectories, beside the simulated truth, as CSV.

@@ -6,6 +6,7 @@ mod dag;
 mod gc;
 mod history;
 mod path;
+mod record_check;
 mod run;
 mod sample;
 mod status;
@@ -98,9 +99,12 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plans = all_profiles(&cli.manifest)?;
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
-        Command::Check { profile, reports, strict, json, format } => {
+        Command::Check { profile, reports, strict, json, format, record_only } => {
             let plan = load_plan(&cli.manifest, &profile)?;
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
+            if record_only {
+                return record_check::check(&plan, &reports);
+            }
             check::check(&plan, &store_for(&cli.manifest), &reports, strict, json, format.as_deref() == Some("md"))
         }
         Command::Sample { of, steps, samples, seed, profile } => {

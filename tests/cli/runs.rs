@@ -761,11 +761,32 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&record_path, serde_json::to_string_pretty(&record).unwrap()).unwrap();
     let whole = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&whole), 0, "{}", text(&whole));
+    // Without a store, the record is what this code and manifest compute; a changed parameter
+    // makes the stage it reaches stale, and only that one (its readers are taken at the recorded
+    // digests of their inputs).
+    let store = p.path().join("artifacts");
+    let hidden = p.path().join("artifacts-hidden");
+    std::fs::rename(&store, &hidden).unwrap();
+    let current = p.run(&["check", "--profile", "smoke", "--record-only"]);
+    assert_eq!(code(&current), 0, "{}", text(&current));
+    assert!(text(&current).contains("117 of 117 recorded stage(s) have the fingerprint this code computes"), "{}", text(&current));
+    let changed = manifest.replace("    shapes/cylinders: {count: 8}", "    shapes/cylinders: {count: 7}");
+    assert_ne!(changed, manifest, "the smoke profile sets the cylinders' count");
+    p.write(&changed);
+    let stale = p.run(&["check", "--profile", "smoke", "--record-only"]);
+    assert_eq!(code(&stale), 1, "{}", text(&stale));
+    assert!(text(&stale).contains("other fingerprint  shapes/cylinders (recorded "), "{}", text(&stale));
+    assert!(text(&stale).contains("116 of 117 recorded stage(s)") && text(&stale).contains("1 stage(s) are stale"), "{}", text(&stale));
+    p.write(&manifest);
+    std::fs::rename(&hidden, &store).unwrap();
     record["commit"] = serde_json::json!(format!("{}-dirty", record["commit"].as_str().unwrap()));
     std::fs::write(&record_path, serde_json::to_string_pretty(&record).unwrap()).unwrap();
     let dirty = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&dirty), 1, "{}", text(&dirty));
     assert!(text(&dirty).contains("it was made from an uncommitted tree"), "{}", text(&dirty));
+    let dirty_record = p.run(&["check", "--profile", "smoke", "--record-only"]);
+    assert_eq!(code(&dirty_record), 1, "{}", text(&dirty_record));
+    assert!(text(&dirty_record).contains("--record-only: ") && text(&dirty_record).contains("uncommitted tree"), "{}", text(&dirty_record));
     let lenient = p.run(&["check", "--profile", "smoke"]);
     assert_eq!(code(&lenient), 0, "{}", text(&lenient));
     assert!(text(&lenient).contains("warning: ") && text(&lenient).contains("uncommitted tree"), "{}", text(&lenient));

@@ -1,0 +1,119 @@
+//! `pipeline check --record-only`: whether a committed provenance record is what this commit's
+//! code and manifest compute, without a store, so CI can tell a stale record from a current one.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::error_chain::chain;
+use crate::manifest::Plan;
+use crate::provenance::RunRecord;
+use crate::resolve::record_for;
+use crate::CliError;
+
+/// How one recorded stage stands against the code.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Standing {
+    /// Its fingerprint, recomputed from the recorded digests of its inputs, is the recorded one.
+    Current,
+    /// This code, these parameters or these inputs give another fingerprint.
+    OtherFingerprint { computed: String },
+    /// The profile has no stage of that name (the manifest dropped or renamed it).
+    NotInManifest,
+    /// An input of it is not in the record, so its fingerprint cannot be recomputed.
+    InputNotRecorded { input: String },
+    /// A file it reads from outside the store cannot be digested.
+    Unreadable { message: String },
+}
+
+impl Standing {
+    fn word(&self) -> &'static str {
+        match self {
+            Standing::Current => "current",
+            Standing::OtherFingerprint { .. } => "other fingerprint",
+            Standing::NotInManifest => "not in the manifest",
+            Standing::InputNotRecorded { .. } => "input not recorded",
+            Standing::Unreadable { .. } => "unreadable input",
+        }
+    }
+}
+
+/// Each recorded stage, in the record's order (inputs first), with its standing. A stage's
+/// inputs are taken at the content digests the record gives them: a deterministic rebuild gives
+/// those bytes back, so the recomputed fingerprint is the one a rebuild would have.
+pub fn standings(plan: &Plan, record: &RunRecord) -> Vec<(String, Standing)> {
+    let index: BTreeMap<&str, usize> = plan.stages.iter().enumerate().map(|(i, s)| (s.name.as_str(), i)).collect();
+    let digests: BTreeMap<usize, String> =
+        record.stages.iter().filter_map(|s| index.get(s.stage.as_str()).map(|&i| (i, s.content_digest.clone()))).collect();
+    record
+        .stages
+        .iter()
+        .map(|s| {
+            let Some(&i) = index.get(s.stage.as_str()) else { return (s.stage.clone(), Standing::NotInManifest) };
+            let standing = match record_for(plan, i, &digests) {
+                Err(e) => Standing::Unreadable { message: chain(&e) },
+                Ok(None) => {
+                    let missing = plan.stages[i].inputs.values().flatten().find(|u| !digests.contains_key(*u));
+                    Standing::InputNotRecorded { input: missing.map_or_else(String::new, |&u| plan.stages[u].name.clone()) }
+                }
+                Ok(Some(r)) => match r.fingerprint() {
+                    f if f == s.fingerprint => Standing::Current,
+                    computed => Standing::OtherFingerprint { computed },
+                },
+            };
+            (s.stage.clone(), standing)
+        })
+        .collect()
+}
+
+/// Prints every recorded stage's standing and fails unless all are current, the record names a
+/// clean commit and keeps nothing from other runs.
+pub fn check(plan: &Plan, reports: &Path) -> Result<(), CliError> {
+    let path = reports.join(crate::provenance::FILE);
+    let Some(record) = RunRecord::read(reports)? else {
+        return Err(CliError::Failed(format!("--record-only: no {} to compare with", path.display())));
+    };
+    if record.profile != plan.profile {
+        return Err(CliError::Failed(format!(
+            "--record-only: {} records profile `{}`, not `{}` (give --profile {})",
+            path.display(),
+            record.profile,
+            plan.profile,
+            record.profile
+        )));
+    }
+    println!("record {} (commit {}, {}) against this code and manifest:", path.display(), record.commit, record.generated);
+    let all = standings(plan, &record);
+    let width = all.iter().map(|(_, s)| s.word().len()).max().unwrap_or(0);
+    for (stage, s) in &all {
+        let detail = match s {
+            Standing::Current | Standing::NotInManifest => String::new(),
+            Standing::OtherFingerprint { computed } => {
+                let recorded = record.stages.iter().find(|r| &r.stage == stage).map_or("", |r| r.fingerprint.as_str());
+                format!(" (recorded {recorded}, this code computes {computed}: its code, dependencies or parameters changed, or an input's did)")
+            }
+            Standing::InputNotRecorded { input } => format!(" (`{input}`)"),
+            Standing::Unreadable { message } => format!(" ({message})"),
+        };
+        println!("{:<width$}  {stage}{detail}", s.word());
+    }
+    let current = all.iter().filter(|(_, s)| *s == Standing::Current).count();
+    println!("{current} of {} recorded stage(s) have the fingerprint this code computes", all.len());
+    let mut problems = Vec::new();
+    if current < all.len() {
+        problems.push(format!("{} stage(s) are stale: rebuild the record with `pipeline run` from an empty store", all.len() - current));
+    }
+    if record.commit.ends_with(crate::store::record::DIRTY_SUFFIX) {
+        problems.push("it was made from an uncommitted tree".to_string());
+    }
+    let kept = record.stages.iter().filter(|s| s.kept_from.is_some()).count();
+    if kept > 0 {
+        problems.push(format!("it keeps {kept} stage(s) from other runs"));
+    }
+    if all.is_empty() {
+        problems.push("it records no stage".to_string());
+    }
+    match problems.is_empty() {
+        true => Ok(()),
+        false => Err(CliError::Failed(format!("--record-only: {}: {}", path.display(), problems.join("; ")))),
+    }
+}
