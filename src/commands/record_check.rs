@@ -117,3 +117,55 @@ pub fn check(plan: &Plan, reports: &Path) -> Result<(), CliError> {
         false => Err(CliError::Failed(format!("--record-only: {}: {}", path.display(), problems.join("; ")))),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifest::plan::parse;
+    use crate::provenance::StageRecord;
+
+    const CHAIN: &str = "stages:\n  - {name: probe/a, params: {value: 1}}\n  - {name: probe/b, inputs: {up: probe/a}}\n";
+
+    /// The record a run of `text` would write, each stage's outputs standing in with a fixed digest.
+    fn record_of(text: &str) -> RunRecord {
+        let plan = parse(Path::new("m.yaml"), text, "default").unwrap();
+        let digests: BTreeMap<usize, String> = (0..plan.stages.len()).map(|i| (i, format!("d-{}", plan.stages[i].name))).collect();
+        let stages = plan
+            .order
+            .iter()
+            .map(|&i| StageRecord {
+                stage: plan.stages[i].name.clone(),
+                fingerprint: record_for(&plan, i, &digests).unwrap().unwrap().fingerprint(),
+                content_digest: digests[&i].clone(),
+                cpu: "test".into(),
+                kept_from: None,
+            })
+            .collect();
+        RunRecord { profile: "default".into(), commit: "c".into(), generated: "g".into(), stages }
+    }
+
+    fn words(text: &str, record: &RunRecord) -> Vec<(String, &'static str)> {
+        let plan = parse(Path::new("m.yaml"), text, "default").unwrap();
+        standings(&plan, record).into_iter().map(|(s, st)| (s, st.word())).collect()
+    }
+
+    #[test]
+    fn a_record_is_current_until_a_parameter_it_was_made_with_changes() {
+        let record = record_of(CHAIN);
+        let current = vec![("probe/a".to_string(), "current"), ("probe/b".to_string(), "current")];
+        assert_eq!(words(CHAIN, &record), current);
+        // Only the changed stage is stale: its reader is taken at the recorded digest of its input.
+        let changed = CHAIN.replace("value: 1", "value: 2");
+        assert_eq!(words(&changed, &record), vec![("probe/a".to_string(), "other fingerprint"), ("probe/b".to_string(), "current")]);
+    }
+
+    #[test]
+    fn a_stage_the_manifest_dropped_or_an_input_the_record_lacks_is_named() {
+        let mut record = record_of(CHAIN);
+        let renamed = CHAIN.replace("probe/b", "probe/c");
+        assert_eq!(words(&renamed, &record)[1], ("probe/b".to_string(), "not in the manifest"));
+        record.stages.remove(0);
+        let plan = parse(Path::new("m.yaml"), CHAIN, "default").unwrap();
+        assert_eq!(standings(&plan, &record), vec![("probe/b".to_string(), Standing::InputNotRecorded { input: "probe/a".into() })]);
+    }
+}
