@@ -96,6 +96,31 @@ impl RunRecord {
         self.stages.sort_by_key(|s| position.get(s.stage.as_str()).copied().unwrap_or(usize::MAX));
     }
 
+    /// Whether the record was made from a tree with uncommitted changes, which no commit
+    /// reproduces.
+    pub fn is_dirty(&self) -> bool {
+        self.commit.ends_with(crate::store::record::DIRTY_SUFFIX)
+    }
+
+    /// The stages the record keeps from other runs (`keep_unbuilt`), in its order.
+    pub fn kept_stages(&self) -> Vec<&str> {
+        self.stages.iter().filter(|s| s.kept_from.is_some()).map(|s| s.stage.as_str()).collect()
+    }
+
+    /// Why the record is not one run of one committed tree, one clause each (empty if it is):
+    /// what `check --strict` and `check --record-only` refuse besides stages that differ.
+    pub fn trust_problems(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        if self.is_dirty() {
+            problems.push("it was made from an uncommitted tree".to_string());
+        }
+        let kept = self.kept_stages().len();
+        if kept > 0 {
+            problems.push(format!("it keeps {kept} stage(s) from other runs"));
+        }
+        problems
+    }
+
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {
         let mut text = serde_json::to_string_pretty(self).expect("records serialise");
         text.push('\n');

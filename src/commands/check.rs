@@ -119,9 +119,8 @@ fn check_provenance(
     });
     // A record a reviewer can trust is one run of one committed tree: the bytes alone do not
     // show that, so a dirty commit or entries kept from other runs are named here too.
-    let dirty = record.commit.ends_with(crate::store::record::DIRTY_SUFFIX);
-    let kept: Vec<&str> = record.stages.iter().filter(|s| s.kept_from.is_some()).map(|s| s.stage.as_str()).collect();
-    if dirty {
+    let kept = record.kept_stages();
+    if record.is_dirty() {
         out.line(format!("warning: {} was made from an uncommitted tree (commit {})", path.display(), record.commit));
     }
     if !kept.is_empty() {
@@ -132,12 +131,7 @@ fn check_provenance(
         if identical < agreements.len() {
             problems.push(format!("{} stage(s) are not identical to it", agreements.len() - identical));
         }
-        if dirty {
-            problems.push("it was made from an uncommitted tree".to_string());
-        }
-        if !kept.is_empty() {
-            problems.push(format!("it keeps {} stage(s) from other runs", kept.len()));
-        }
+        problems.extend(record.trust_problems());
         if !problems.is_empty() {
             return (Err(CliError::Failed(format!("--strict: {}: {}", path.display(), problems.join("; ")))), summary);
         }

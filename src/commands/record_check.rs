@@ -16,7 +16,7 @@ pub enum Standing {
     /// Its fingerprint, recomputed from the recorded digests of its inputs, is the recorded one.
     Current,
     /// This code, these parameters or these inputs give another fingerprint.
-    OtherFingerprint { computed: String },
+    OtherFingerprint { recorded: String, computed: String },
     /// The profile has no stage of that name (the manifest dropped or renamed it).
     NotInManifest,
     /// An input of it is not in the record, so its fingerprint cannot be recomputed.
@@ -57,7 +57,7 @@ pub fn standings(plan: &Plan, record: &RunRecord) -> Vec<(String, Standing)> {
                 }
                 Ok(Some(r)) => match r.fingerprint() {
                     f if f == s.fingerprint => Standing::Current,
-                    computed => Standing::OtherFingerprint { computed },
+                    computed => Standing::OtherFingerprint { recorded: s.fingerprint.clone(), computed },
                 },
             };
             (s.stage.clone(), standing)
@@ -87,8 +87,7 @@ pub fn check(plan: &Plan, reports: &Path) -> Result<(), CliError> {
     for (stage, s) in &all {
         let detail = match s {
             Standing::Current | Standing::NotInManifest => String::new(),
-            Standing::OtherFingerprint { computed } => {
-                let recorded = record.stages.iter().find(|r| &r.stage == stage).map_or("", |r| r.fingerprint.as_str());
+            Standing::OtherFingerprint { recorded, computed } => {
                 format!(" (recorded {recorded}, this code computes {computed}: its code, dependencies or parameters changed, or an input's did)")
             }
             Standing::InputNotRecorded { input } => format!(" (`{input}`)"),
@@ -102,13 +101,7 @@ pub fn check(plan: &Plan, reports: &Path) -> Result<(), CliError> {
     if current < all.len() {
         problems.push(format!("{} stage(s) are stale: rebuild the record with `pipeline run` from an empty store", all.len() - current));
     }
-    if record.commit.ends_with(crate::store::record::DIRTY_SUFFIX) {
-        problems.push("it was made from an uncommitted tree".to_string());
-    }
-    let kept = record.stages.iter().filter(|s| s.kept_from.is_some()).count();
-    if kept > 0 {
-        problems.push(format!("it keeps {kept} stage(s) from other runs"));
-    }
+    problems.extend(record.trust_problems());
     if all.is_empty() {
         problems.push("it records no stage".to_string());
     }
