@@ -243,6 +243,13 @@ stages:
     matrix: {steps: [5000, 10000, 20000]}
     inputs: {data: simulate/cylinders}
     params: {steps: "{steps}", seeds: 3}
+  # Why Figure 5's lstm3+ curve still rises over its last ten steps (reports/studies/figure5_rise/):
+  # lstm3+ trained on windows as long as the rollout (every other parameter its own).
+  - name: "train/trashcans-long-lstm3+-window-{window}"
+    only: [smoke, studies]
+    matrix: {window: [25, 40]}
+    inputs: {data: simulate/trashcans-long}
+    params: {window: "{window}", heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # The rest rule's thresholds: friction (μ = 0.07) takes 11 cm/s and, for a unit-diagonal
   # object, about 0.5 rad/s off the motion in one frame, so below half of each it stops anyway.
   - name: "train/{dataset}-lstm3+"
@@ -336,6 +343,18 @@ stages:
     only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
     params: {rest_rule: {speed: 0, omega: 0}}
+  - name: "evaluate/trashcans-long-lstm3+-window-{window}"
+    only: [smoke, studies]
+    matrix: {window: [25, 40]}
+    inputs: {model: "train/trashcans-long-lstm3+-window-{window}", data: simulate/trashcans-long}
+  - name: evaluate/trashcans-long-lstm3+-loose-rest   # lstm3+'s weights, a rest rule twice as loose
+    only: [smoke, studies]
+    inputs: {model: train/trashcans-long-lstm3+, data: simulate/trashcans-long}
+    params: {rest_rule: {speed: 0.1, omega: 0.6}}
+  - name: evaluate/trashcans-long-lstm3+-free         # lstm3+'s weights, no rest rule
+    only: [smoke, studies]
+    inputs: {model: train/trashcans-long-lstm3+, data: simulate/trashcans-long}
+    params: {rest_rule: {speed: 0, omega: 0}}
   - name: "evaluate/{dataset}-lstm3+"
     matrix: {dataset: [mugs, trashcans, trashcans-long]}
     inputs: {model: "train/{dataset}-lstm3+", data: "simulate/{dataset}"}
@@ -415,6 +434,10 @@ stages:
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-steps-5000, evaluate/cylinders-lstm3-steps-10000, evaluate/cylinders-lstm3-steps-20000]}
     params: {table: budget, rows: ["2500", "5000", "10000", "20000"]}
+  - name: report/figure5_rise     # beyond the report: Figure 5's lstm3+ trained on longer windows, or rolled out under other rest rules
+    only: [smoke, studies]
+    inputs: {evaluations: [evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-lstm3+-window-25, evaluate/trashcans-long-lstm3+-window-40, evaluate/trashcans-long-lstm3+-loose-rest, evaluate/trashcans-long-lstm3+-free, evaluate/trashcans-long-physics]}
+    params: {table: figure5, rows: [lstm3+, window_25, window_40, loose_rest, no_rest, physics]}
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -548,3 +571,9 @@ expectations:
     - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner"}
     - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts"}
     - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
+    # Why Figure 5 rises (reports/studies/figure5_rise/figure5.md): the two explanations tested.
+    - {order: [report/figure5_rise window_40 step_40_over_30_pos, report/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on windows as long as the rollout levels the curve"}
+    - {order: [report/figure5_rise window_25 step_40_over_30_pos, report/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on longer windows levels the curve"}
+    - {order: [report/figure5_rise lstm3+ step_40_over_30_pos, report/figure5_rise no_rest step_40_over_30_pos], required: false, note: "the rest rule keeps the curve flatter"}
+    - {order: [report/figure5_rise lstm3+ step_40_over_30_pos, report/figure5_rise loose_rest step_40_over_30_pos], required: false, note: "a tighter rest rule keeps the curve flatter"}
+    - {order: [report/figure5_rise lstm3+ step_40_pos_cm, report/figure5_rise no_rest step_40_pos_cm], required: false, note: "the rest rule lowers the error at step 40"}
