@@ -155,6 +155,13 @@ defaults:
     rows: []                  # row label of each evaluation input, in order
     examples: 2               # figures 3 and 4: test trajectories drawn per evaluation
 
+  study:
+    title: ""                 # the table's and the figure's title
+    caption: ""               # what the rows are and how they differ (opens the note)
+    rows: []                  # row label of each evaluation input, in order
+    measure: horizon          # horizon (errors at one step: a table and a forest plot) | curve (the error at every step, as Figure 5)
+    horizon: 25               # measure horizon: the rollout step at which the errors are read
+
 stages:
   # Shape families (the report's 1 / 200 / 37 / 47 objects).
   - name: shapes/cuboids
@@ -250,6 +257,20 @@ stages:
     matrix: {window: [25, 40]}
     inputs: {data: simulate/trashcans-long}
     params: {window: "{window}", heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  # The learning-rate study (reports/studies/lr_schedule/): lstm3+ on Cylinders at six more
+  # schedules beside its own (3e-3 → 1e-4) and the report's (1e-3 → 1e-5, `lstm3+report-lr`).
+  - name: "train/cylinders-lstm3+-lr-{lr.name}"
+    only: [smoke, studies]
+    matrix:
+      lr:
+        - {name: 1e-3-1e-4, start: 1.0e-3, end: 1.0e-4}
+        - {name: 1e-3-3e-4, start: 1.0e-3, end: 3.0e-4}
+        - {name: 2e-3-1e-5, start: 2.0e-3, end: 1.0e-5}
+        - {name: 2e-3-1e-4, start: 2.0e-3, end: 1.0e-4}
+        - {name: 2e-3-3e-4, start: 2.0e-3, end: 3.0e-4}
+        - {name: 4e-3-1e-4, start: 4.0e-3, end: 1.0e-4}
+    inputs: {data: simulate/cylinders}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: "{lr.start}", lr_end: "{lr.end}", seeds: 3}
   # The rest rule's thresholds: friction (μ = 0.07) takes 11 cm/s and, for a unit-diagonal
   # object, about 0.5 rad/s off the motion in one frame, so below half of each it stops anyway.
   - name: "train/{dataset}-lstm3+"
@@ -323,6 +344,10 @@ stages:
     inputs: {model: "train/cylinders-lstm3-steps-{steps}", data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3+
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
+  - name: "evaluate/cylinders-lstm3+-lr-{lr}"
+    only: [smoke, studies]
+    matrix: {lr: [1e-3-1e-4, 1e-3-3e-4, 2e-3-1e-5, 2e-3-1e-4, 2e-3-3e-4, 4e-3-1e-4]}
+    inputs: {model: "train/cylinders-lstm3+-lr-{lr}", data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
     only: [smoke, studies]
     inputs: {model: train/cylinders-lstm3, data: simulate/cylinders}
@@ -434,10 +459,32 @@ stages:
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-steps-5000, evaluate/cylinders-lstm3-steps-10000, evaluate/cylinders-lstm3-steps-20000]}
     params: {table: budget, rows: ["2500", "5000", "10000", "20000"]}
-  - name: report/figure5_rise     # beyond the report: Figure 5's lstm3+ trained on longer windows, or rolled out under other rest rules
+  - name: study/figure5_rise      # beyond the report: why Figure 5's lstm3+ curve still rises
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-lstm3+-window-25, evaluate/trashcans-long-lstm3+-window-40, evaluate/trashcans-long-lstm3+-loose-rest, evaluate/trashcans-long-lstm3+-free, evaluate/trashcans-long-physics]}
-    params: {table: figure5, rows: [lstm3+, window_25, window_40, loose_rest, no_rest, physics]}
+    params:
+      measure: curve
+      title: "Beyond the report: why Figure 5's lstm3+ curve still rises (trashcans-long)"
+      caption: >-
+        Two explanations of lstm3+'s rise over Figure 5's last ten steps, tested on its data
+        (trashcans-long, impulses of 2.9–3.9 m/s). Its recurrent state drifts past the 15
+        transitions it was trained on: window_25 and window_40 are lstm3+ trained on windows of
+        25 and 40 transitions, every other parameter its own. Its rollouts are stopped badly:
+        loose_rest and no_rest are lstm3+'s own weights (the lstm3+ row) rolled out under a rest
+        rule twice as loose (10 cm/s, 0.6 rad/s) and under none. physics, the fitted baseline,
+        for reference. The paper's values stand beside the first row, our version of its model.
+      rows: [lstm3+, window_25, window_40, loose_rest, no_rest, physics]
+  - name: study/lr_schedule       # beyond the report: lstm3+ at eight learning-rate schedules
+    only: [smoke, studies]
+    inputs: {evaluations: [evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+-lr-1e-3-1e-4, evaluate/cylinders-lstm3+-lr-1e-3-3e-4, evaluate/cylinders-lstm3+-lr-2e-3-1e-5, evaluate/cylinders-lstm3+-lr-2e-3-1e-4, evaluate/cylinders-lstm3+-lr-2e-3-3e-4, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-lr-4e-3-1e-4]}
+    params:
+      title: "Beyond the report: lstm3+'s learning-rate schedule (Cylinders)"
+      caption: >-
+        Each row is lstm3+ (every change of docs/beyond-the-report.md) trained with the exponential
+        decay from the first learning rate of its label to the second over the same 2 500 steps,
+        on the same cylinders; 1e-3-1e-5 is the report's schedule (squeezed into this budget) and
+        3e-3-1e-4 is lstm3+'s own.
+      rows: [1e-3-1e-5, 1e-3-1e-4, 1e-3-3e-4, 2e-3-1e-5, 2e-3-1e-4, 2e-3-3e-4, 3e-3-1e-4, 4e-3-1e-4]
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -571,9 +618,17 @@ expectations:
     - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner"}
     - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts"}
     - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
-    # Why Figure 5 rises (reports/studies/figure5_rise/figure5.md): the two explanations tested.
-    - {order: [report/figure5_rise window_40 step_40_over_30_pos, report/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on windows as long as the rollout levels the curve"}
-    - {order: [report/figure5_rise window_25 step_40_over_30_pos, report/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on longer windows levels the curve"}
-    - {order: [report/figure5_rise lstm3+ step_40_over_30_pos, report/figure5_rise no_rest step_40_over_30_pos], required: false, note: "the rest rule keeps the curve flatter"}
-    - {order: [report/figure5_rise lstm3+ step_40_over_30_pos, report/figure5_rise loose_rest step_40_over_30_pos], required: false, note: "a tighter rest rule keeps the curve flatter"}
-    - {order: [report/figure5_rise lstm3+ step_40_pos_cm, report/figure5_rise no_rest step_40_pos_cm], required: false, note: "the rest rule lowers the error at step 40"}
+    # Why Figure 5 rises (reports/studies/figure5_rise/figure5_rise.md): the two explanations tested.
+    - {order: [study/figure5_rise window_40 step_40_over_30_pos, study/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on windows as long as the rollout levels the curve"}
+    - {order: [study/figure5_rise window_25 step_40_over_30_pos, study/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on longer windows levels the curve"}
+    - {order: [study/figure5_rise lstm3+ step_40_over_30_pos, study/figure5_rise no_rest step_40_over_30_pos], required: false, note: "the rest rule keeps the curve flatter"}
+    - {order: [study/figure5_rise lstm3+ step_40_over_30_pos, study/figure5_rise loose_rest step_40_over_30_pos], required: false, note: "a tighter rest rule keeps the curve flatter"}
+    - {order: [study/figure5_rise lstm3+ step_40_pos_cm, study/figure5_rise no_rest step_40_pos_cm], required: false, note: "the rest rule lowers the error at step 40"}
+    # The learning-rate study (reports/studies/lr_schedule/lr_schedule.md): is lstm3+'s schedule the best of the eight?
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-5 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 1e-3-1e-5"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 1e-3-1e-4"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-3e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 1e-3-3e-4"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-5 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 2e-3-1e-5"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 2e-3-1e-4"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-3e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 2e-3-3e-4"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 4e-3-1e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 4e-3-1e-4"}

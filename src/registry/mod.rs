@@ -34,6 +34,7 @@ const EVALUATE: Crate = digests!(EVALUATE);
 const REPORT: Crate = digests!(REPORT);
 const BASELINE: Crate = digests!(BASELINE);
 const PLOT: Crate = digests!(PLOT);
+const STUDY: Crate = digests!(STUDY);
 #[cfg(any(test, feature = "probe"))]
 const PROBE: Crate = digests!(PROBE);
 
@@ -90,6 +91,11 @@ pub const REGISTRY: &[Registration] = &[
         offers: Capabilities { groups_replicates: Some("evaluations"), publishes_reports: true, ..PLAIN },
     },
     Registration { stage: &stage_baseline::BaselineStage, crates: &[BASELINE], offers: PLAIN },
+    Registration {
+        stage: &stage_study::StudyStage,
+        crates: &[STUDY, REPORT, PLOT],
+        offers: Capabilities { groups_replicates: Some("evaluations"), publishes_reports: true, ..PLAIN },
+    },
     // The runner's own test kind: in the tests' builds only (`--features probe`).
     #[cfg(any(test, feature = "probe"))]
     Registration { stage: &crate::probe::ProbeStage, crates: &[PROBE], offers: PLAIN },
@@ -162,6 +168,7 @@ pub fn kinds_offering(has: impl Fn(&Capabilities) -> bool) -> Vec<&'static str> 
 pub fn required_lists(kind: &str, params: &serde_json::Value) -> Vec<&'static str> {
     match kind {
         "combine" => vec!["datasets"],
+        "study" => vec!["evaluations"],
         "report" => match params.get("table").and_then(serde_json::Value::as_str) {
             // The figures that draw the objects' meshes read them from the evaluated datasets.
             Some("figure3" | "figure4") => vec!["evaluations", "data"],
@@ -215,7 +222,7 @@ mod tests {
             }
         }
         assert_eq!(kinds_offering(|c| c.replicable), ["train"]);
-        assert_eq!(kinds_offering(|c| c.publishes_reports), ["report"]);
+        assert_eq!(kinds_offering(|c| c.publishes_reports), ["report", "study"]);
         assert_eq!(offers("no such kind"), PLAIN);
     }
 
