@@ -257,20 +257,18 @@ stages:
     matrix: {window: [25, 40]}
     inputs: {data: simulate/trashcans-long}
     params: {window: "{window}", heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
-  # The learning-rate study (reports/studies/lr_schedule/): lstm3+ on Cylinders at six more
-  # schedules beside its own (3e-3 → 1e-4) and the report's (1e-3 → 1e-5, `lstm3+report-lr`).
+  # The learning-rate study (reports/studies/lr_schedule/): lstm3+ on Cylinders with its decay
+  # starting at 1e-3, 2e-3 and 4e-3 beside its own 3e-3 (all ending at 1e-4), and the report's
+  # 1e-3 → 1e-5 (`lstm3+report-lr`).
   - name: "train/cylinders-lstm3+-lr-{lr.name}"
     only: [smoke, studies]
     matrix:
       lr:
-        - {name: 1e-3-1e-4, start: 1.0e-3, end: 1.0e-4}
-        - {name: 1e-3-3e-4, start: 1.0e-3, end: 3.0e-4}
-        - {name: 2e-3-1e-5, start: 2.0e-3, end: 1.0e-5}
-        - {name: 2e-3-1e-4, start: 2.0e-3, end: 1.0e-4}
-        - {name: 2e-3-3e-4, start: 2.0e-3, end: 3.0e-4}
-        - {name: 4e-3-1e-4, start: 4.0e-3, end: 1.0e-4}
+        - {name: 1e-3-1e-4, start: 1.0e-3}
+        - {name: 2e-3-1e-4, start: 2.0e-3}
+        - {name: 4e-3-1e-4, start: 4.0e-3}
     inputs: {data: simulate/cylinders}
-    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: "{lr.start}", lr_end: "{lr.end}", seeds: 3}
+    params: {heading_frame: true, standardise: true, warmup: 1, integrate_pose: position, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: "{lr.start}", lr_end: 1.0e-4, seeds: 3}
   # The rest rule's thresholds: friction (μ = 0.07) takes 11 cm/s and, for a unit-diagonal
   # object, about 0.5 rad/s off the motion in one frame, so below half of each it stops anyway.
   - name: "train/{dataset}-lstm3+"
@@ -346,7 +344,7 @@ stages:
     inputs: {model: train/cylinders-lstm3+, data: simulate/cylinders}
   - name: "evaluate/cylinders-lstm3+-lr-{lr}"
     only: [smoke, studies]
-    matrix: {lr: [1e-3-1e-4, 1e-3-3e-4, 2e-3-1e-5, 2e-3-1e-4, 2e-3-3e-4, 4e-3-1e-4]}
+    matrix: {lr: [1e-3-1e-4, 2e-3-1e-4, 4e-3-1e-4]}
     inputs: {model: "train/cylinders-lstm3+-lr-{lr}", data: simulate/cylinders}
   - name: evaluate/cylinders-lstm3-integrate   # the faithful weights, pose integrated from velocities
     only: [smoke, studies]
@@ -474,17 +472,17 @@ stages:
         rule twice as loose (10 cm/s, 0.6 rad/s) and under none. physics, the fitted baseline,
         for reference. The paper's values stand beside the first row, our version of its model.
       rows: [lstm3+, window_25, window_40, loose_rest, no_rest, physics]
-  - name: study/lr_schedule       # beyond the report: lstm3+ at eight learning-rate schedules
+  - name: study/lr_schedule       # beyond the report: lstm3+ at five learning-rate schedules
     only: [smoke, studies]
-    inputs: {evaluations: [evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+-lr-1e-3-1e-4, evaluate/cylinders-lstm3+-lr-1e-3-3e-4, evaluate/cylinders-lstm3+-lr-2e-3-1e-5, evaluate/cylinders-lstm3+-lr-2e-3-1e-4, evaluate/cylinders-lstm3+-lr-2e-3-3e-4, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-lr-4e-3-1e-4]}
+    inputs: {evaluations: [evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+-lr-1e-3-1e-4, evaluate/cylinders-lstm3+-lr-2e-3-1e-4, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-lr-4e-3-1e-4]}
     params:
       title: "Beyond the report: lstm3+'s learning-rate schedule (Cylinders)"
       caption: >-
         Each row is lstm3+ (every change of docs/beyond-the-report.md) trained with the exponential
         decay from the first learning rate of its label to the second over the same 2 500 steps,
         on the same cylinders; 1e-3-1e-5 is the report's schedule (squeezed into this budget) and
-        3e-3-1e-4 is lstm3+'s own.
-      rows: [1e-3-1e-5, 1e-3-1e-4, 1e-3-3e-4, 2e-3-1e-5, 2e-3-1e-4, 2e-3-3e-4, 3e-3-1e-4, 4e-3-1e-4]
+        3e-3-1e-4 is lstm3+'s own, chosen on the validation loss before this study was run.
+      rows: [1e-3-1e-5, 1e-3-1e-4, 2e-3-1e-4, 3e-3-1e-4, 4e-3-1e-4]
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -624,11 +622,10 @@ expectations:
     - {order: [study/figure5_rise lstm3+ step_40_over_30_pos, study/figure5_rise no_rest step_40_over_30_pos], required: false, note: "the rest rule keeps the curve flatter"}
     - {order: [study/figure5_rise lstm3+ step_40_over_30_pos, study/figure5_rise loose_rest step_40_over_30_pos], required: false, note: "a tighter rest rule keeps the curve flatter"}
     - {order: [study/figure5_rise lstm3+ step_40_pos_cm, study/figure5_rise no_rest step_40_pos_cm], required: false, note: "the rest rule lowers the error at step 40"}
-    # The learning-rate study (reports/studies/lr_schedule/lr_schedule.md): is lstm3+'s schedule the best of the eight?
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-5 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 1e-3-1e-5"}
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 1e-3-1e-4"}
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-3e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 1e-3-3e-4"}
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-5 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 2e-3-1e-5"}
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 2e-3-1e-4"}
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-3e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 2e-3-3e-4"}
-    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 4e-3-1e-4 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats 4e-3-1e-4"}
+    # The learning-rate study (reports/studies/lr_schedule/lr_schedule.md): is lstm3+'s schedule the best of the five?
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-5 multi_25_pos_cm], required: false, note: "lstm3+'s schedule beats the report's"}
+    - {order: [study/lr_schedule 1e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-5 multi_25_pos_cm], required: false, note: "ending the decay at 1e-4, not the report's 1e-5, helps"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 1e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 1e-3"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 2e-3"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 4e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 4e-3"}
+    - {order: [study/lr_schedule 3e-3-1e-4 multi_25_rot_deg, study/lr_schedule 1e-3-1e-5 multi_25_rot_deg], required: false, note: "lstm3+'s schedule beats the report's on rotation"}
