@@ -483,6 +483,18 @@ stages:
         on the same cylinders; 1e-3-1e-5 is the report's schedule (squeezed into this budget) and
         3e-3-1e-4 is lstm3+'s own, chosen on the validation loss before this study was run.
       rows: [1e-3-1e-5, 1e-3-1e-4, 2e-3-1e-4, 3e-3-1e-4, 4e-3-1e-4]
+  - name: study/hybrid            # beyond both: the hybrid beside lstm3+ and the physics on Table 2's mugs and trashcans
+    only: [smoke, studies]
+    inputs: {evaluations: [evaluate/mugs-lstm3+, evaluate/mugs-physics, evaluate/mugs-hybrid, evaluate/trashcans-lstm3+, evaluate/trashcans-physics, evaluate/trashcans-hybrid]}
+    params:
+      title: "Beyond both: the hybrid beside lstm3+ and the physics (mugs and trashcans)"
+      caption: >-
+        The hybrid (docs/hybrid.md: the dataset's fitted physics advances each state, the network
+        predicts the residual) beside its two parts on the two datasets where the physics baseline
+        is the most accurate model of Table 2: lstm3+ (the learned model alone, 3 seeds) and the
+        physics (the fitted friction alone, deterministic, one fit). Each row is named
+        DATASET-MODEL; every model is the one Table 2 declares, at the same budget.
+      rows: [mugs-lstm3+, mugs-physics, mugs-hybrid, trashcans-lstm3+, trashcans-physics, trashcans-hybrid]
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -629,3 +641,12 @@ expectations:
     - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 2e-3"}
     - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 4e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 4e-3"}
     - {order: [study/lr_schedule 3e-3-1e-4 multi_25_rot_deg, study/lr_schedule 1e-3-1e-5 multi_25_rot_deg], required: false, note: "lstm3+'s schedule beats the report's on rotation"}
+    # The hybrid study (reports/studies/hybrid/hybrid.md): below both its parts on the physics' best datasets?
+    - {order: [study/hybrid mugs-hybrid multi_25_pos_cm, study/hybrid mugs-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics on mugs (position)"}
+    - {order: [study/hybrid mugs-hybrid multi_25_pos_cm, study/hybrid mugs-lstm3+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ on mugs (position)"}
+    - {order: [study/hybrid mugs-hybrid multi_25_rot_deg, study/hybrid mugs-physics multi_25_rot_deg], required: false, note: "the hybrid beats the physics on mugs (rotation)"}
+    - {order: [study/hybrid mugs-hybrid multi_25_rot_deg, study/hybrid mugs-lstm3+ multi_25_rot_deg], required: false, note: "the hybrid beats lstm3+ on mugs (rotation)"}
+    - {order: [study/hybrid trashcans-hybrid multi_25_pos_cm, study/hybrid trashcans-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics on trashcans (position)"}
+    - {order: [study/hybrid trashcans-hybrid multi_25_pos_cm, study/hybrid trashcans-lstm3+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ on trashcans (position)"}
+    - {order: [study/hybrid trashcans-hybrid multi_25_rot_deg, study/hybrid trashcans-physics multi_25_rot_deg], required: false, note: "the hybrid beats the physics on trashcans (rotation)"}
+    - {order: [study/hybrid trashcans-hybrid multi_25_rot_deg, study/hybrid trashcans-lstm3+ multi_25_rot_deg], required: false, note: "the hybrid beats lstm3+ on trashcans (rotation)"}
