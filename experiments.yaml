@@ -445,10 +445,19 @@ stages:
   - name: report/figure5
     inputs: {evaluations: [evaluate/trashcans-long-lstm3, evaluate/trashcans-long-lstm3+, evaluate/trashcans-long-physics, evaluate/trashcans-long-hybrid]}
     params: {table: figure5, rows: [lstm3, lstm3+, physics, hybrid]}
-  - name: report/ablation        # beyond the report: one change at a time, same budget, 3 seeds each
+  - name: study/ablation          # beyond the report: one change at a time, same budget, 3 seeds each
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-integrate, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3-standardise, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-rest, evaluate/cylinders-lstm3+, evaluate/cylinders-lstm3+-summed, evaluate/cylinders-lstm3+-integrated, evaluate/cylinders-lstm3+-free, evaluate/cylinders-lstm3+report-lr, evaluate/cylinders-lstm3+noise, evaluate/cylinders-lstm3-staircase, evaluate/cylinders-hybrid, evaluate/cylinders-hybrid-features, evaluate/cylinders-hybrid-free]}
-    params: {table: ablation, rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr, hybrid, hybrid_features, hybrid_free]}
+    params:
+      title: "Beyond the report: one change at a time (Cylinders, LSTM-3)"
+      caption: >-
+        Each row is the faithful LSTM-3 with one change (its row label), all at the same training
+        budget, on the same test cylinders; lstm3+ has every change, and the rows after it take
+        one back or add one more (docs/beyond-the-report.md). The hybrid rows are the hybrid
+        (docs/hybrid.md), the same network fed the physics' change but predicting the whole
+        change (hybrid_features), and the hybrid's weights rolled out without the rest rule
+        (hybrid_free).
+      rows: [faithful, +integrate_pose, +heading_frame, +standardise, +warmup, +rest_rule, lstm3+, lstm3+_summed, lstm3+_integrated, lstm3+_free, lstm3+_report_lr, lstm3+_noise, +staircase_lr, hybrid, hybrid_features, hybrid_free]
   - name: report/first_step      # beyond the report: one step from the model's fresh state against the carried one
     only: [smoke, studies]
     inputs: {evaluations: [evaluate/cylinders-lstm3, evaluate/cylinders-lstm3-warmup, evaluate/cylinders-lstm3-heading, evaluate/cylinders-lstm3+, evaluate/cylinders-physics]}
@@ -614,20 +623,20 @@ expectations:
     - {cell: report/table4 hybrid_all balanced_accuracy_pct, min: 88.6, required: false, note: "the hybrid classifies at least as well as the paper's LSTM-3"}
     # The ablation (reports/studies/ablation/ablation.md): each change against the faithful model, and the
     # variant against each change left out.
-    - {order: [report/ablation +integrate_pose multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps"}
-    - {order: [report/ablation +heading_frame multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps"}
-    - {order: [report/ablation +standardise multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help"}
-    - {order: [report/ablation +warmup multi_25_pos_cm, report/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps"}
-    - {order: [report/ablation lstm3+ multi_25_rot_deg, report/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position"}
-    - {order: [report/ablation hybrid multi_25_pos_cm, report/ablation hybrid_features multi_25_pos_cm], required: false, note: "the residual beats the physics as a feature only"}
-    - {order: [report/ablation hybrid multi_25_pos_cm, report/ablation hybrid_free multi_25_pos_cm], required: false, note: "the rest rule helps the hybrid's position"}
-    - {order: [report/ablation lstm3+ stop_speed_cm_s, report/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_report_lr multi_25_pos_cm], note: "the tuned learning rate helps"}
-    - {order: [report/ablation lstm3+ multi_25_pos_cm, report/ablation lstm3+_noise multi_25_pos_cm], required: false, note: "input noise costs position"}
-    - {order: [report/ablation lstm3+_noise stop_speed_cm_s, report/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner"}
-    - {order: [report/ablation +rest_rule stop_speed_cm_s, report/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts"}
-    - {cell: report/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
+    - {order: [study/ablation +integrate_pose multi_25_pos_cm, study/ablation faithful multi_25_pos_cm], required: false, note: "pose from velocities helps"}
+    - {order: [study/ablation +heading_frame multi_25_pos_cm, study/ablation faithful multi_25_pos_cm], required: false, note: "the heading frame helps"}
+    - {order: [study/ablation +standardise multi_25_pos_cm, study/ablation faithful multi_25_pos_cm], required: false, note: "per-dimension units help"}
+    - {order: [study/ablation +warmup multi_25_pos_cm, study/ablation faithful multi_25_pos_cm], required: false, note: "a warm start helps"}
+    - {order: [study/ablation lstm3+ multi_25_rot_deg, study/ablation lstm3+_integrated multi_25_rot_deg], required: false, note: "yaw summed, not integrated, is better"}
+    - {order: [study/ablation lstm3+ multi_25_pos_cm, study/ablation lstm3+_free multi_25_pos_cm], required: false, note: "the rest rule helps position"}
+    - {order: [study/ablation hybrid multi_25_pos_cm, study/ablation hybrid_features multi_25_pos_cm], required: false, note: "the residual beats the physics as a feature only"}
+    - {order: [study/ablation hybrid multi_25_pos_cm, study/ablation hybrid_free multi_25_pos_cm], required: false, note: "the rest rule helps the hybrid's position"}
+    - {order: [study/ablation lstm3+ stop_speed_cm_s, study/ablation lstm3+_free stop_speed_cm_s], required: false, note: "the rest rule stops rollouts"}
+    - {order: [study/ablation lstm3+ multi_25_pos_cm, study/ablation lstm3+_report_lr multi_25_pos_cm], note: "the tuned learning rate helps"}
+    - {order: [study/ablation lstm3+ multi_25_pos_cm, study/ablation lstm3+_noise multi_25_pos_cm], required: false, note: "input noise costs position"}
+    - {order: [study/ablation lstm3+_noise stop_speed_cm_s, study/ablation lstm3+ stop_speed_cm_s], required: false, note: "input noise stops rollouts sooner"}
+    - {order: [study/ablation +rest_rule stop_speed_cm_s, study/ablation faithful stop_speed_cm_s], required: false, note: "the rest rule stops the faithful model's rollouts"}
+    - {cell: study/ablation +rest_rule stop_speed_cm_s, max: 1, required: false, note: "the issue's bar: below 1 cm/s at step 40"}
     # Why Figure 5 rises (reports/studies/figure5_rise/figure5_rise.md): the two explanations tested.
     - {order: [study/figure5_rise window_40 step_40_over_30_pos, study/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on windows as long as the rollout levels the curve"}
     - {order: [study/figure5_rise window_25 step_40_over_30_pos, study/figure5_rise lstm3+ step_40_over_30_pos], required: false, note: "training on longer windows levels the curve"}
