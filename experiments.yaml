@@ -296,6 +296,16 @@ stages:
     only: [smoke, studies]
     inputs: {data: simulate/cylinders, physics: [baseline/cylinders]}
     params: {physics_prior: true, prior_residual: false, heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  # The β-NLL study (reports/studies/hybrid_beta/): the hybrid on mugs with each term of its Gaussian
+  # NLL weighted by σ^2β (the weight not differentiated), every other choice the hybrid's.
+  - name: "train/mugs-hybrid-beta-{beta.name}"
+    only: [smoke, studies]
+    matrix:
+      beta:
+        - {name: half, value: 0.5}
+        - {name: one, value: 1.0}
+    inputs: {data: simulate/mugs, physics: [baseline/mugs]}
+    params: {physics_prior: true, nll_beta: "{beta.value}", heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # Table 3's baselines trained by lstm3+'s recipe where it applies (the MLP: all but the warm
   # start, which needs a recurrent state; the no-RNN: the heading frame and the learning rate, since
   # it predicts no steps), so the report's ordering is also tested between models trained alike.
@@ -393,6 +403,10 @@ stages:
   - name: evaluate/combined-hybrid
     except: [default]
     inputs: {model: train/combined-hybrid, data: combine/combined}
+  - name: "evaluate/mugs-hybrid-beta-{beta}"   # the β-NLL study
+    only: [smoke, studies]
+    matrix: {beta: [half, one]}
+    inputs: {model: "train/mugs-hybrid-beta-{beta}", data: simulate/mugs}
   - name: evaluate/cylinders-hybrid-features   # the physics' change only an input
     only: [smoke, studies]
     inputs: {model: train/cylinders-hybrid-features, data: simulate/cylinders}
@@ -504,6 +518,19 @@ stages:
         physics (the fitted friction alone, deterministic, one fit). Each row is named
         DATASET-MODEL; every model is the one Table 2 declares, at the same budget.
       rows: [mugs-lstm3+, mugs-physics, mugs-hybrid, trashcans-lstm3+, trashcans-physics, trashcans-hybrid]
+  - name: study/hybrid_beta       # beyond both: the β-NLL loss on the hybrid (mugs)
+    only: [smoke, studies]
+    inputs: {evaluations: [evaluate/mugs-hybrid, evaluate/mugs-hybrid-beta-half, evaluate/mugs-hybrid-beta-one, evaluate/mugs-physics]}
+    params:
+      title: "Beyond both: the β-NLL loss on the hybrid (mugs)"
+      caption: >-
+        The hybrid (docs/hybrid.md) on mugs, where its 25-step rollouts drift further than the
+        physics alone, trained with the β-NLL loss: each term of the Gaussian negative
+        log-likelihood weighted by σ^2β (the weight not differentiated), so that a large
+        predicted variance no longer buys the mean out of fitting. hybrid is β = 0 (the plain
+        likelihood, Table 2's model); every other choice, the budget and the seeds are the
+        same. physics is the fitted friction alone, deterministic, one fit.
+      rows: [hybrid, hybrid_beta_0.5, hybrid_beta_1, physics]
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -650,6 +677,12 @@ expectations:
     - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 2e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 2e-3"}
     - {order: [study/lr_schedule 3e-3-1e-4 multi_25_pos_cm, study/lr_schedule 4e-3-1e-4 multi_25_pos_cm], required: false, note: "starting at 3e-3 beats 4e-3"}
     - {order: [study/lr_schedule 3e-3-1e-4 multi_25_rot_deg, study/lr_schedule 1e-3-1e-5 multi_25_rot_deg], required: false, note: "lstm3+'s schedule beats the report's on rotation"}
+    # The β-NLL study (reports/studies/hybrid_beta/hybrid_beta.md).
+    - {order: [study/hybrid_beta hybrid_beta_0.5 multi_25_pos_cm, study/hybrid_beta hybrid multi_25_pos_cm], required: false, note: "β = 0.5 lowers the hybrid's drift (position)"}
+    - {order: [study/hybrid_beta hybrid_beta_0.5 multi_25_rot_deg, study/hybrid_beta hybrid multi_25_rot_deg], required: false, note: "β = 0.5 lowers the hybrid's drift (rotation)"}
+    - {order: [study/hybrid_beta hybrid_beta_1 multi_25_pos_cm, study/hybrid_beta hybrid multi_25_pos_cm], required: false, note: "β = 1 lowers the hybrid's drift (position)"}
+    - {order: [study/hybrid_beta hybrid single_25_pos_cm, study/hybrid_beta hybrid_beta_1 single_25_pos_cm], required: false, note: "β = 1 costs the one-step error"}
+    - {order: [study/hybrid_beta hybrid_beta_0.5 multi_25_pos_cm, study/hybrid_beta physics multi_25_pos_cm], required: false, note: "with β = 0.5 the hybrid beats the physics on mugs (position)"}
     # The hybrid study (reports/studies/hybrid/hybrid.md): below both its parts on the physics' best datasets?
     - {order: [study/hybrid mugs-hybrid multi_25_pos_cm, study/hybrid mugs-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics on mugs (position)"}
     - {order: [study/hybrid mugs-hybrid multi_25_pos_cm, study/hybrid mugs-lstm3+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ on mugs (position)"}
