@@ -187,13 +187,19 @@ fn identical_upstream_bytes_do_not_invalidate_downstream() {
 fn a_killed_run_leaves_nothing_complete_and_the_rerun_finishes() {
     let p = Project::new(&CHAIN.replace("params: {value: 2}", "params: {value: 2, sleep_ms: 4000}"));
     let mut child = p.cmd(&["run"]).stdout(std::process::Stdio::null()).spawn().unwrap();
-    // Wait until probe/b is running (probe/a has been published), then kill without warning.
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while !p.path().join("artifacts/.partial").read_dir().map(|mut d| d.next().is_some()).unwrap_or(false) {
+    // Wait until probe/a is published (an artifact holding its value, 1) and probe/b is being
+    // built (a partial artifact), then kill without warning. Both conditions, not a pause: on a
+    // loaded machine probe/a's own partial may still be there long after the run started.
+    let a_published = || {
+        let Ok(dirs) = p.path().join("artifacts/probe").read_dir() else { return false };
+        dirs.flatten().any(|d| std::fs::read_to_string(d.path().join("value.txt")).is_ok_and(|v| v.trim() == "1"))
+    };
+    let b_running = || p.path().join("artifacts/.partial").read_dir().is_ok_and(|mut d| d.next().is_some());
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while !(a_published() && b_running()) {
         assert!(Instant::now() < deadline, "probe/b never started");
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(300));
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let status = text(&p.run(&["status"]));
