@@ -306,6 +306,14 @@ stages:
         - {name: one, value: 1.0}
     inputs: {data: simulate/mugs, physics: [baseline/mugs]}
     params: {physics_prior: true, nll_beta: "{beta.value}", heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
+  # The window study (reports/studies/hybrid_window/): the β = 0.5 hybrid on mugs trained on windows
+  # of 25 and 40 transitions (26 and 41 frames) instead of 15, so that it learns from its own
+  # longer memory what a 25-step rollout asks of it; every other choice the β-NLL study's.
+  - name: "train/mugs-hybrid-window-{window}"
+    only: [smoke, studies]
+    matrix: {window: [25, 40]}
+    inputs: {data: simulate/mugs, physics: [baseline/mugs]}
+    params: {physics_prior: true, nll_beta: 0.5, window: "{window}", heading_frame: true, standardise: true, warmup: 1, integrate_pose: false, rest_rule: {speed: 0.05, omega: 0.3}, lr_start: 3.0e-3, lr_end: 1.0e-4, seeds: 3}
   # Table 3's baselines trained by lstm3+'s recipe where it applies (the MLP: all but the warm
   # start, which needs a recurrent state; the no-RNN: the heading frame and the learning rate, since
   # it predicts no steps), so the report's ordering is also tested between models trained alike.
@@ -407,6 +415,10 @@ stages:
     only: [smoke, studies]
     matrix: {beta: [half, one]}
     inputs: {model: "train/mugs-hybrid-beta-{beta}", data: simulate/mugs}
+  - name: "evaluate/mugs-hybrid-window-{window}"   # the window study
+    only: [smoke, studies]
+    matrix: {window: [25, 40]}
+    inputs: {model: "train/mugs-hybrid-window-{window}", data: simulate/mugs}
   - name: evaluate/cylinders-hybrid-features   # the physics' change only an input
     only: [smoke, studies]
     inputs: {model: train/cylinders-hybrid-features, data: simulate/cylinders}
@@ -531,6 +543,19 @@ stages:
         likelihood, Table 2's model); every other choice, the budget and the seeds are the
         same. physics is the fitted friction alone, deterministic, one fit.
       rows: [hybrid, hybrid_beta_0.5, hybrid_beta_1, physics]
+  - name: study/hybrid_window     # beyond both: longer training windows for the hybrid (mugs)
+    only: [smoke, studies]
+    inputs: {evaluations: [evaluate/mugs-hybrid-beta-half, evaluate/mugs-hybrid-window-25, evaluate/mugs-hybrid-window-40, evaluate/mugs-physics]}
+    params:
+      title: "Beyond both: longer training windows for the hybrid (mugs)"
+      caption: >-
+        The hybrid (docs/hybrid.md) on mugs with the β-NLL loss at β = 0.5, trained on windows of
+        15 transitions (window_15: the β-NLL study's hybrid_beta_0.5), 25 and 40, while every
+        rollout it is scored on runs 25 steps and more: with windows of 15 its recurrent state
+        never went past 15 steps in training. Every other choice, the number of training steps
+        and the seeds are the same; a longer window costs more per step. physics is the fitted
+        friction alone, deterministic, one fit.
+      rows: [window_15, window_25, window_40, physics]
 
 profiles:
   # Seconds: tiny everything, for the tests.
@@ -683,6 +708,12 @@ expectations:
     - {order: [study/hybrid_beta hybrid_beta_1 multi_25_pos_cm, study/hybrid_beta hybrid multi_25_pos_cm], required: false, note: "β = 1 lowers the hybrid's drift (position)"}
     - {order: [study/hybrid_beta hybrid single_25_pos_cm, study/hybrid_beta hybrid_beta_1 single_25_pos_cm], required: false, note: "β = 1 costs the one-step error"}
     - {order: [study/hybrid_beta hybrid_beta_0.5 multi_25_pos_cm, study/hybrid_beta physics multi_25_pos_cm], required: false, note: "with β = 0.5 the hybrid beats the physics on mugs (position)"}
+    # The window study (reports/studies/hybrid_window/hybrid_window.md).
+    - {order: [study/hybrid_window window_25 multi_25_pos_cm, study/hybrid_window window_15 multi_25_pos_cm], required: false, note: "windows of 25 lower the hybrid's drift (position)"}
+    - {order: [study/hybrid_window window_40 multi_25_pos_cm, study/hybrid_window window_15 multi_25_pos_cm], required: false, note: "windows of 40 lower the hybrid's drift (position)"}
+    - {order: [study/hybrid_window window_40 multi_25_rot_deg, study/hybrid_window window_15 multi_25_rot_deg], required: false, note: "windows of 40 lower the hybrid's drift (rotation)"}
+    - {order: [study/hybrid_window window_40 multi_25_pos_cm, study/hybrid_window window_25 multi_25_pos_cm], required: false, note: "windows of 40 beat windows of 25 (position)"}
+    - {order: [study/hybrid_window window_40 multi_25_pos_cm, study/hybrid_window physics multi_25_pos_cm], required: false, note: "with windows of 40 the hybrid beats the physics on mugs (position)"}
     # The hybrid study (reports/studies/hybrid/hybrid.md): below both its parts on the physics' best datasets?
     - {order: [study/hybrid mugs-hybrid multi_25_pos_cm, study/hybrid mugs-physics multi_25_pos_cm], required: false, note: "the hybrid beats the physics on mugs (position)"}
     - {order: [study/hybrid mugs-hybrid multi_25_pos_cm, study/hybrid mugs-lstm3+ multi_25_pos_cm], required: false, note: "the hybrid beats lstm3+ on mugs (position)"}

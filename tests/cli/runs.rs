@@ -654,13 +654,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
         }
     }
     // The studies publish under their own names beside the report's tables and figures.
-    for f in ["lr_schedule", "figure5_rise", "ablation", "hybrid_beta"] {
+    for f in ["lr_schedule", "figure5_rise", "ablation", "hybrid_beta", "hybrid_window"] {
         for ext in ["md", "csv", "json"] {
             assert!(p.path().join(format!("reports/{f}.{ext}")).is_file(), "reports/{f}.{ext}");
         }
     }
     assert!(p.path().join("reports/figure5_rise_curve.csv").is_file());
-    for f in ["figure3", "figure4", "figure5", "lr_schedule", "figure5_rise", "ablation", "hybrid_beta"] {
+    for f in ["figure3", "figure4", "figure5", "lr_schedule", "figure5_rise", "ablation", "hybrid_beta", "hybrid_window"] {
         for ext in ["svg", "png"] {
             let path = p.path().join(format!("reports/{f}.{ext}"));
             assert!(std::fs::metadata(&path).map(|m| m.len() > 1000).unwrap_or(false), "{}", path.display());
@@ -730,20 +730,20 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 137 stage(s) are fresh"), "{}", text(&second));
+    assert!(text(&second).contains("nothing to run: all 142 stage(s) are fresh"), "{}", text(&second));
     // Its index says which run built what it found, and what that run cost.
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
-    assert!(index.contains("This run built 0 stage(s) and found 137 already built"), "{index}");
+    assert!(index.contains("This run built 0 stage(s) and found 142 already built"), "{index}");
     assert!(
-        index.contains("137 of the stage(s) it found were built by run 1 of this store")
-            && index.contains("with profile `smoke`: it built 137 stage(s) and found 0 already built, in "),
+        index.contains("142 of the stage(s) it found were built by run 1 of this store")
+            && index.contains("with profile `smoke`: it built 142 stage(s) and found 0 already built, in "),
         "{index}"
     );
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("137 of 137 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains("142 of 142 stage(s) identical to the record"), "{}", text(&checked));
     // A run of one report keeps the others' record and index sections, marked as kept.
     let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
     assert_eq!(code(&one), 0, "{}", text(&one));
@@ -760,7 +760,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     );
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
-    assert!(text(&again).contains("137 of 137 stage(s) identical to the record"), "{}", text(&again));
+    assert!(text(&again).contains("142 of 142 stage(s) identical to the record"), "{}", text(&again));
     // Identical bytes are not enough for --strict: the record must be one run of one committed
     // tree, so one that keeps stages from another run, or names a dirty commit, is refused.
     assert_eq!(code(&again), 1, "{}", text(&again));
@@ -782,14 +782,14 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::rename(&store, &hidden).unwrap();
     let current = p.run(&["check", "--profile", "smoke", "--record-only"]);
     assert_eq!(code(&current), 0, "{}", text(&current));
-    assert!(text(&current).contains("137 of 137 recorded stage(s) have the fingerprint this code computes"), "{}", text(&current));
+    assert!(text(&current).contains("142 of 142 recorded stage(s) have the fingerprint this code computes"), "{}", text(&current));
     let changed = manifest.replace("    shapes/cylinders: {count: 8}", "    shapes/cylinders: {count: 7}");
     assert_ne!(changed, manifest, "the smoke profile sets the cylinders' count");
     p.write(&changed);
     let stale = p.run(&["check", "--profile", "smoke", "--record-only"]);
     assert_eq!(code(&stale), 1, "{}", text(&stale));
     assert!(text(&stale).contains("other fingerprint  shapes/cylinders (recorded "), "{}", text(&stale));
-    assert!(text(&stale).contains("136 of 137 recorded stage(s)") && text(&stale).contains("1 stage(s) are stale"), "{}", text(&stale));
+    assert!(text(&stale).contains("141 of 142 recorded stage(s)") && text(&stale).contains("1 stage(s) are stale"), "{}", text(&stale));
     p.write(&manifest);
     std::fs::rename(&hidden, &store).unwrap();
     record["commit"] = serde_json::json!(format!("{}-dirty", record["commit"].as_str().unwrap()));
@@ -816,13 +816,13 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("136 of 137 stage(s) identical"), "{t}");
+    assert!(t.contains("141 of 142 stage(s) identical"), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
     // The same in JSON, with the record compared stage by stage.
     let out = p.run(&["check", "--profile", "smoke", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     json_schema::assert_matches("pipeline-check-1", &j);
-    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(136), Some(137)), "{j}");
+    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(141), Some(142)), "{j}");
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
