@@ -642,6 +642,9 @@ fn bad_usage_exits_2() {
 
 /// The real manifest at the `smoke` profile, end to end: every stage runs, the reports appear, and
 /// a second run executes nothing, says so, and is quick.
+/// Stages of the real manifest's smoke profile: every stage its end-to-end test counts.
+const SMOKE_STAGES: u64 = 142;
+
 #[test]
 fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let manifest = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments.yaml")).unwrap();
@@ -730,20 +733,20 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::write(&points, &good).unwrap();
     let second = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&second), 0);
-    assert!(text(&second).contains("nothing to run: all 142 stage(s) are fresh"), "{}", text(&second));
+    assert!(text(&second).contains(&format!("nothing to run: all {SMOKE_STAGES} stage(s) are fresh")), "{}", text(&second));
     // Its index says which run built what it found, and what that run cost.
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
-    assert!(index.contains("This run built 0 stage(s) and found 142 already built"), "{index}");
+    assert!(index.contains(&format!("This run built 0 stage(s) and found {SMOKE_STAGES} already built")), "{index}");
     assert!(
-        index.contains("142 of the stage(s) it found were built by run 1 of this store")
-            && index.contains("with profile `smoke`: it built 142 stage(s) and found 0 already built, in "),
+        index.contains(&format!("{SMOKE_STAGES} of the stage(s) it found were built by run 1 of this store"))
+            && index.contains(&format!("with profile `smoke`: it built {SMOKE_STAGES} stage(s) and found 0 already built, in ")),
         "{index}"
     );
 
     // The run's provenance record: every stage identical to the store that made it.
     let checked = p.run(&["check", "--profile", "smoke", "--strict"]);
     assert_eq!(code(&checked), 0, "{}", text(&checked));
-    assert!(text(&checked).contains("142 of 142 stage(s) identical to the record"), "{}", text(&checked));
+    assert!(text(&checked).contains(&format!("{SMOKE_STAGES} of {SMOKE_STAGES} stage(s) identical to the record")), "{}", text(&checked));
     // A run of one report keeps the others' record and index sections, marked as kept.
     let one = p.run(&["run", "report/table1", "--profile", "smoke"]);
     assert_eq!(code(&one), 0, "{}", text(&one));
@@ -760,7 +763,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     );
     assert!(!index.contains("`report/table1` was not rebuilt"), "{index}");
     let again = p.run(&["check", "--profile", "smoke", "--strict"]);
-    assert!(text(&again).contains("142 of 142 stage(s) identical to the record"), "{}", text(&again));
+    assert!(text(&again).contains(&format!("{SMOKE_STAGES} of {SMOKE_STAGES} stage(s) identical to the record")), "{}", text(&again));
     // Identical bytes are not enough for --strict: the record must be one run of one committed
     // tree, so one that keeps stages from another run, or names a dirty commit, is refused.
     assert_eq!(code(&again), 1, "{}", text(&again));
@@ -782,14 +785,23 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     std::fs::rename(&store, &hidden).unwrap();
     let current = p.run(&["check", "--profile", "smoke", "--record-only"]);
     assert_eq!(code(&current), 0, "{}", text(&current));
-    assert!(text(&current).contains("142 of 142 recorded stage(s) have the fingerprint this code computes"), "{}", text(&current));
+    assert!(
+        text(&current).contains(&format!("{SMOKE_STAGES} of {SMOKE_STAGES} recorded stage(s) have the fingerprint this code computes")),
+        "{}",
+        text(&current)
+    );
     let changed = manifest.replace("    shapes/cylinders: {count: 8}", "    shapes/cylinders: {count: 7}");
     assert_ne!(changed, manifest, "the smoke profile sets the cylinders' count");
     p.write(&changed);
     let stale = p.run(&["check", "--profile", "smoke", "--record-only"]);
     assert_eq!(code(&stale), 1, "{}", text(&stale));
     assert!(text(&stale).contains("other fingerprint  shapes/cylinders (recorded "), "{}", text(&stale));
-    assert!(text(&stale).contains("141 of 142 recorded stage(s)") && text(&stale).contains("1 stage(s) are stale"), "{}", text(&stale));
+    assert!(
+        text(&stale).contains(&format!("{} of {SMOKE_STAGES} recorded stage(s)", SMOKE_STAGES - 1))
+            && text(&stale).contains("1 stage(s) are stale"),
+        "{}",
+        text(&stale)
+    );
     p.write(&manifest);
     std::fs::rename(&hidden, &store).unwrap();
     record["commit"] = serde_json::json!(format!("{}-dirty", record["commit"].as_str().unwrap()));
@@ -816,13 +828,17 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     let t = text(&warned);
     assert!(t.lines().any(|l| l.starts_with("same fingerprint, different bytes") && l.contains("train/cylinders-gru")), "{t}");
     assert!(t.contains("first stage whose bytes part from the record with the same fingerprint is `train/cylinders-gru`"), "{t}");
-    assert!(t.contains("141 of 142 stage(s) identical"), "{t}");
+    assert!(t.contains(&format!("{} of {SMOKE_STAGES} stage(s) identical", SMOKE_STAGES - 1)), "{t}");
     assert_eq!(code(&p.run(&["check", "--profile", "smoke", "--strict"])), 1);
     // The same in JSON, with the record compared stage by stage.
     let out = p.run(&["check", "--profile", "smoke", "--json"]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     json_schema::assert_matches("pipeline-check-1", &j);
-    assert_eq!((j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()), (Some(141), Some(142)), "{j}");
+    assert_eq!(
+        (j["provenance"]["identical"].as_u64(), j["provenance"]["total"].as_u64()),
+        (Some(SMOKE_STAGES - 1), Some(SMOKE_STAGES)),
+        "{j}"
+    );
 }
 
 /// `seeds: N` trains N replicates, each its own artifact; raising N trains only the new ones, and
