@@ -200,10 +200,15 @@ pub enum Command {
         format: Option<String>,
         /// Without a store: whether the record is what this commit computes, each recorded
         /// stage's fingerprint recomputed from the code, the manifest and the recorded digests of
-        /// its inputs. Fails on any stale stage, a record of an uncommitted tree, or stages kept
-        /// from other runs; expectations are not checked.
+        /// its inputs. Fails on any stale stage, a record of an uncommitted tree, stages kept
+        /// from other runs, or an `expectations.md` that is not what the folder's tables give; the
+        /// store's tables are not read.
         #[arg(long, conflicts_with_all = ["strict", "json", "format"])]
         record_only: bool,
+        /// With --record-only: first rewrite the folder's `expectations.md` (the expectations
+        /// judged on its committed tables, which --record-only otherwise requires to be current).
+        #[arg(long, requires = "record_only")]
+        write_expectations: bool,
     },
     /// Roll a trained model out from a simulation's initial state: the mean and sampled
     /// trajectories, beside the simulated truth, as CSV.

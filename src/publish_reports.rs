@@ -120,7 +120,7 @@ pub fn publish(
             }
         } else if let Some(from) = record.stages.iter().find(|s| s.stage == name).and_then(|s| s.kept_from.as_deref()) {
             // Kept from an earlier run: its files are those already here, named by its `table`.
-            let stem = plan.stages[i].params["table"].as_str().unwrap_or_else(|| name.trim_start_matches("report/"));
+            let stem = crate::commands::expectations_file::table_stem(plan, i);
             let Ok(text) = crate::regular_file::read_to_string(&dest.join(format!("{stem}.md")), crate::regular_file::RECORD_LIMIT) else {
                 continue;
             };
@@ -130,6 +130,16 @@ pub fn publish(
                 figure(&mut index, stem, &here);
             }
         }
+    }
+    // The expectations judged on the tables just published, so that the verdicts a reader quotes
+    // are in the record's own folder.
+    if crate::commands::expectations_file::write(plan, &record, dest)? {
+        writeln!(
+            index,
+            "## Expectations\n\nWhat `pipeline check` says of these tables, each verdict with its p values: [{0}]({0}).\n",
+            crate::commands::expectations_file::FILE
+        )
+        .unwrap();
     }
     // Each stage's own build time and thread count, from its artifact; their sum is the compute
     // the reports cost (stages run side by side, so a run's wall time is shorter).

@@ -9,6 +9,7 @@ use serde_json::{json, Value};
 use stage_api::{ReportCell, ReportTable};
 
 use crate::manifest::expectations::{CellRef, Expectation};
+use crate::manifest::plan::PlannedExpectation;
 use crate::manifest::Plan;
 use crate::provenance::{compare, Agreement, RunRecord};
 use crate::resolve::{resolve, Resolved};
@@ -139,80 +140,105 @@ fn check_provenance(
     (Ok(()), summary)
 }
 
-/// JSON: `{passed, failed, not_required_unmet, rows: [{expectation, note, required, expected, got,
-/// tolerance, result, pass}]}`.
-fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>, out: &Out) -> (Result<(), CliError>, Value) {
-    if plan.expectations.is_empty() {
-        return (Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile))), Value::Null);
-    }
-    let mut listed = Vec::new();
-    let tables = load_tables(plan, store, resolved);
-    let (mut failed, mut reported) = (0, 0);
-    let adjusted = holm_by_table(plan, &tables);
-    let rows: Vec<[String; 5]> = plan
-        .expectations
+/// One expectation judged: its columns as `check` prints them, and whether it fails the check.
+pub(crate) struct Judged {
+    /// The expectation, with its note: "order of A < B (the report: …)".
+    pub what: String,
+    pub expected: String,
+    pub got: String,
+    pub tolerance: String,
+    /// The verdict, with "FAIL: " before a required one that is not met and " (not required)"
+    /// after one that is not.
+    pub result: String,
+    pub pass: bool,
+    pub required: bool,
+    /// The JSON row of `check --json`.
+    pub json: Value,
+}
+
+/// Every expectation of `expectations` on `tables`, in order. The orderings' Holm families are
+/// the tables' orderings among `expectations`.
+pub(crate) fn judge(expectations: &[PlannedExpectation], tables: &BTreeMap<String, Vec<ReportTable>>) -> Vec<Judged> {
+    let adjusted = holm_by_table(expectations, tables);
+    expectations
         .iter()
         .zip(&adjusted)
         .map(|(pe, adjusted)| {
-            let v = evaluate(&pe.expectation, &tables, adjusted);
+            let v = evaluate(&pe.expectation, tables, adjusted);
             let what = match &pe.expectation {
                 Expectation::Near { cell, .. } | Expectation::Bound { cell, .. } => cell.to_string(),
                 Expectation::Order { cells, .. } => {
                     format!("order of {}", cells.iter().map(|c| format!("{} {}", c.row, c.column)).collect::<Vec<_>>().join(" < "))
                 }
             };
-            listed.push(json!({
+            let json = json!({
                 "expectation": what, "note": pe.note, "required": pe.required, "expected": v.expected,
                 "got": v.got, "tolerance": v.tolerance, "result": v.verdict, "pass": v.pass,
-            }));
+            });
             let what = match &pe.note {
                 Some(n) => format!("{what} ({n})"),
                 None => what,
             };
             let result = match (v.pass, pe.required) {
                 (true, _) => v.verdict,
-                (false, true) => {
-                    failed += 1;
-                    format!("FAIL: {}", v.verdict)
-                }
-                (false, false) => {
-                    reported += 1;
-                    format!("{} (not required)", v.verdict)
-                }
+                (false, true) => format!("FAIL: {}", v.verdict),
+                (false, false) => format!("{} (not required)", v.verdict),
             };
-            [what, v.expected, v.got, v.tolerance, result]
+            Judged { what, expected: v.expected, got: v.got, tolerance: v.tolerance, result, pass: v.pass, required: pe.required, json }
         })
-        .collect();
-    let header = ["expectation", "expected", "got", "tolerance", "result"].map(String::from);
-    let widths: Vec<usize> = (0..5).map(|c| rows.iter().chain([&header]).map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
-    let print = |r: &[String; 5]| {
-        if out.md {
-            let cells: Vec<String> = r.iter().map(|s| s.replace('|', "\\|")).collect();
-            out.line(format!("| {} |", cells.join(" | ")));
-        } else {
+        .collect()
+}
+
+/// The judged expectations as a Markdown table (header, rule, a row each) and the closing count:
+/// what `check --format md` prints and the expectations file of a reports folder holds.
+pub(crate) fn markdown(judged: &[Judged]) -> (Vec<String>, String) {
+    let row = |r: [&str; 5]| format!("| {} |", r.map(|s| s.replace('|', "\\|")).join(" | "));
+    let mut lines = vec![row(["expectation", "expected", "got", "tolerance", "result"]), "|---|---|---|---|---|".to_string()];
+    lines.extend(judged.iter().map(|j| row([&j.what, &j.expected, &j.got, &j.tolerance, &j.result])));
+    (lines, tally(judged))
+}
+
+/// "3 passed, 0 failed", with the unmet expectations that are not required counted apart.
+fn tally(judged: &[Judged]) -> String {
+    let failed = judged.iter().filter(|j| !j.pass && j.required).count();
+    let reported = judged.iter().filter(|j| !j.pass && !j.required).count();
+    let passed = judged.len() - failed - reported;
+    if reported > 0 {
+        format!("{passed} passed, {failed} failed, {reported} not required and not met")
+    } else {
+        format!("{passed} passed, {failed} failed")
+    }
+}
+
+/// JSON: `{passed, failed, not_required_unmet, rows: [{expectation, note, required, expected, got,
+/// tolerance, result, pass}]}`.
+fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Resolved>, out: &Out) -> (Result<(), CliError>, Value) {
+    if plan.expectations.is_empty() {
+        return (Err(CliError::Failed(format!("profile `{}` declares no expectations", plan.profile))), Value::Null);
+    }
+    let tables = load_tables(plan, store, resolved);
+    let judged = judge(&plan.expectations, &tables);
+    let failed = judged.iter().filter(|j| !j.pass && j.required).count();
+    let reported = judged.iter().filter(|j| !j.pass && !j.required).count();
+    if out.md {
+        out.line(format!("### `pipeline check --profile {}`\n", plan.profile));
+        let (lines, _) = markdown(&judged);
+        for l in lines {
+            out.line(l);
+        }
+        out.line("");
+    } else {
+        let header = ["expectation", "expected", "got", "tolerance", "result"];
+        let rows: Vec<[&str; 5]> = judged.iter().map(|j| [j.what.as_str(), &j.expected, &j.got, &j.tolerance, &j.result]).collect();
+        let widths: Vec<usize> = (0..5).map(|c| rows.iter().chain([&header]).map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
+        for r in std::iter::once(&header).chain(&rows) {
             let cells: Vec<String> = r.iter().zip(&widths).map(|(s, w)| format!("{s:<w$}")).collect();
             out.line(cells.join("  ").trim_end());
         }
-    };
-    if out.md {
-        out.line(format!("### `pipeline check --profile {}`\n", plan.profile));
     }
-    print(&header);
-    if out.md {
-        out.line("|---|---|---|---|---|");
-    }
-    for r in &rows {
-        print(r);
-    }
-    if out.md {
-        out.line("");
-    }
-    if reported > 0 {
-        out.line(format!("{} passed, {failed} failed, {reported} not required and not met", rows.len() - failed - reported));
-    } else {
-        out.line(format!("{} passed, {failed} failed", rows.len() - failed));
-    }
-    let summary = json!({"passed": rows.len() - failed - reported, "failed": failed, "not_required_unmet": reported, "rows": listed});
+    out.line(tally(&judged));
+    let listed: Vec<Value> = judged.iter().map(|j| j.json.clone()).collect();
+    let summary = json!({"passed": judged.len() - failed - reported, "failed": failed, "not_required_unmet": reported, "rows": listed});
     let result =
         if failed > 0 { Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile))) } else { Ok(()) };
     (result, summary)
@@ -306,24 +332,22 @@ fn pair_p_values(cells: &[CellRef], tables: &BTreeMap<String, Vec<ReportTable>>)
 /// Holm–Bonferroni adjusted p of every ordered pair, per expectation (empty for the others): a
 /// table's orderings are one family of claims, so that the chance of any false claim about a
 /// table is at most its α.
-fn holm_by_table(plan: &Plan, tables: &BTreeMap<String, Vec<ReportTable>>) -> Vec<Vec<f64>> {
-    let raw: Vec<Vec<f64>> = plan
-        .expectations
+fn holm_by_table(expectations: &[PlannedExpectation], tables: &BTreeMap<String, Vec<ReportTable>>) -> Vec<Vec<f64>> {
+    let raw: Vec<Vec<f64>> = expectations
         .iter()
         .map(|pe| match &pe.expectation {
             Expectation::Order { cells, .. } => pair_p_values(cells, tables).unwrap_or_default(),
             _ => Vec::new(),
         })
         .collect();
-    let family = |pe: &crate::manifest::plan::PlannedExpectation| match &pe.expectation {
+    let family = |pe: &PlannedExpectation| match &pe.expectation {
         Expectation::Order { cells, .. } => cells.first().map(|c| c.stage.clone()),
         _ => None,
     };
     let mut adjusted: Vec<Vec<f64>> = raw.iter().map(|r| vec![1.0; r.len()]).collect();
-    let families: std::collections::BTreeSet<String> = plan.expectations.iter().filter_map(family).collect();
+    let families: std::collections::BTreeSet<String> = expectations.iter().filter_map(family).collect();
     for f in families {
-        let members: Vec<(usize, usize)> = plan
-            .expectations
+        let members: Vec<(usize, usize)> = expectations
             .iter()
             .enumerate()
             .filter(|(_, pe)| family(pe).as_ref() == Some(&f))

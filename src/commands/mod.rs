@@ -1,8 +1,9 @@
 //! One module per subcommand; `dispatch` routes the parsed command line to it.
 
 mod bench;
-mod check;
+pub(crate) mod check;
 mod dag;
+pub(crate) mod expectations_file;
 mod gc;
 mod history;
 mod path;
@@ -99,11 +100,11 @@ pub fn dispatch(cli: Cli) -> Result<(), CliError> {
             let plans = all_profiles(&cli.manifest)?;
             gc::gc(&plans, &store_for(&cli.manifest), dry_run)
         }
-        Command::Check { profile, reports, strict, json, format, record_only } => {
+        Command::Check { profile, reports, strict, json, format, record_only, write_expectations } => {
             let plan = load_plan(&cli.manifest, &profile)?;
             let reports = reports.unwrap_or_else(|| plan.dir.join("reports"));
             if record_only {
-                return record_check::check(&plan, &reports);
+                return record_check::check(&plan, &reports, write_expectations);
             }
             check::check(&plan, &store_for(&cli.manifest), &reports, strict, json, format.as_deref() == Some("md"))
         }

@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use crate::commands::expectations_file;
 use crate::error_chain::chain;
 use crate::manifest::Plan;
 use crate::provenance::RunRecord;
@@ -66,8 +67,9 @@ pub fn standings(plan: &Plan, record: &RunRecord) -> Vec<(String, Standing)> {
 }
 
 /// Prints every recorded stage's standing and fails unless all are current, the record names a
-/// clean commit and keeps nothing from other runs.
-pub fn check(plan: &Plan, reports: &Path) -> Result<(), CliError> {
+/// clean commit, keeps nothing from other runs, and the folder's `expectations.md` is what its
+/// tables give (rewritten first with `write_expectations`).
+pub fn check(plan: &Plan, reports: &Path, write_expectations: bool) -> Result<(), CliError> {
     let path = reports.join(crate::provenance::FILE);
     let Some(record) = RunRecord::read(reports)? else {
         return Err(CliError::Failed(format!("--record-only: no {} to compare with", path.display())));
@@ -102,6 +104,25 @@ pub fn check(plan: &Plan, reports: &Path) -> Result<(), CliError> {
         problems.push(format!("{} stage(s) are stale: rebuild the record with `pipeline run` from an empty store", all.len() - current));
     }
     problems.extend(record.trust_problems());
+    let verdicts = reports.join(expectations_file::FILE);
+    if write_expectations {
+        let wrote = expectations_file::write(plan, &record, reports)
+            .map_err(|source| CliError::Io { what: format!("writing {}", verdicts.display()), source })?;
+        match wrote {
+            true => println!("wrote {}", verdicts.display()),
+            false => {
+                println!("no expectation of profile `{}` reads only this folder's tables: no {}", plan.profile, expectations_file::FILE)
+            }
+        }
+    }
+    match expectations_file::current(plan, &record, reports) {
+        Some(true) => println!("{} is what the folder's tables give", verdicts.display()),
+        Some(false) => problems.push(format!(
+            "{} is missing or is not what the folder's tables give (`pipeline check --record-only --write-expectations` rewrites it)",
+            verdicts.display()
+        )),
+        None => {}
+    }
     if all.is_empty() {
         problems.push("it records no stage".to_string());
     }

@@ -41,6 +41,7 @@ pub struct PlannedStage {
     pub seed: u64,
 }
 
+#[derive(Clone)]
 pub struct PlannedExpectation {
     pub expectation: Expectation,
     pub note: Option<String>,

@@ -640,17 +640,30 @@ fn bad_usage_exits_2() {
     assert!(text(&out).contains("experiments.yaml: cannot read the manifest"), "{}", text(&out));
 }
 
-/// The real manifest at the `smoke` profile, end to end: every stage runs, the reports appear, and
-/// a second run executes nothing, says so, and is quick.
 /// Stages of the real manifest's smoke profile: every stage its end-to-end test counts.
 const SMOKE_STAGES: u64 = 142;
 
+/// Two expectations given to the smoke profile, which declares none, so that its record's folder
+/// holds their verdicts: a bound every error meets, and an ordering one seed per row cannot
+/// resolve (reported, not required).
+const SMOKE_EXPECTATIONS: &str = "expectations:\n  smoke:\n    - {cell: report/table1 lstm3 single_15_pos_cm, min: 0}\n    \
+     - {order: [report/table1 lstm3+ multi_25_pos_cm, report/table1 rnn multi_25_pos_cm], required: false}\n";
+
+/// The real manifest at the `smoke` profile, end to end: every stage runs, the reports appear, and
+/// a second run executes nothing, says so, and is quick.
 #[test]
 fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
-    let manifest = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments.yaml")).unwrap();
+    let real = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments.yaml")).unwrap();
+    let manifest = real.replacen("expectations:\n", SMOKE_EXPECTATIONS, 1);
+    assert_ne!(manifest, real, "the manifest has an `expectations:` block");
     let p = Project::new(&manifest);
     let first = p.run(&["run", "all", "--profile", "smoke"]);
     assert_eq!(code(&first), 0, "{}", text(&first));
+    // The run judges the expectations on the tables it published, beside its record.
+    let verdicts = std::fs::read_to_string(p.path().join("reports/expectations.md")).unwrap();
+    assert!(verdicts.contains("| report/table1 lstm3 single_15_pos_cm | ≥ 0 | "), "{verdicts}");
+    assert!(verdicts.contains("| order of lstm3+ multi_25_pos_cm < rnn multi_25_pos_cm | ascending | "), "{verdicts}");
+    assert!(verdicts.contains("1 passed, 0 failed, 1 not required and not met"), "{verdicts}");
     for f in ["table1", "table2", "table3", "table4", "first_step"] {
         for ext in ["md", "csv", "json"] {
             assert!(p.path().join(format!("reports/{f}.{ext}")).is_file(), "reports/{f}.{ext}");
@@ -677,6 +690,7 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
     assert!(csv.contains("lstm3,multi_25_pos_cm,mean,") && csv.contains(",4.497"), "{csv}");
     let index = std::fs::read_to_string(p.path().join("reports/README.md")).unwrap();
     assert!(index.contains("Profile `smoke`") && index.contains("figure5.png"), "{index}");
+    assert!(index.contains("[expectations.md](expectations.md)"), "{index}");
     // The run's own wall time, beside the sum of stage times, is what a user waits for.
     assert!(index.contains("and found 0 already built, in ") && index.contains("of wall time"), "{index}");
     let sampled =
@@ -790,6 +804,34 @@ fn the_smoke_profile_of_the_real_manifest_runs_end_to_end_then_is_fresh() {
         "{}",
         text(&current)
     );
+    // The verdicts are the committed tables': a table edited by hand leaves them stale, and
+    // --write-expectations judges it again.
+    let table1 = p.path().join("reports/table1.json");
+    let table1_bytes = std::fs::read(&table1).unwrap();
+    let mut edited: serde_json::Value = serde_json::from_slice(&table1_bytes).unwrap();
+    for c in edited["cells"].as_array_mut().unwrap() {
+        if c["row"] == "lstm3" && c["column"] == "single_15_pos_cm" {
+            c["ours"] = serde_json::json!(-1.0);
+        }
+    }
+    std::fs::write(&table1, serde_json::to_string(&edited).unwrap()).unwrap();
+    let stale_verdicts = p.run(&["check", "--profile", "smoke", "--record-only"]);
+    assert_eq!(code(&stale_verdicts), 1, "{}", text(&stale_verdicts));
+    assert!(
+        text(&stale_verdicts).contains("expectations.md is missing or is not what the folder's tables give"),
+        "{}",
+        text(&stale_verdicts)
+    );
+    let rewritten = p.run(&["check", "--profile", "smoke", "--record-only", "--write-expectations"]);
+    assert_eq!(code(&rewritten), 0, "{}", text(&rewritten));
+    let verdicts = std::fs::read_to_string(p.path().join("reports/expectations.md")).unwrap();
+    assert!(
+        verdicts.contains("| report/table1 lstm3 single_15_pos_cm | ≥ 0 | -1.0000") && verdicts.contains(" | - | FAIL: outside |"),
+        "{verdicts}"
+    );
+    std::fs::write(&table1, &table1_bytes).unwrap();
+    let restored = p.run(&["check", "--profile", "smoke", "--record-only", "--write-expectations"]);
+    assert_eq!(code(&restored), 0, "{}", text(&restored));
     let changed = manifest.replace("    shapes/cylinders: {count: 8}", "    shapes/cylinders: {count: 7}");
     assert_ne!(changed, manifest, "the smoke profile sets the cylinders' count");
     p.write(&changed);
