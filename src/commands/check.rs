@@ -195,18 +195,34 @@ pub(crate) fn markdown(judged: &[Judged]) -> (Vec<String>, String) {
     let row = |r: [&str; 5]| format!("| {} |", r.map(|s| s.replace('|', "\\|")).join(" | "));
     let mut lines = vec![row(["expectation", "expected", "got", "tolerance", "result"]), "|---|---|---|---|---|".to_string()];
     lines.extend(judged.iter().map(|j| row([&j.what, &j.expected, &j.got, &j.tolerance, &j.result])));
-    (lines, tally(judged))
+    (lines, Tally::of(judged).to_string())
+}
+
+/// How many judged expectations passed, failed (required and not met), and were not required
+/// and not met.
+struct Tally {
+    passed: usize,
+    failed: usize,
+    reported: usize,
+}
+
+impl Tally {
+    fn of(judged: &[Judged]) -> Tally {
+        let failed = judged.iter().filter(|j| !j.pass && j.required).count();
+        let reported = judged.iter().filter(|j| !j.pass && !j.required).count();
+        Tally { passed: judged.len() - failed - reported, failed, reported }
+    }
 }
 
 /// "3 passed, 0 failed", with the unmet expectations that are not required counted apart.
-fn tally(judged: &[Judged]) -> String {
-    let failed = judged.iter().filter(|j| !j.pass && j.required).count();
-    let reported = judged.iter().filter(|j| !j.pass && !j.required).count();
-    let passed = judged.len() - failed - reported;
-    if reported > 0 {
-        format!("{passed} passed, {failed} failed, {reported} not required and not met")
-    } else {
-        format!("{passed} passed, {failed} failed")
+impl std::fmt::Display for Tally {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Tally { passed, failed, reported } = self;
+        write!(f, "{passed} passed, {failed} failed")?;
+        if *reported > 0 {
+            write!(f, ", {reported} not required and not met")?;
+        }
+        Ok(())
     }
 }
 
@@ -218,8 +234,7 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
     }
     let tables = load_tables(plan, store, resolved);
     let judged = judge(&plan.expectations, &tables);
-    let failed = judged.iter().filter(|j| !j.pass && j.required).count();
-    let reported = judged.iter().filter(|j| !j.pass && !j.required).count();
+    let tally = Tally::of(&judged);
     if out.md {
         out.line(format!("### `pipeline check --profile {}`\n", plan.profile));
         let (lines, _) = markdown(&judged);
@@ -236,9 +251,10 @@ fn check_expectations(plan: &Plan, store: &Store, resolved: &BTreeMap<usize, Res
             out.line(cells.join("  ").trim_end());
         }
     }
-    out.line(tally(&judged));
+    out.line(tally.to_string());
     let listed: Vec<Value> = judged.iter().map(|j| j.json.clone()).collect();
-    let summary = json!({"passed": judged.len() - failed - reported, "failed": failed, "not_required_unmet": reported, "rows": listed});
+    let summary = json!({"passed": tally.passed, "failed": tally.failed, "not_required_unmet": tally.reported, "rows": listed});
+    let failed = tally.failed;
     let result =
         if failed > 0 { Err(CliError::Failed(format!("{failed} expectation(s) of profile `{}` failed", plan.profile))) } else { Ok(()) };
     (result, summary)

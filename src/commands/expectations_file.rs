@@ -80,8 +80,8 @@ pub fn page(plan: &Plan, tables: &BTreeMap<String, Vec<ReportTable>>) -> Option<
     Some(text)
 }
 
-/// Whether the folder's file is what its tables give: `Ok(None)` when no file is called for,
-/// `Ok(Some(true))` when it is current, `Ok(Some(false))` when it is missing or differs.
+/// Whether the folder's file is what its tables give: `None` when no file is called for,
+/// `Some(true)` when it is current, `Some(false)` when it is missing or differs.
 pub fn current(plan: &Plan, record: &RunRecord, dir: &Path) -> Option<bool> {
     let want = page(plan, &tables_in(plan, record, dir))?;
     let have = crate::regular_file::read_to_string_no_follow(&dir.join(FILE), crate::regular_file::RECORD_LIMIT).ok();
